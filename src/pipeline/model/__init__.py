@@ -1,0 +1,21 @@
+"""The analytic model of the 3R robot of general geometry (paper Sections 5-7).
+
+Arrays in, arrays out; every function broadcasts over a batch of architectures
+(:meth:`Robot.with_alpha`) and over samples.
+"""
+
+from .robot import Robot
+from .kinematics import forward_kinematics, inverse_kinematics, jacobian, jacobian_dot
+from .dynamics import coriolis_centrifugal, gravity, inverse_dynamics, mass_matrix
+
+__all__ = [
+    "Robot",
+    "forward_kinematics",
+    "inverse_kinematics",
+    "jacobian",
+    "jacobian_dot",
+    "inverse_dynamics",
+    "mass_matrix",
+    "coriolis_centrifugal",
+    "gravity",
+]

@@ -1,0 +1,88 @@
+"""Kinematics of the 3R robot: forward (Eq. 7), Jacobian and its derivative (Eq. 8), inverse.
+
+All functions take a :class:`~pipeline.model.robot.Robot` (one architecture or a batch) and
+arrays whose leading axes broadcast against the robot's batch axes (see the robot module).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import _kernels as K
+from ._batching import flatten, unflatten
+from .robot import Robot
+
+
+@njit(cache=True)
+def _fk_loop(P, q, p):
+    ws = K.workspace()
+    for i in range(q.shape[0]):
+        for n in range(q.shape[1]):
+            K.frames(P[i], q[i, n], ws)
+            for k in range(3):
+                p[i, n, k] = ws[3][3, k]
+
+
+@njit(cache=True)
+def _jac_loop(P, q, qd, J, Jd, with_dot):
+    ws = K.workspace()
+    zero = np.zeros(3)
+    for i in range(q.shape[0]):
+        for n in range(q.shape[1]):
+            K.frames(P[i], q[i, n], ws)
+            K.jacobian(ws)
+            J[i, n] = ws[8]
+            if with_dot:
+                K.forward_motion(qd[i, n], zero, 0.0, ws)
+                K.jacobian_dot(ws, Jd[i, n])
+
+
+@njit(cache=True)
+def _ik_loop(P, p, Q):
+    ws = K.workspace()
+    F = np.empty(13)
+    G = np.empty(6)
+    T = np.empty(4, dtype=np.complex128)
+    _ = ws
+    for i in range(p.shape[0]):
+        for n in range(p.shape[1]):
+            K.inverse_kinematics(P[i], p[i, n, 0], p[i, n, 1], p[i, n, 2], Q[i, n], F, G, T)
+
+
+def forward_kinematics(robot: Robot, q) -> np.ndarray:
+    """End-point position p = f(theta) (Eq. 7): q (..., 3) -> p (..., 3)."""
+    P, (qf,), batch, _ = flatten(robot, [q], [1])
+    p = np.empty(qf.shape)
+    _fk_loop(P, qf, p)
+    return unflatten(p, batch)
+
+
+def jacobian(robot: Robot, q) -> np.ndarray:
+    """Position Jacobian J_p = d p / d theta (Eq. 8): q (..., 3) -> (..., 3, 3)."""
+    P, (qf,), batch, _ = flatten(robot, [q], [1])
+    J = np.empty(qf.shape + (3,))
+    _jac_loop(P, qf, qf, J, J, False)
+    return unflatten(J, batch)
+
+
+def jacobian_dot(robot: Robot, q, qd) -> np.ndarray:
+    """Time derivative of the Jacobian along the motion (q, qd): (..., 3) each -> (..., 3, 3)."""
+    P, (qf, qdf), batch, _ = flatten(robot, [q, qd], [1, 1])
+    J = np.empty(qf.shape + (3,))
+    Jd = np.empty(qf.shape + (3,))
+    _jac_loop(P, qf, qdf, J, Jd, True)
+    return unflatten(Jd, batch)
+
+
+def inverse_kinematics(robot: Robot, p) -> np.ndarray:
+    """Every real solution of the position problem: p (..., 3) -> q (..., 4, 3).
+
+    Pieper's reduction gives a quartic in tan(theta3/2) (solved in closed form by Ferrari's
+    method and polished by Newton steps); theta2 follows from a 2x2 linear system and theta1
+    from atan2. Rows are NaN where a branch has no real solution. Angles are in (-pi, pi].
+    """
+    P, (pf,), batch, _ = flatten(robot, [p], [1])
+    Q = np.empty(pf.shape[:2] + (4, 3))
+    _ik_loop(P, pf, Q)
+    return unflatten(Q, batch)
