@@ -17,24 +17,23 @@ from .robot import Robot
 
 @njit(cache=True)
 def _rnea_loop(P, q, qd, qdd, with_gravity, tau):
-    ws = K.workspace()
     for i in range(q.shape[0]):
         for n in range(q.shape[1]):
-            K.rnea(P[i], q[i, n], qd[i, n], qdd[i, n], with_gravity, tau[i, n], ws)
+            t = K.rnea(P[i], q[i, n], qd[i, n], qdd[i, n], with_gravity)
+            for k in range(3):
+                tau[i, n, k] = t[k]
 
 
 @njit(cache=True)
 def _mass_matrix_loop(P, q, M):
-    ws = K.workspace()
     zero = np.zeros(3)
     unit = np.zeros(3)
-    col = np.empty(3)
     for i in range(q.shape[0]):
         for n in range(q.shape[1]):
             for j in range(3):
                 unit[:] = 0.0
                 unit[j] = 1.0
-                K.rnea(P[i], q[i, n], zero, unit, False, col, ws)
+                col = K.rnea(P[i], q[i, n], zero, unit, False)
                 for k in range(3):
                     M[i, n, k, j] = col[k]
 

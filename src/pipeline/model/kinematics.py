@@ -16,38 +16,38 @@ from .robot import Robot
 
 @njit(cache=True)
 def _fk_loop(P, q, p):
-    ws = K.workspace()
     for i in range(q.shape[0]):
         for n in range(q.shape[1]):
-            K.frames(P[i], q[i, n], ws)
+            X, Z, O = K.frames(P[i], q[i, n])
             for k in range(3):
-                p[i, n, k] = ws[3][3, k]
+                p[i, n, k] = O[3][k]
 
 
 @njit(cache=True)
 def _jac_loop(P, q, qd, J, Jd, with_dot):
-    ws = K.workspace()
-    zero = np.zeros(3)
     for i in range(q.shape[0]):
         for n in range(q.shape[1]):
-            K.frames(P[i], q[i, n], ws)
-            K.jacobian(ws)
-            J[i, n] = ws[8]
+            X, Z, O = K.frames(P[i], q[i, n])
+            cols = K.jacobian(Z, O)
+            for c in range(3):
+                for r in range(3):
+                    J[i, n, r, c] = cols[c][r]
             if with_dot:
-                K.forward_motion(qd[i, n], zero, 0.0, ws)
-                K.jacobian_dot(ws, Jd[i, n])
+                W, WD, VO, AO = K.motion(Z, O, qd[i, n], K.ZERO3, 0.0)
+                dcols = K.jacobian_dot(Z, O, W, VO)
+                for c in range(3):
+                    for r in range(3):
+                        Jd[i, n, r, c] = dcols[c][r]
 
 
 @njit(cache=True)
 def _ik_loop(P, p, Q):
-    ws = K.workspace()
-    F = np.empty(13)
-    G = np.empty(6)
-    T = np.empty(4, dtype=np.complex128)
-    _ = ws
+    T = np.empty(8)
+    C = np.empty((4, 6))
     for i in range(p.shape[0]):
         for n in range(p.shape[1]):
-            K.inverse_kinematics(P[i], p[i, n, 0], p[i, n, 1], p[i, n, 2], Q[i, n], F, G, T)
+            K.inverse_kinematics_cs(P[i], p[i, n, 0], p[i, n, 1], p[i, n, 2], C, T)
+            K.angles_from_cs(C, Q[i, n])
 
 
 def forward_kinematics(robot: Robot, q) -> np.ndarray:

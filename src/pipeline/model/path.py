@@ -1,0 +1,109 @@
+"""Path following (Algorithms 1 and 2): a continuous joint trajectory along a Cartesian path.
+
+At every sample the closed-form IK gives up to four solutions; starting from a chosen branch, the
+next sample takes the solution nearest to the previous joint vector (Algorithm 1). Then
+theta' = J^-1 v (Eq. 9) and theta'' = J^-1 (a - J' theta') (Eq. 10 with the sign corrected).
+
+An architecture is *infeasible* for the path, reported per architecture and start branch and never
+raised, when a sample has no solution near the tracked branch (``UNREACHABLE``), the nearest
+solution is further than ``max_step`` (``BRANCH_JUMP``), or the Jacobian's Hadamard ratio
+``|det J| / prod |J_i|`` drops below ``min_hadamard`` (``SINGULAR``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+from numba import njit, prange
+
+from . import _kernels as K
+from ._batching import flatten, unflatten
+from .robot import Robot
+
+DEFAULT_MAX_STEP = 0.25  # rad between consecutive samples
+DEFAULT_MIN_HADAMARD = 1e-3
+
+
+class Status(IntEnum):
+    """Outcome of following a path with one architecture and start branch."""
+
+    OK = K.STATUS_OK
+    UNREACHABLE = K.STATUS_UNREACHABLE
+    BRANCH_JUMP = K.STATUS_BRANCH_JUMP
+    SINGULAR = K.STATUS_SINGULAR
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """Joint trajectories and torques (..., [branch,] T, 3) and the status (..., [branch]) of each."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    status: np.ndarray
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return self.status == Status.OK
+
+
+@njit(cache=True)
+def ik_along(P, p, CALL, T):
+    """IK solutions (cosines and sines, (T, 4, 6)) of every sample of p (T, 3) for one
+    architecture; T is scratch of shape (8,)."""
+    for n in range(p.shape[0]):
+        K.inverse_kinematics_cs(P, p[n, 0], p[n, 1], p[n, 2], CALL[n], T)
+
+
+@njit(cache=True, parallel=True)
+def _follow_loop(P, p, v, a, branches, max_step, min_hadamard, q, qd, qdd, tau, status):
+    n_arch = P.shape[0]
+    n_t = p.shape[1]
+    for i in prange(n_arch):
+        CALL = np.empty((n_t, 4, 6))
+        T = np.empty(8)
+        ik_along(P[i], p[i], CALL, T)
+        for b in range(branches.shape[0]):
+            status[i, b] = K.follow_path(
+                P[i], CALL, v[i], a[i], branches[b], max_step, min_hadamard, q[i, b], qd[i, b], qdd[i, b], tau[i, b]
+            )
+
+
+def follow_path(
+    robot: Robot,
+    p,
+    v,
+    a,
+    branch: int | None = None,
+    max_step: float = DEFAULT_MAX_STEP,
+    min_hadamard: float = DEFAULT_MIN_HADAMARD,
+) -> PathResult:
+    """Follow the path p, v, a (..., T, 3) with every architecture of ``robot``.
+
+    ``branch`` picks the IK solution (0-3) at the first sample; ``None`` follows all four and
+    puts a branch axis before the time axis. The robot's batch axes align with the leading axes
+    of p (use shape ``(1, ..., 1, T, 3)`` for one path shared by all architectures).
+    """
+    P, (pf, vf, af), batch, _ = flatten(robot, [p, v, a], [2, 2, 2])
+    if len(batch) > len(robot.shape):
+        # extra batch axes of the path beyond the robot's: fold them into the architecture axis
+        raise ValueError("follow_path takes paths with no batch axes beyond the robot's")
+    pf, vf, af = (x[:, 0] for x in (pf, vf, af))
+    branches = np.arange(4) if branch is None else np.array([int(branch)])
+    if np.any((branches < 0) | (branches > 3)):
+        raise ValueError("branch must be 0, 1, 2 or 3")
+    n_p, n_t = pf.shape[:2]
+    q, qd, qdd, tau = (np.empty((n_p, len(branches), n_t, 3)) for _ in range(4))
+    status = np.empty((n_p, len(branches)), dtype=np.int64)
+    _follow_loop(P, pf, vf, af, branches, float(max_step), float(min_hadamard), q, qd, qdd, tau, status)
+    squeeze = branch is not None
+    shape = tuple(batch)
+
+    def out(x, core):
+        x = x.reshape(shape + x.shape[1:])
+        return x[..., 0, *([slice(None)] * core)] if squeeze else x
+
+    return PathResult(out(q, 2), out(qd, 2), out(qdd, 2), out(tau, 2), out(status, 0))

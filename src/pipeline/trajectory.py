@@ -1,0 +1,104 @@
+"""Task trajectories: an end-point path p(t) with its velocity v(t) and acceleration a(t).
+
+Two kinds, both one repeated cycle (config ``trajectories``):
+
+* ``joint_scurve`` - the Table I motion: jerk-limited moves of every joint of the *reference*
+  architecture from ``home`` by ``target`` and back, turned into p(t) by forward kinematics
+  (Eq. 7), v = J theta' (Eq. 9) and a = J theta'' + J' theta' (Eq. 10). Every other architecture
+  must track the same p(t).
+* ``cartesian_scurve`` - a pick-and-place path defined in Cartesian space: straight lines
+  between waypoints, each a jerk-limited move along the line, with a dwell after each move.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import Robot, forward_kinematics, jacobian, jacobian_dot
+from .scurve import Limits, MoveProgram
+
+
+@dataclass(frozen=True)
+class TaskTrajectory:
+    """Samples of one cycle: t (T,), p, v, a (T, 3); q_ref (T, 3) for a joint-space task."""
+
+    name: str
+    t: np.ndarray
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    q_ref: np.ndarray | None = None
+    qd_ref: np.ndarray | None = None
+    qdd_ref: np.ndarray | None = None
+
+
+def cycle_times(cycle: float, samples: int) -> np.ndarray:
+    """``samples`` uniform times over one closed cycle, both ends included (for the trapezoid rule)."""
+    if samples < 2:
+        raise ValueError("a trajectory needs at least 2 samples")
+    return np.linspace(0.0, float(cycle), int(samples))
+
+
+def joint_program(spec: dict) -> MoveProgram:
+    """The out-and-back joint moves of a ``joint_scurve`` trajectory (Table I)."""
+    home = np.asarray(spec["home"], float)
+    target = np.asarray(spec["target"], float)
+    starts = np.tile([0.0, float(spec["return_at"])], (3, 1))
+    distances = np.stack([target, -target], axis=1)
+    return MoveProgram(home=home, starts=starts, distances=distances, limits=Limits.from_config(spec["limits"]))
+
+
+def joint_scurve(name: str, spec: dict, robot: Robot, t: np.ndarray) -> TaskTrajectory:
+    """Table I: joint moves of the reference architecture mapped to the Cartesian path."""
+    ref = robot.with_alpha(*spec["reference_alpha"])
+    q, qd, qdd = joint_program(spec).evaluate(t)
+    p = forward_kinematics(ref, q)
+    J = jacobian(ref, q)
+    Jd = jacobian_dot(ref, q, qd)
+    v = np.einsum("tij,tj->ti", J, qd)
+    a = np.einsum("tij,tj->ti", J, qdd) + np.einsum("tij,tj->ti", Jd, qd)
+    return TaskTrajectory(name, t, p, v, a, q, qd, qdd)
+
+
+def cartesian_scurve(name: str, spec: dict, t: np.ndarray) -> TaskTrajectory:
+    """Pick and place: jerk-limited straight moves through ``waypoints`` (closed loop), dwelling
+    ``dwell`` seconds after each move; the path returns to the first waypoint."""
+    pts = np.asarray(spec["waypoints"], float)
+    if not np.allclose(pts[0], pts[-1]):
+        pts = np.vstack([pts, pts[:1]])
+    legs = np.diff(pts, axis=0)
+    lengths = np.linalg.norm(legs, axis=1)
+    if np.any(lengths == 0):
+        raise ValueError(f"trajectory {name!r}: two consecutive waypoints coincide")
+    limits = Limits.from_config(spec["limits"])
+    # one "axis" = the arc length; moves back to back, each followed by the dwell
+    durations = np.array([MoveProgram(np.zeros(1), np.zeros((1, 1)), np.array([[L]]), limits).move_durations[0, 0] for L in lengths])
+    starts = np.concatenate([[0.0], np.cumsum(durations + float(spec["dwell"]))[:-1]])
+    if starts[-1] + durations[-1] > t[-1] + 1e-9:
+        raise ValueError(
+            f"trajectory {name!r}: the moves take {starts[-1] + durations[-1]:.3f} s, longer than the "
+            f"{t[-1]:.3f} s cycle"
+        )
+    program = MoveProgram(home=np.zeros(1), starts=starts[None], distances=lengths[None], limits=limits)
+    s, sd, sdd = (x[:, 0] for x in program.evaluate(t))
+    # leg index of every sample from the cumulative arc length
+    cum = np.concatenate([[0.0], np.cumsum(lengths)])
+    leg = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(legs) - 1)
+    unit = legs / lengths[:, None]
+    p = pts[leg] + (s - cum[leg])[:, None] * unit[leg]
+    v = sd[:, None] * unit[leg]
+    a = sdd[:, None] * unit[leg]
+    return TaskTrajectory(name, t, p, v, a)
+
+
+def build_trajectory(name: str, spec: dict, robot: Robot, samples: int | None = None) -> TaskTrajectory:
+    """Sample the trajectory ``name`` of the config over one cycle."""
+    t = cycle_times(spec["cycle"], samples if samples is not None else spec["samples"])
+    kind = spec["kind"]
+    if kind == "joint_scurve":
+        return joint_scurve(name, spec, robot, t)
+    if kind == "cartesian_scurve":
+        return cartesian_scurve(name, spec, t)
+    raise ValueError(f"trajectory {name!r}: unknown kind {kind!r}")
