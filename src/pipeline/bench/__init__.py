@@ -1,0 +1,1 @@
+"""Benchmarks behind ``pipeline bench ...`` (speed and memory, as ratios against baselines)."""
