@@ -146,12 +146,12 @@ def _rtb_batched_rne(setup: BenchSetup) -> float:
 
 def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str, subset: int, out=sys.stdout) -> dict:
     """Measure everything and print the table; returns the figures."""
+    args = (config, grid, samples, trajectory)
+    setup = make_setup(*args)
     try:
         import roboticstoolbox  # noqa: F401
     except ImportError:
         raise SystemExit("pipeline bench model: roboticstoolbox-python is missing; pip install -e '.[bench]'") from None
-    args = (config, grid, samples, trajectory)
-    setup = make_setup(*args)
     n_grid = setup.alpha1.size
     work = n_grid * samples
 

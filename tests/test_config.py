@@ -1,0 +1,78 @@
+"""The config schema: defaults filled, bad configs refused with one line naming the field."""
+
+from __future__ import annotations
+
+import copy
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from pipeline.config import DEFAULT_CONFIG, ConfigError, load_config, validate_config
+from pipeline.model import Robot
+
+
+@pytest.fixture
+def raw():
+    with open(DEFAULT_CONFIG, encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def test_default_config_is_valid_and_builds_the_robot(raw):
+    cfg = validate_config(copy.deepcopy(raw))
+    robot = Robot.from_config(cfg["robot"])
+    assert robot.shape == ()
+    assert robot.origin_masses.tolist() == [2.3, 1.7, 0.0]
+    assert set(cfg["trajectories"]) == {"table_i", "pick_and_place"}
+
+
+def test_defaults_are_filled(raw):
+    del raw["path"]
+    del raw["sweep"]
+    del raw["robot"]["base_inertia"]
+    cfg = validate_config(raw)
+    assert cfg["path"] == {"max_step": 0.25, "min_hadamard": 1e-3}
+    assert cfg["sweep"]["grid"] == [100, 100]
+    assert cfg["robot"]["base_inertia"] == 0.0
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (lambda c: c["robot"]["masses"].update(mE1=-1.0), "robot.masses.mE1"),
+        (lambda c: c["robot"].update(a=[0.1, 0.2]), "robot.a"),
+        (lambda c: c["robot"].pop("d"), "robot"),
+        (lambda c: c["trajectories"]["table_i"]["limits"].update(jerk=0), "trajectories.table_i.limits.jerk"),
+        (lambda c: c["trajectories"]["table_i"].update(kind="spline"), "trajectories.table_i.kind"),
+        (lambda c: c["trajectories"]["pick_and_place"].pop("waypoints"), "trajectories.pick_and_place"),
+        (lambda c: c["sweep"].update(objective="peak"), "sweep.objective"),
+    ],
+)
+def test_bad_config_is_refused_with_one_line_naming_the_field(raw, edit, field):
+    edit(raw)
+    with pytest.raises(ConfigError) as info:
+        validate_config(raw, "my.yaml")
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"my.yaml: field {field}:")
+
+
+def test_cli_refuses_a_bad_config_file_with_exit_status_2(tmp_path, raw):
+    raw["robot"]["masses"]["m2"] = "heavy"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(raw))
+    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "bench", "model", "--config", str(bad)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "robot.masses.m2" in lines[0] and str(bad) in lines[0]
+
+
+def test_unreadable_and_malformed_files(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path / "missing.yaml")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("robot: [1, 2\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(broken)

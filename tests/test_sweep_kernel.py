@@ -1,0 +1,39 @@
+"""The fused sweep kernel equals path following + inverse dynamics + energy, and is deterministic."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.config import load_config
+from pipeline.model import Robot
+from pipeline.model.energy import energy
+from pipeline.model.path import follow_path
+from pipeline.model.sweep_kernel import sweep_energy
+from pipeline.trajectory import build_trajectory
+
+
+def test_sweep_kernel_matches_the_staged_computation():
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    for name in ("table_i", "pick_and_place"):
+        tr = build_trajectory(name, cfg["trajectories"][name], robot, samples=120)
+        a1, a2 = np.meshgrid(np.linspace(-np.pi, np.pi, 9), np.linspace(-np.pi, np.pi, 7), indexing="ij")
+        batch = robot.with_alpha(a1, a2)
+        fused = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
+        staged = follow_path(batch, tr.p[None, None], tr.v[None, None], tr.a[None, None])
+        np.testing.assert_array_equal(fused.status, staged.status)
+        assert fused.feasible.any() and (~fused.feasible).any()
+        e = energy(tr.t, staged.tau, staged.qd)
+        for field in ("signed", "absolute", "motoring"):
+            np.testing.assert_allclose(getattr(fused.energy, field), getattr(e, field), rtol=1e-12, atol=1e-12)
+
+
+def test_sweep_kernel_is_deterministic():
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=60)
+    batch = robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 20), np.linspace(-3, 3, 20)))
+    a = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
+    b = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
+    assert a.energy.absolute.tobytes() == b.energy.absolute.tobytes()
+    assert a.status.tobytes() == b.status.tobytes()
