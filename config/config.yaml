@@ -50,9 +50,10 @@ trajectories:
 path:
   # Path following (Algorithms 1, 2): an architecture is infeasible for a trajectory when the
   # nearest IK solution moves a joint by more than max_step between samples (a branch jump), or
-  # the Jacobian's Hadamard ratio |det J| / prod |J_i| falls below min_hadamard (a singularity).
+  # the Jacobian's inverse condition number 3 / (|J|_F |J^-1|_F) falls below min_condition (a
+  # singularity; 1 for an orthogonal J).
   max_step: 0.25                   # [rad]
-  min_hadamard: 1.0e-3
+  min_condition: 1.0e-3
 
 sweep:
   # The alpha domain searched for the least energy (Sec. 7, 8.3) and the landscape grid.
@@ -60,3 +61,54 @@ sweep:
   alpha2: [-3.1415926536, 3.1415926536]
   grid: [100, 100]
   objective: absolute              # absolute | signed | motoring
+
+rig:
+  # The simulated rig (pipeline simulate): the robot's rigid-body model plus a drive train,
+  # servo loops and the ACR-View host logger. Nothing downstream may read its ground truth
+  # (data/truth) except the tests and the report's accuracy section.
+  seed: 20220314
+  servo_rate: 1000                 # servo loop and integration rate [Hz] (RK4, torque held per tick)
+  cycles_per_run: 5
+  settle: 0.5                      # [s] at rest at home before anything is logged or moved
+  axes:                            # per axis, AXIS0 = joint 1 (Sec. 8.1, Table IV)
+    gear_ratio: [20.0, 20.0, 10.0]
+    encoder_counts_per_rev: [8000, 8000, 8000]
+    torque_constant: [0.123, 0.123, 0.094]      # [N m / A] at the motor
+    continuous_current: [4.0, 4.0, 3.0]         # [A]
+    rotor_inertia: [5.5e-6, 5.5e-6, 2.6e-6]     # [kg m^2] at the motor (Parker SM23-class)
+    coulomb_friction: [0.0049, 0.0049, 0.0021]  # [N m] at the motor (Sec. 8.1)
+    viscous_friction: [2.41e-5, 2.41e-5, 1.67e-5]  # [N m s / rad] at the motor (Sec. 8.1)
+    gear_efficiency: [0.92, 0.92, 0.92]         # planetary reducers
+    torque_limit: [300.0, 300.0, 300.0]         # [% of continuous current]
+  controller:
+    # PID per joint with velocity and acceleration feed-forward, tuned from the nominal joint
+    # inertia at home (mass matrix diagonal + reflected rotor inertia).
+    bandwidth_hz: 25.0
+    damping: 0.8
+    integral_hz: 2.0
+    velocity_window: 4             # servo ticks of the encoder difference behind "actual velocity"
+    velocity_filter_hz: 200.0      # low-pass of the velocity used by the D term
+  variation:
+    friction_drift: 0.05           # relative random walk of the friction from cycle to cycle
+    start_jitter: 0.004            # [s] standard deviation of the start time of each move
+  noise:
+    torque_percent: 0.3            # [% continuous] standard deviation of the current reading
+  logger:
+    interval_ms: [16, 42]          # host polling interval range [ms] (Sec. 4, Table II)
+    mean_interval_ms: 30.0         # about 33 records/s
+    lead: [-2.0, 3.0]              # [s] log start before the first cycle (negative: after it)
+    tail: [-2.0, 3.0]              # [s] log end after the last cycle (negative: before it)
+    host_start_ms: [10000, 900000] # the host clock at the log start is arbitrary
+    quantize: true                 # counts, velocity from encoder differences; false: ideal logger
+  # Signal sets of the six runs of a session (Sec. 6; the paper's second set names theta'2 twice,
+  # theta'1 is taken): velocity and torque of one axis plus two more signals.
+  signal_sets:
+    - [AXIS0 velocity, AXIS0 torque, AXIS1 velocity, AXIS2 velocity]
+    - [AXIS1 velocity, AXIS1 torque, AXIS0 velocity, AXIS2 velocity]
+    - [AXIS2 velocity, AXIS2 torque, AXIS0 velocity, AXIS1 velocity]
+    - [AXIS0 velocity, AXIS0 torque, AXIS1 torque, AXIS2 torque]
+    - [AXIS1 velocity, AXIS1 torque, AXIS0 torque, AXIS2 torque]
+    - [AXIS2 velocity, AXIS2 torque, AXIS0 torque, AXIS1 torque]
+  sessions:
+    orthogonal: {alpha: [-1.5707963268, 3.1415926536], trajectory: table_i}
+    arbitrary: {alpha: [-2.0943951024, 3.6651914292], trajectory: table_i}

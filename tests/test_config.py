@@ -32,7 +32,7 @@ def test_defaults_are_filled(raw):
     del raw["sweep"]
     del raw["robot"]["base_inertia"]
     cfg = validate_config(raw)
-    assert cfg["path"] == {"max_step": 0.25, "min_hadamard": 1e-3}
+    assert cfg["path"] == {"max_step": 0.25, "min_condition": 1e-3}
     assert cfg["sweep"]["grid"] == [100, 100]
     assert cfg["robot"]["base_inertia"] == 0.0
 

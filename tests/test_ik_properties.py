@@ -19,11 +19,8 @@ angle = st.floats(-np.pi, np.pi)
 def test_every_returned_branch_reaches_the_target_and_the_start_is_among_them(a, d, alpha, q):
     robot = Robot(a=a, d=d, alpha=alpha, link_masses=np.ones(3), origin_masses=np.ones(3))
     q = np.array(q)
-    J = jacobian(robot, q)
-    norms = np.prod(np.linalg.norm(J, axis=0))
-    assume(norms > 1e-9)
-    hadamard = abs(np.linalg.det(J)) / norms
-    assume(hadamard > 1e-2)  # away from singularities, where roots merge
+    sigma = np.linalg.svd(jacobian(robot, q), compute_uv=False)
+    assume(sigma[-1] > 0.02 * robot.length_scale)  # away from singularities, where roots merge
     assume(abs(np.sin(alpha[0])) > 1e-3)
     target = forward_kinematics(robot, q)
     Q = inverse_kinematics(robot, target)

@@ -88,8 +88,8 @@ def test_near_singular_jacobian_is_reported_by_threshold(default_robot):
     q = np.stack([0.2 + 0 * t, -0.5 + 0 * t, q3], -1)
     qd = np.gradient(q, t, axis=0)
     p, v, a = _cartesian(default_robot, q, qd, np.gradient(qd, t, axis=0))
-    strict = follow_path(default_robot, p, v, a, min_hadamard=0.05)
-    loose = follow_path(default_robot, p, v, a, min_hadamard=1e-6)
+    strict = follow_path(default_robot, p, v, a, min_condition=0.05)
+    loose = follow_path(default_robot, p, v, a, min_condition=1e-6)
     assert Status.SINGULAR in strict.status
     assert loose.feasible.any()
     b = int(np.flatnonzero(loose.feasible)[0])

@@ -9,3 +9,8 @@ try:
     __version__ = version("r3energy")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
     __version__ = "0.0.0+unknown"
+
+from . import _numba_cache
+
+_numba_cache.configure()
+

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from . import __version__
+from .acrview import LogFormatError
 from .config import DEFAULT_CONFIG, ConfigError
 
 
@@ -32,6 +33,18 @@ def build_parser() -> argparse.ArgumentParser:
     bm.add_argument("--samples", type=int, default=300, help="samples of the cycle (default: %(default)s)")
     bm.add_argument("--trajectory", default="table_i", help="trajectory of the config (default: %(default)s)")
     bm.add_argument("--subset", type=int, default=4, help="architectures timed for baseline (a) (default: %(default)s)")
+    br = bench_sub.add_parser("rig", help="time to simulate one session")
+    br.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
+    br.add_argument("--session", default="orthogonal", help="simulated session of the config (default: %(default)s)")
+
+    sim = sub.add_parser("simulate", help="simulate one session of the rig: raw ACR-View logs + ground truth")
+    sim.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
+    sim.add_argument("--session", required=True, help="a session of the config's rig.sessions")
+    sim.add_argument("--raw", required=True, help="output folder of the raw session (data/raw/{session})")
+    sim.add_argument("--truth", required=True, help="output folder of the ground truth (data/truth/{session})")
+
+    ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
+    ins.add_argument("logs", nargs="+", help="log files or session folders")
     return parser
 
 
@@ -43,7 +56,23 @@ def main(argv: list[str] | None = None) -> int:
 
             run(args.config, args.grid, args.samples, args.trajectory, args.subset)
             return 0
-    except ConfigError as exc:
+        if args.command == "bench" and args.target == "rig":
+            from .bench.rig import run as run_rig
+
+            run_rig(args.config, args.session)
+            return 0
+        if args.command == "simulate":
+            from .config import load_config
+            from .rig.simulate import simulate_session
+
+            simulate_session(load_config(args.config), args.session, args.raw, args.truth)
+            return 0
+        if args.command == "inspect":
+            from .inspect_logs import inspect
+
+            inspect(args.logs, sys.stdout)
+            return 0
+    except (ConfigError, LogFormatError, FileExistsError) as exc:
         print(f"pipeline: {exc}", file=sys.stderr)
         return 2
     except KeyError as exc:

@@ -36,7 +36,7 @@ class BenchSetup:
     alpha1: np.ndarray  # (G1, G2)
     alpha2: np.ndarray
     max_step: float
-    min_hadamard: float
+    min_condition: float
 
 
 def make_setup(config_path: str, grid: tuple[int, int] | None, samples: int, trajectory: str) -> BenchSetup:
@@ -45,7 +45,7 @@ def make_setup(config_path: str, grid: tuple[int, int] | None, samples: int, tra
     traj = build_trajectory(trajectory, cfg["trajectories"][trajectory], robot, samples)
     g1, g2 = grid if grid is not None else cfg["sweep"]["grid"]
     a1, a2 = np.meshgrid(np.linspace(*cfg["sweep"]["alpha1"], g1), np.linspace(*cfg["sweep"]["alpha2"], g2), indexing="ij")
-    return BenchSetup(robot, traj, a1, a2, cfg["path"]["max_step"], cfg["path"]["min_hadamard"])
+    return BenchSetup(robot, traj, a1, a2, cfg["path"]["max_step"], cfg["path"]["min_condition"])
 
 
 def _ours_worker(args, queue) -> None:
@@ -54,11 +54,11 @@ def _ours_worker(args, queue) -> None:
     tr = setup.trajectory
     batch = setup.robot.with_alpha(setup.alpha1, setup.alpha2)
     small = setup.robot.with_alpha(setup.alpha1[:2, :2], setup.alpha2[:2, :2])
-    sweep_energy(small, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_hadamard)
+    sweep_energy(small, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_condition)
     times = []
     for _ in range(3):
         t0 = time.perf_counter()
-        res = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_hadamard)
+        res = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_condition)
         times.append(time.perf_counter() - t0)
     queue.put(
         {
@@ -96,7 +96,7 @@ def _rtb_user_sweep(setup: BenchSetup, n_arch: int) -> tuple[float, int, float]:
     a1 = setup.alpha1.ravel()
     a2 = setup.alpha2.ravel()
     feasible = sweep_energy(
-        setup.robot.with_alpha(a1, a2), tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_hadamard
+        setup.robot.with_alpha(a1, a2), tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_condition
     ).feasible.any(-1)
     candidates = np.flatnonzero(feasible) if feasible.any() else np.arange(a1.size)
     pick = candidates[np.linspace(0, candidates.size - 1, n_arch).astype(int)]

@@ -109,12 +109,18 @@ def solve3(J, b):
 
 
 @njit(cache=True, inline="always")
-def hadamard_ratio(J, det):
-    """|det J| / product of the column norms, in [0, 1]; 0 at a singularity (scale-free)."""
-    prod = norm(J[0]) * norm(J[1]) * norm(J[2])
-    if prod == 0.0:
+def inverse_condition(J, det):
+    """3 |det J| / (|J|_F |adj J|_F) = 3 / (|J|_F |J^-1|_F): the Frobenius inverse condition
+    number, scaled to 1 for an orthogonal J and 0 at a singularity (scale-free; also small when
+    one joint barely moves the end point)."""
+    nj = dot(J[0], J[0]) + dot(J[1], J[1]) + dot(J[2], J[2])
+    a0 = cross(J[1], J[2])
+    a1 = cross(J[2], J[0])
+    a2 = cross(J[0], J[1])
+    na = dot(a0, a0) + dot(a1, a1) + dot(a2, a2)
+    if nj == 0.0 or na == 0.0:
         return 0.0
-    return abs(det) / prod
+    return 3.0 * abs(det) / math.sqrt(nj * na)
 
 
 # --------------------------------------------------------------------------------------- motion
@@ -540,7 +546,7 @@ def track_branch(CALL, k, prev, max_chord):
 
 
 @njit(cache=True)
-def follow_path(P, CALL, v, acc, branch, max_step, min_hadamard, q, qd, qdd, tau):
+def follow_path(P, CALL, v, acc, branch, max_step, min_condition, q, qd, qdd, tau):
     """Algorithms 1 and 2: track one IK branch along the path; theta', theta'' and the torques.
 
     CALL (T, 4, 6) are the IK solutions (cosines and sines) at every sample, v and acc (T, 3) the
@@ -573,7 +579,7 @@ def follow_path(P, CALL, v, acc, branch, max_step, min_hadamard, q, qd, qdd, tau
         X, Z, O = frames_cs(P, cs[0], cs[1], cs[2], cs[3], cs[4], cs[5])
         J = jacobian(Z, O)
         w, det = solve3(J, (v[k, 0], v[k, 1], v[k, 2]))
-        if status == STATUS_OK and hadamard_ratio(J, det) < min_hadamard:
+        if status == STATUS_OK and inverse_condition(J, det) < min_condition:
             status = STATUS_SINGULAR
         if status != STATUS_OK:
             q[k:, :] = NAN

@@ -6,8 +6,8 @@ theta' = J^-1 v (Eq. 9) and theta'' = J^-1 (a - J' theta') (Eq. 10 with the sign
 
 An architecture is *infeasible* for the path, reported per architecture and start branch and never
 raised, when a sample has no solution near the tracked branch (``UNREACHABLE``), the nearest
-solution is further than ``max_step`` (``BRANCH_JUMP``), or the Jacobian's Hadamard ratio
-``|det J| / prod |J_i|`` drops below ``min_hadamard`` (``SINGULAR``).
+solution is further than ``max_step`` (``BRANCH_JUMP``), or the Jacobian's inverse condition number
+``3 / (|J|_F |J^-1|_F)`` drops below ``min_condition`` (``SINGULAR``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from ._batching import flatten, unflatten
 from .robot import Robot
 
 DEFAULT_MAX_STEP = 0.25  # rad between consecutive samples
-DEFAULT_MIN_HADAMARD = 1e-3
+DEFAULT_MIN_CONDITION = 1e-3
 
 
 class Status(IntEnum):
@@ -59,7 +59,7 @@ def ik_along(P, p, CALL, T):
 
 
 @njit(cache=True, parallel=True)
-def _follow_loop(P, p, v, a, branches, max_step, min_hadamard, q, qd, qdd, tau, status):
+def _follow_loop(P, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau, status):
     n_arch = P.shape[0]
     n_t = p.shape[1]
     for i in prange(n_arch):
@@ -68,7 +68,7 @@ def _follow_loop(P, p, v, a, branches, max_step, min_hadamard, q, qd, qdd, tau, 
         ik_along(P[i], p[i], CALL, T)
         for b in range(branches.shape[0]):
             status[i, b] = K.follow_path(
-                P[i], CALL, v[i], a[i], branches[b], max_step, min_hadamard, q[i, b], qd[i, b], qdd[i, b], tau[i, b]
+                P[i], CALL, v[i], a[i], branches[b], max_step, min_condition, q[i, b], qd[i, b], qdd[i, b], tau[i, b]
             )
 
 
@@ -79,7 +79,7 @@ def follow_path(
     a,
     branch: int | None = None,
     max_step: float = DEFAULT_MAX_STEP,
-    min_hadamard: float = DEFAULT_MIN_HADAMARD,
+    min_condition: float = DEFAULT_MIN_CONDITION,
 ) -> PathResult:
     """Follow the path p, v, a (..., T, 3) with every architecture of ``robot``.
 
@@ -98,7 +98,7 @@ def follow_path(
     n_p, n_t = pf.shape[:2]
     q, qd, qdd, tau = (np.empty((n_p, len(branches), n_t, 3)) for _ in range(4))
     status = np.empty((n_p, len(branches)), dtype=np.int64)
-    _follow_loop(P, pf, vf, af, branches, float(max_step), float(min_hadamard), q, qd, qdd, tau, status)
+    _follow_loop(P, pf, vf, af, branches, float(max_step), float(min_condition), q, qd, qdd, tau, status)
     squeeze = branch is not None
     shape = tuple(batch)
 

@@ -16,12 +16,12 @@ from numba import njit, prange
 
 from . import _kernels as K
 from .energy import Energy
-from .path import DEFAULT_MAX_STEP, DEFAULT_MIN_HADAMARD, Status, ik_along
+from .path import DEFAULT_MAX_STEP, DEFAULT_MIN_CONDITION, Status, ik_along
 from .robot import Robot
 
 
 @njit(cache=True, parallel=True)
-def _sweep_loop(P, order, t, p, v, a, max_step, min_hadamard, E, status):
+def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, E, status):
     n_arch = P.shape[0]
     n_t = t.shape[0]
     for k in prange(n_arch):
@@ -34,7 +34,7 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_hadamard, E, status):
         tau = np.empty((n_t, 3))
         ik_along(P[i], p, CALL, T)
         for b in range(4):
-            st = K.follow_path(P[i], CALL, v, a, b, max_step, min_hadamard, q, qd, qdd, tau)
+            st = K.follow_path(P[i], CALL, v, a, b, max_step, min_condition, q, qd, qdd, tau)
             status[i, b] = st
             for m in range(3):
                 for j in range(3):
@@ -70,7 +70,7 @@ def sweep_energy(
     v,
     a,
     max_step: float = DEFAULT_MAX_STEP,
-    min_hadamard: float = DEFAULT_MIN_HADAMARD,
+    min_condition: float = DEFAULT_MIN_CONDITION,
 ) -> SweepResult:
     """Cycle energy of the path (t (T,), p, v, a (T, 3)) for every architecture of ``robot``."""
     P = np.ascontiguousarray(robot.packed().reshape(-1, robot.packed().shape[-1]))
@@ -79,7 +79,7 @@ def sweep_energy(
     E = np.empty((n, 4, 3, 3))
     status = np.empty((n, 4), dtype=np.int64)
     order = np.random.default_rng(0).permutation(n)
-    _sweep_loop(P, order, t, p, v, a, float(max_step), float(min_hadamard), E, status)
+    _sweep_loop(P, order, t, p, v, a, float(max_step), float(min_condition), E, status)
     shape = robot.shape
     E = E.reshape(shape + (4, 3, 3))
     return SweepResult(

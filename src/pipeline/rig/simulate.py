@@ -1,0 +1,235 @@
+"""``pipeline simulate``: one session of the simulated rig, written as a real rig's export.
+
+A session is one architecture (alpha1, alpha2) on one joint-space trajectory, logged in
+``len(signal_sets)`` runs of ``cycles_per_run`` cycles each. Each run is simulated on its own:
+the robot rests at home, then repeats the cycle (move starts jittered, friction drifting from
+cycle to cycle) under the servo loops; the host polls the drive at uneven intervals from an
+arbitrary start. Output:
+
+* ``data/raw/{session}/session.yaml`` and ``run{NN}.csv`` (the ACR-View format);
+* ``data/truth/{session}/truth.parquet`` (servo-rate true q, q', q'', joint torque N tau_m, host
+  time) and ``cycles.parquet`` (per run and cycle: true start/end in host time, whether the log
+  holds it whole, true signed and absolute energy per axis), for tests and the report only.
+
+Randomness: one ``numpy.random.Generator`` per run, seeded from (seed, session name, run).
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..acrview import Channel, format_log, write_text_atomic
+from ..model import Robot, mass_matrix
+from ..parquet import write_parquet
+from ..scurve import Limits, MoveProgram
+from ..session import write_session
+from .servo import simulate_servo
+
+STAGE = "simulate"
+#: marker file in a raw session folder written by the simulator (a user's folder has none)
+SIMULATED_MARKER = ".simulated"
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """The random draws of one run."""
+
+    lead: float  # s the log starts before the first cycle (negative: after)
+    tail: float  # s the log ends after the last cycle
+    host_start_ms: int
+    move_jitter: np.ndarray  # (cycles, 2) s
+    friction_scale: np.ndarray  # (cycles,)
+    intervals_ms: np.ndarray  # polling intervals
+    torque_noise: np.ndarray  # (n_log, n_channels) standard normal draws
+
+
+def run_generator(seed: int, session: str, run: int) -> np.random.Generator:
+    """The seeded generator of one run (independent streams per session and run)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(zlib.crc32(session.encode()), run)))
+
+
+def polling_intervals(rng: np.random.Generator, n: int, lo: int, hi: int, mean: float) -> np.ndarray:
+    """Integer host polling intervals in [lo, hi] ms with the given mean (a scaled Beta law)."""
+    frac = (mean - lo) / (hi - lo)
+    if not 0.0 < frac < 1.0:
+        raise ValueError(f"mean interval {mean} ms must lie inside ({lo}, {hi}) ms")
+    conc = 4.0
+    x = rng.beta(conc * frac, conc * (1.0 - frac), n)
+    return np.clip(np.rint(lo + x * (hi - lo)), lo, hi).astype(np.int64)
+
+
+def _plan(rig: dict, rng: np.random.Generator, cycles: int, duration: float, n_channels: int) -> RunPlan:
+    lg = rig["logger"]
+    var = rig["variation"]
+    lead = rng.uniform(*lg["lead"])
+    tail = rng.uniform(*lg["tail"])
+    host = int(rng.integers(int(lg["host_start_ms"][0]), int(lg["host_start_ms"][1])))
+    jitter = np.clip(rng.normal(0.0, var["start_jitter"], (cycles, 2)), -3 * var["start_jitter"], 3 * var["start_jitter"])
+    walk = np.cumsum(rng.normal(0.0, var["friction_drift"], cycles))
+    friction = np.clip(1.0 + walk, 0.2, None)
+    n_int = int(duration * 1000.0 / lg["interval_ms"][0]) + 2
+    intervals = polling_intervals(rng, n_int, lg["interval_ms"][0], lg["interval_ms"][1], lg["mean_interval_ms"])
+    noise = rng.standard_normal((n_int + 1, n_channels))
+    return RunPlan(lead, tail, host, jitter, friction, intervals, noise)
+
+
+def _controller(rig: dict, robot: Robot, home: np.ndarray, drive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """PID gains (3 rows: Kp, Ki, Kd) and acceleration feed-forward inertia, joint side, from
+    the nominal inertia at home: diag M(home) + N^2 Jm."""
+    c = rig["controller"]
+    inertia = np.diag(mass_matrix(robot, home)) + drive[0] ** 2 * drive[1]
+    w = 2.0 * np.pi * c["bandwidth_hz"]
+    kp = inertia * w**2
+    kd = 2.0 * c["damping"] * inertia * w
+    ki = kp * 2.0 * np.pi * c["integral_hz"]
+    return np.stack([kp, ki, kd]), inertia
+
+
+def simulate_run(config: dict, session: str, run: int, quantize: bool | None = None) -> dict:
+    """Simulate one run; returns the log columns and the truth tables (nothing written)."""
+    rig = config["rig"]
+    spec_s = rig["sessions"][session]
+    traj = config["trajectories"][spec_s["trajectory"]]
+    if traj["kind"] != "joint_scurve":
+        raise ValueError(f"rig session {session!r}: the rig runs joint-space (joint_scurve) trajectories, "
+                         f"{spec_s['trajectory']!r} is {traj['kind']}")
+    robot = Robot.from_config(config["robot"]).with_alpha(*spec_s["alpha"])
+    ax = rig["axes"]
+    drive = np.array([ax["gear_ratio"], ax["rotor_inertia"], ax["coulomb_friction"], ax["viscous_friction"], ax["gear_efficiency"]], float)
+    cpr = np.asarray(ax["encoder_counts_per_rev"], float)
+    kt = np.asarray(ax["torque_constant"], float)
+    icont = np.asarray(ax["continuous_current"], float)
+    tau_limit = np.asarray(ax["torque_limit"], float) / 100.0 * kt * icont
+    channels = [Channel.parse(s) for s in rig["signal_sets"][run - 1]]
+    cycles = int(rig["cycles_per_run"])
+    period = float(traj["cycle"])
+    rng = run_generator(int(rig["seed"]), session, run)
+    plan = _plan(rig, rng, cycles, cycles * period + 10.0, len(channels))
+    quantize = rig["logger"]["quantize"] if quantize is None else quantize
+
+    dt = 1.0 / float(rig.get("servo_rate", 1000))
+    t_start = min(-plan.lead, 0.0) - float(rig.get("settle", 0.5))
+    t_end = cycles * period + plan.tail
+    ticks = int(np.ceil((t_end - t_start) / dt)) + 1
+    t = t_start + dt * np.arange(ticks)
+    home = np.asarray(traj["home"], float)
+    target = np.asarray(traj["target"], float)
+    base = np.arange(cycles) * period
+    starts = np.stack([base + plan.move_jitter[:, 0], base + traj["return_at"] + plan.move_jitter[:, 1]], 1).ravel()
+    distances = np.tile([1.0, -1.0], cycles)
+    program = MoveProgram(home=home, starts=np.tile(starts, (3, 1)), distances=target[:, None] * distances[None, :],
+                          limits=Limits.from_config(traj["limits"]))
+    q_ref, qd_ref, qdd_ref = program.evaluate(t)
+    cycle_of_tick = np.clip(np.floor(t / period).astype(int), 0, cycles - 1)
+    gains, inertia = _controller(rig, robot, home, drive)
+    ff = inertia  # acceleration feed-forward with the nominal inertia
+    ctl = rig["controller"]
+    servo = simulate_servo(robot.packed(), drive, cpr, q_ref, qd_ref, qdd_ref,
+                           gains, ff, tau_limit, plan.friction_scale[cycle_of_tick], dt, ctl["velocity_window"],
+                           ctl["velocity_filter_hz"], quantize)
+
+    # host logger: polls from the log start at uneven integer-ms intervals
+    log_t0 = -plan.lead
+    offsets = np.concatenate([[0], np.cumsum(plan.intervals_ms)])
+    log_t = log_t0 + offsets / 1000.0
+    log_t = log_t[log_t <= t_end]
+    host_ms = plan.host_start_ms + offsets[: log_t.size]
+    tick = np.clip(np.floor((log_t - t_start) / dt + 1e-9).astype(int), 0, ticks - 1)
+    values = np.empty((log_t.size, len(channels)))
+    sigma = rig["noise"]["torque_percent"] if quantize else 0.0
+    for k, ch in enumerate(channels):
+        i = ch.axis
+        if ch.quantity == "position":
+            values[:, k] = servo.counts[tick, i]
+        elif ch.quantity == "velocity":
+            values[:, k] = servo.velocity_counts[tick, i] * 60.0 / cpr[i]
+        else:
+            pct = 100.0 * servo.tau_motor[tick, i] / (kt[i] * icont[i])
+            values[:, k] = pct + sigma * plan.torque_noise[: log_t.size, k]
+    if quantize:  # what the export prints
+        for k, ch in enumerate(channels):
+            values[:, k] = np.round(values[:, k], 0 if ch.quantity == "position" else (2 if ch.quantity == "torque" else 3))
+
+    host_of = lambda ts: plan.host_start_ms + (ts - log_t0) * 1000.0  # noqa: E731
+    truth = pd.DataFrame({"run": np.full(ticks, run, np.int16), "t": t, "host_ms": host_of(t)})
+    for i in range(3):
+        truth[f"q{i + 1}"] = servo.q[:, i]
+        truth[f"qd{i + 1}"] = servo.qd[:, i]
+        truth[f"qdd{i + 1}"] = servo.qdd[:, i]
+        truth[f"tau{i + 1}"] = drive[0, i] * servo.tau_motor[:, i]
+    rows = []
+    for c in range(cycles):
+        lo, hi = c * period, (c + 1) * period
+        inside = (t >= lo - 1e-12) & (t < hi - 1e-12)
+        w = servo.work[inside]
+        row = {"run": run, "cycle": c + 1, "start_host_ms": host_of(lo), "end_host_ms": host_of(hi),
+               "complete_in_log": bool(lo >= log_t[0] and hi <= log_t[-1]), "friction_scale": plan.friction_scale[c]}
+        for i in range(3):
+            row[f"energy_{i + 1}"] = float(w[:, i].sum())
+            row[f"energy_abs_{i + 1}"] = float(np.abs(w[:, i]).sum())
+        rows.append(row)
+    header = {"controller": "ACR9640 (simulated)", "session": session, "run": str(run),
+              "started": f"host clock {plan.host_start_ms} ms"}
+    return {"channels": channels, "host_ms": host_ms, "values": values, "header": header, "truth": truth,
+            "cycles": pd.DataFrame(rows), "log_start_host_ms": int(plan.host_start_ms),
+            "first_cycle_host_ms": float(host_of(0.0))}
+
+
+def session_yaml(config: dict, session: str) -> dict:
+    rig = config["rig"]
+    ax = rig["axes"]
+    spec = rig["sessions"][session]
+    return {
+        "trajectory": spec["trajectory"],
+        "alpha": [float(a) for a in spec["alpha"]],
+        "robot": {},
+        "axes": [
+            {"gear_ratio": float(ax["gear_ratio"][i]), "encoder_counts_per_rev": int(ax["encoder_counts_per_rev"][i]),
+             "torque_constant": float(ax["torque_constant"][i]), "continuous_current": float(ax["continuous_current"][i])}
+            for i in range(3)
+        ],
+    }
+
+
+def simulate_session(config: dict, session: str, raw_dir: str | Path, truth_dir: str | Path) -> None:
+    """Simulate every run of ``session`` and write the raw and truth folders (atomically: the
+    folders appear whole or not at all)."""
+    if session not in config["rig"]["sessions"]:
+        raise KeyError(f"rig.sessions.{session}")
+    raw_dir, truth_dir = Path(raw_dir), Path(truth_dir)
+    if raw_dir.exists() and any(raw_dir.iterdir()) and not (raw_dir / SIMULATED_MARKER).exists():
+        raise FileExistsError(f"{raw_dir}: holds a session the simulator did not write; refusing to replace raw data")
+    raw_dir.parent.mkdir(parents=True, exist_ok=True)
+    truth_dir.parent.mkdir(parents=True, exist_ok=True)
+    n_runs = len(config["rig"]["signal_sets"])
+    with tempfile.TemporaryDirectory(dir=raw_dir.parent, prefix=f".{raw_dir.name}.") as tmp_raw, \
+         tempfile.TemporaryDirectory(dir=truth_dir.parent, prefix=f".{truth_dir.name}.") as tmp_truth:
+        tmp_raw, tmp_truth = Path(tmp_raw), Path(tmp_truth)
+        write_session(tmp_raw, session_yaml(config, session))
+        (tmp_raw / SIMULATED_MARKER).write_text(f"written by pipeline simulate (seed {config['rig']['seed']})\n")
+        truths, cycles, starts = [], [], []
+        for run in range(1, n_runs + 1):
+            out = simulate_run(config, session, run)
+            text = format_log(out["host_ms"], out["channels"], out["values"], out["header"])
+            write_text_atomic(tmp_raw / f"run{run:02d}.csv", text)
+            truths.append(out["truth"])
+            cycles.append(out["cycles"])
+            starts.append({"run": run, "log_start_host_ms": out["log_start_host_ms"],
+                           "first_cycle_host_ms": out["first_cycle_host_ms"]})
+        params = {"session": session, "seed": int(config["rig"]["seed"])}
+        cyc = pd.concat(cycles, ignore_index=True).merge(pd.DataFrame(starts), on="run")
+        write_parquet(pd.concat(truths, ignore_index=True), tmp_truth / "truth.parquet", STAGE, params)
+        write_parquet(cyc, tmp_truth / "cycles.parquet", STAGE, params)
+        for final, tmp in ((raw_dir, tmp_raw), (truth_dir, tmp_truth)):
+            tmp.chmod(0o755)
+            if final.exists():
+                shutil.rmtree(final)
+            tmp.rename(final)
+            tmp.mkdir()  # TemporaryDirectory cleans up a folder of its own name

@@ -1,0 +1,114 @@
+"""``session.yaml``: what the logs of one session were taken with (DESIGN.md).
+
+The architecture (alpha1, alpha2, optional robot overrides), the trajectory name and per axis the
+gear ratio, encoder counts per motor revolution, torque constant and continuous current that
+turn controller units into joint-side SI. The session's name is its folder's name.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .acrview import LogFormatError, write_text_atomic
+from .config import REPO_ROOT, ConfigError, load_schema, validate_config
+
+SESSION_SCHEMA = REPO_ROOT / "workflow" / "schemas" / "session.schema.yaml"
+SESSION_FILE = "session.yaml"
+
+
+@dataclass(frozen=True)
+class AxisSpec:
+    """Drive train of one axis: joint = motor / gear_ratio."""
+
+    gear_ratio: float
+    encoder_counts_per_rev: int
+    torque_constant: float  # N m / A at the motor
+    continuous_current: float  # A
+    gear_efficiency: float = 1.0
+
+
+@dataclass(frozen=True)
+class Session:
+    name: str
+    folder: Path
+    trajectory: str
+    alpha: tuple[float, float]
+    robot: dict
+    axes: tuple[AxisSpec, AxisSpec, AxisSpec]
+
+    @property
+    def runs(self) -> list[Path]:
+        """The run logs of the session (``run*.csv``), sorted by name."""
+        return sorted(self.folder.glob("run*.csv"))
+
+    def to_dict(self) -> dict:
+        return {
+            "trajectory": self.trajectory,
+            "alpha": [float(a) for a in self.alpha],
+            "robot": self.robot,
+            "axes": [dict(vars(ax)) for ax in self.axes],
+        }
+
+    def robot_config(self, config_robot: dict) -> dict:
+        """The config's robot section with this session's overrides and torsion angles applied."""
+        merged = {**config_robot, **{k: v for k, v in self.robot.items() if k != "masses"}}
+        merged["masses"] = {**config_robot["masses"], **self.robot.get("masses", {})}
+        merged["alpha"] = [float(self.alpha[0]), float(self.alpha[1]), float(config_robot["alpha"][2])]
+        return merged
+
+
+def read_session(folder: str | Path) -> Session:
+    """Read and validate ``folder/session.yaml``; :class:`LogFormatError` naming the field if bad."""
+    folder = Path(folder)
+    path = folder / SESSION_FILE
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            raw = yaml.safe_load(fh)
+    except OSError as exc:
+        raise LogFormatError(path, None, f"cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise LogFormatError(path, None, "not UTF-8 text") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise LogFormatError(path, mark.line + 1 if mark else None, f"not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    if not isinstance(raw, dict):
+        raise LogFormatError(path, None, "session.yaml must be a mapping")
+    try:
+        raw = validate_config(raw, str(path), load_schema(SESSION_SCHEMA))
+    except ConfigError as exc:
+        raise LogFormatError(path, None, str(exc).split(": ", 1)[1]) from None
+    return Session(
+        name=folder.name,
+        folder=folder,
+        trajectory=raw["trajectory"],
+        alpha=(float(raw["alpha"][0]), float(raw["alpha"][1])),
+        robot=raw["robot"],
+        axes=tuple(AxisSpec(**ax) for ax in raw["axes"]),
+    )
+
+
+def write_session(folder: str | Path, session: dict) -> Path:
+    """Write a session.yaml (validated first) into ``folder``."""
+    folder = Path(folder)
+    validate_config(copy.deepcopy(session), str(folder / SESSION_FILE), load_schema(SESSION_SCHEMA))
+    text = yaml.safe_dump(session, sort_keys=False, default_flow_style=None)
+    write_text_atomic(folder / SESSION_FILE, text)
+    return folder / SESSION_FILE
+
+
+def joint_conversion(axes, channel_quantity: str, axis: int) -> float:
+    """Factor from controller units to joint-side SI for one channel (DESIGN.md):
+    counts -> rad: 2 pi / (cpr N); RPM -> rad/s: 2 pi / 60 / N; % -> N m: I_cont Kt N eta / 100."""
+    ax = axes[axis]
+    if channel_quantity == "position":
+        return 2.0 * np.pi / (ax.encoder_counts_per_rev * ax.gear_ratio)
+    if channel_quantity == "velocity":
+        return 2.0 * np.pi / 60.0 / ax.gear_ratio
+    if channel_quantity == "torque":
+        return ax.continuous_current * ax.torque_constant * ax.gear_ratio * ax.gear_efficiency / 100.0
+    raise ValueError(f"unknown quantity {channel_quantity!r}")

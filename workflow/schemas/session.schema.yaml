@@ -1,0 +1,43 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: session.yaml beside the ACR-View logs of one session (simulated or real)
+type: object
+definitions:
+  positive: {type: number, exclusiveMinimum: 0}
+properties:
+  trajectory: {type: string, minLength: 1}
+  alpha:
+    description: torsion angles alpha1, alpha2 [rad] the logs were taken at
+    type: array
+    items: {type: number}
+    minItems: 2
+    maxItems: 2
+  robot:
+    description: optional overrides of the config's robot (a, d, masses, base_inertia)
+    type: object
+    default: {}
+    properties:
+      a: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+      d: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+      masses:
+        type: object
+        additionalProperties: {type: number, minimum: 0}
+        propertyNames: {enum: [mE1, m1, mE2, m2, mE3, mC]}
+      base_inertia: {type: number, minimum: 0}
+    additionalProperties: false
+  axes:
+    description: AXIS0 = joint 1, AXIS1 = joint 2, AXIS2 = joint 3
+    type: array
+    minItems: 3
+    maxItems: 3
+    items:
+      type: object
+      properties:
+        gear_ratio: {$ref: "#/definitions/positive"}
+        encoder_counts_per_rev: {type: integer, minimum: 1}
+        torque_constant: {$ref: "#/definitions/positive", description: "N m / A at the motor"}
+        continuous_current: {$ref: "#/definitions/positive", description: "A"}
+        gear_efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0}
+      required: [gear_ratio, encoder_counts_per_rev, torque_constant, continuous_current]
+      additionalProperties: false
+required: [trajectory, alpha, axes]
+additionalProperties: false
