@@ -1,0 +1,54 @@
+"""The Snakemake workflow's rig part: one simulate job per simulated session, user sessions safe."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    for item in ("Snakefile", "workflow", "config"):
+        src = REPO / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    return tmp_path
+
+
+def _dry_run(workdir):
+    return subprocess.run([sys.executable, "-m", "snakemake", "-n", "--cores", "1", "--quiet", "rules"],
+                          cwd=workdir, capture_output=True, text=True)
+
+
+def test_dry_run_plans_one_simulation_per_session(workdir):
+    proc = _dry_run(workdir)
+    assert proc.returncode == 0, proc.stderr
+    assert "simulate" in proc.stdout and " 2" in proc.stdout.split("simulate", 1)[1].splitlines()[0]
+
+
+def test_a_users_session_folder_is_never_a_simulation_target(workdir):
+    mine = workdir / "data" / "raw" / "mine"
+    mine.mkdir(parents=True)
+    (mine / "session.yaml").write_text("trajectory: table_i\n")
+    proc = _dry_run(workdir)
+    assert proc.returncode == 0, proc.stderr
+    assert " 2" in proc.stdout.split("simulate", 1)[1].splitlines()[0]
+    clash = workdir / "data" / "raw" / "orthogonal"
+    clash.mkdir(parents=True)
+    (clash / "session.yaml").write_text("trajectory: table_i\n")
+    proc = _dry_run(workdir)
+    assert proc.returncode != 0
+    assert "data/raw/orthogonal is a user session" in proc.stdout + proc.stderr
+
+
+def test_a_bad_config_is_refused_before_any_job(workdir):
+    cfg = workdir / "config" / "config.yaml"
+    cfg.write_text(cfg.read_text().replace("mE1: 0.56", "mE1: -0.56"))
+    proc = _dry_run(workdir)
+    assert proc.returncode != 0
+    assert "mE1" in proc.stdout + proc.stderr

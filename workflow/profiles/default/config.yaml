@@ -1,0 +1,3 @@
+cores: 2
+printshellcmds: true
+rerun-incomplete: true

@@ -1,0 +1,45 @@
+# Config validation, session discovery and the input functions of the workflow.
+
+from pathlib import Path
+
+from snakemake.utils import validate
+
+validate(config, schema="../schemas/config.schema.yaml")
+
+RAW = Path("data/raw")
+TRUTH = Path("data/truth")
+SIMULATED_MARKER = ".simulated"
+RUNS = list(range(1, len(config["rig"]["signal_sets"]) + 1))
+SIMULATED = sorted(config["rig"]["sessions"])
+
+
+def user_sessions():
+    """Session folders a user dropped into data/raw (a session.yaml, no simulator marker)."""
+    found = []
+    for yaml_file in sorted(RAW.glob("*/session.yaml")):
+        folder = yaml_file.parent
+        if not (folder / SIMULATED_MARKER).exists():
+            found.append(folder.name)
+    clash = sorted(set(found) & set(SIMULATED))
+    if clash:
+        raise WorkflowError(
+            f"data/raw/{clash[0]} is a user session with the name of a simulated session of "
+            f"config rig.sessions; rename the folder or the simulated session"
+        )
+    return found
+
+
+USER = user_sessions()
+SESSIONS = SIMULATED + USER
+
+
+def raw_files(session):
+    return [f"data/raw/{session}/session.yaml"] + [f"data/raw/{session}/run{r:02d}.csv" for r in RUNS]
+
+
+def get_final_output():
+    out = []
+    for session in SIMULATED:
+        out += raw_files(session)
+        out += [f"data/truth/{session}/truth.parquet", f"data/truth/{session}/cycles.parquet"]
+    return out
