@@ -83,16 +83,17 @@ rig:
   controller:
     # PID per joint with velocity and acceleration feed-forward, tuned from the nominal joint
     # inertia at home (mass matrix diagonal + reflected rotor inertia).
-    bandwidth_hz: 25.0
+    bandwidth_hz: 8.0
     damping: 0.8
-    integral_hz: 2.0
+    integral_hz: 1.0
     velocity_window: 4             # servo ticks of the encoder difference behind "actual velocity"
-    velocity_filter_hz: 200.0      # low-pass of the velocity used by the D term
+    velocity_filter_hz: 30.0       # low-pass of the velocity used by the D term
+    torque_filter_hz: 40.0         # the drive's current loop: low-pass of the torque command
   variation:
     friction_drift: 0.05           # relative random walk of the friction from cycle to cycle
     start_jitter: 0.004            # [s] standard deviation of the start time of each move
   noise:
-    torque_percent: 0.3            # [% continuous] standard deviation of the current reading
+    torque_percent: 0.1            # [% continuous] standard deviation of the current reading (12-bit sensing)
   logger:
     interval_ms: [16, 42]          # host polling interval range [ms] (Sec. 4, Table II)
     mean_interval_ms: 30.0         # about 33 records/s
@@ -112,3 +113,11 @@ rig:
   sessions:
     orthogonal: {alpha: [-1.5707963268, 3.1415926536], trajectory: table_i}
     arbitrary: {alpha: [-2.0943951024, 3.6651914292], trajectory: table_i}
+
+signal:
+  # The signal stages (ingest -> resample -> segment -> synchronise -> energy).
+  resample_hz: 200.0               # uniform grid of the resampled signals
+  interpolation: cubic             # linear | pchip | cubic: the least energy error in `pipeline bench signal`
+  max_gap_ms: 100.0                # longer gaps between logged samples are flagged (NaN), not bridged
+  min_quality: 0.8                 # least correlation of a cycle with the planned cycle
+  max_lag_s: 0.5                   # largest clock offset between two runs that synchronise looks for

@@ -97,6 +97,7 @@ class RawLog:
     time_ms: np.ndarray
     values: np.ndarray
     header: dict[str, str] = field(default_factory=dict)
+    lines: dict[str, int] = field(default_factory=dict)  # line of each header key and "channel N"
 
     def to_frame(self) -> pd.DataFrame:
         """Long table: one row per sample and channel (time_ms, axis, quantity, unit, value)."""
@@ -176,6 +177,7 @@ def read_log(path: str | Path) -> RawLog:
     lines = [ln[:-1] if ln.endswith("\r") else ln for ln in lines[:-1]]
 
     header: dict[str, str] = {}
+    where: dict[str, int] = {}
     declared: dict[int, tuple[Channel, int]] = {}
     i = 0
     if not lines or not lines[0].startswith(";") or not _TITLE_RE.match(lines[0][1:].strip()):
@@ -200,9 +202,11 @@ def read_log(path: str | Path) -> RawLog:
                 if ch == channel:
                     raise LogFormatError(path, lineno, f"channel {number} repeats {channel.label} of channel {other} (line {ln})")
             declared[number] = (channel, lineno)
+            where[f"channel {number}"] = lineno
         elif ":" in body:
             key, value = body.split(":", 1)
             header[key.strip()] = value.strip()
+            where[key.strip()] = lineno
         elif body:
             raise LogFormatError(path, lineno, f"header line is neither 'key: value' nor a channel: {body!r}")
         i += 1
@@ -236,7 +240,7 @@ def read_log(path: str | Path) -> RawLog:
             values[r, k] = _number(fields[k + 1], path, lineno, f"channel {k + 1}")
         if r and time_ms[r] <= time_ms[r - 1]:
             raise LogFormatError(path, lineno, f"time {fields[0].strip()} ms is not after {time_ms[r - 1]:g} ms")
-    return RawLog(str(path), channels, time_ms, values, header)
+    return RawLog(str(path), channels, time_ms, values, header, where)
 
 
 def read_session(folder):

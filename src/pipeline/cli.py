@@ -8,6 +8,8 @@ import sys
 from . import __version__
 from .acrview import LogFormatError
 from .config import DEFAULT_CONFIG, ConfigError
+from .signals.segment import SegmentError
+from .signals.synchronise import SyncError
 
 
 def _grid(text: str) -> tuple[int, int]:
@@ -43,6 +45,41 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--raw", required=True, help="output folder of the raw session (data/raw/{session})")
     sim.add_argument("--truth", required=True, help="output folder of the ground truth (data/truth/{session})")
 
+    ing = sub.add_parser("ingest", help="one log -> joint-side SI samples (parsed.parquet)")
+    ing.add_argument("--session-dir", required=True, help="the session folder (with session.yaml)")
+    ing.add_argument("--log", required=True, help="the run's log, e.g. data/raw/S/run01.csv")
+    ing.add_argument("--out", required=True)
+
+    res = sub.add_parser("resample", help="parsed samples -> uniform grid (resampled.parquet)")
+    res.add_argument("--config", default=str(DEFAULT_CONFIG))
+    res.add_argument("--in", dest="inp", required=True)
+    res.add_argument("--out", required=True)
+    res.add_argument("--method", choices=["linear", "pchip", "cubic"], default=None, help="default: the config's")
+
+    seg = sub.add_parser("segment", help="resampled run -> cycles (cycles.parquet + cycle_table.parquet)")
+    seg.add_argument("--config", default=str(DEFAULT_CONFIG))
+    seg.add_argument("--session-dir", required=True)
+    seg.add_argument("--in", dest="inp", required=True)
+    seg.add_argument("--out", required=True)
+    seg.add_argument("--cycle-table", required=True)
+
+    syn = sub.add_parser("synchronise", help="all runs of a session -> one cycle clock (synced.parquet)")
+    syn.add_argument("--config", default=str(DEFAULT_CONFIG))
+    syn.add_argument("--session-dir", required=True)
+    syn.add_argument("--interim", required=True, help="data/interim/{session}")
+    syn.add_argument("--out", required=True)
+    syn.add_argument("--offsets", required=True)
+
+    en = sub.add_parser("energy", help="experimental energy per axis and cycle (energy.parquet + power.parquet)")
+    en.add_argument("--session-dir", required=True)
+    en.add_argument("--interim", required=True)
+    en.add_argument("--out", required=True)
+    en.add_argument("--power", required=True)
+
+    bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
+    bs.add_argument("--config", default=str(DEFAULT_CONFIG))
+    bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
+
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
     ins.add_argument("logs", nargs="+", help="log files or session folders")
     return parser
@@ -67,12 +104,37 @@ def main(argv: list[str] | None = None) -> int:
 
             simulate_session(load_config(args.config), args.session, args.raw, args.truth)
             return 0
+        if args.command in ("ingest", "resample", "segment", "synchronise", "energy"):
+            from .signals import stages
+
+            if args.command == "ingest":
+                stages.ingest_stage(args.session_dir, args.log, args.out)
+                return 0
+            from .config import load_config
+
+            if args.command == "energy":
+                stages.energy_stage(args.session_dir, args.interim, args.out, args.power)
+                return 0
+            sig = load_config(args.config)["signal"]
+            if args.command == "resample":
+                stages.resample_stage(args.inp, args.out, sig["resample_hz"], args.method or sig["interpolation"], sig["max_gap_ms"])
+            elif args.command == "segment":
+                stages.segment_stage(load_config(args.config), args.session_dir, args.inp, args.out, args.cycle_table, sig["min_quality"])
+            else:
+                stages.synchronise_stage(load_config(args.config), args.session_dir, args.interim, args.out, args.offsets,
+                                         1.0 / sig["resample_hz"], sig["max_lag_s"])
+            return 0
+        if args.command == "bench" and args.target == "signal":
+            from .bench.signal import run as run_signal
+
+            run_signal(args.config, args.data)
+            return 0
         if args.command == "inspect":
             from .inspect_logs import inspect
 
             inspect(args.logs, sys.stdout)
             return 0
-    except (ConfigError, LogFormatError, FileExistsError) as exc:
+    except (ConfigError, LogFormatError, FileExistsError, SegmentError, SyncError) as exc:
         print(f"pipeline: {exc}", file=sys.stderr)
         return 2
     except KeyError as exc:

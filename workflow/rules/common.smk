@@ -37,9 +37,21 @@ def raw_files(session):
     return [f"data/raw/{session}/session.yaml"] + [f"data/raw/{session}/run{r:02d}.csv" for r in RUNS]
 
 
+def run_names(session):
+    """The runs of a session: simulated ones from the config, a user's from the folder."""
+    if session in SIMULATED:
+        return [f"run{r:02d}" for r in RUNS]
+    return sorted(p.stem for p in (RAW / session).glob("run*.csv"))
+
+
+def run_outputs(session, name):
+    return [f"data/interim/{session}/{run}/{name}" for run in run_names(session)]
+
+
 def get_final_output():
     out = []
     for session in SIMULATED:
-        out += raw_files(session)
         out += [f"data/truth/{session}/truth.parquet", f"data/truth/{session}/cycles.parquet"]
+    for session in SESSIONS:
+        out += [f"data/interim/{session}/synced.parquet", f"data/processed/{session}/energy.parquet"]
     return out

@@ -9,6 +9,11 @@ rule simulate:
         cycles="data/truth/{session}/cycles.parquet",
     wildcard_constraints:
         session="|".join(SIMULATED) if SIMULATED else "(?!)",
+    params:
+        # what the simulation depends on, so that editing it reruns the job
+        rig=lambda wc: {k: v for k, v in config["rig"].items() if k != "sessions"} | {"session": config["rig"]["sessions"][wc.session]},
+        robot=config["robot"],
+        trajectory=lambda wc: config["trajectories"][config["rig"]["sessions"][wc.session]["trajectory"]],
     log:
         "logs/simulate/{session}.log",
     benchmark:

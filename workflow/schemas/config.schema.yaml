@@ -148,7 +148,8 @@ properties:
           integral_hz: {$ref: "#/definitions/nonneg"}
           velocity_window: {type: integer, minimum: 1}
           velocity_filter_hz: {$ref: "#/definitions/positive"}
-        required: [bandwidth_hz, damping, integral_hz, velocity_window, velocity_filter_hz]
+          torque_filter_hz: {$ref: "#/definitions/positive"}
+        required: [bandwidth_hz, damping, integral_hz, velocity_window, velocity_filter_hz, torque_filter_hz]
         additionalProperties: false
       variation:
         type: object
@@ -197,5 +198,15 @@ properties:
           required: [alpha, trajectory]
           additionalProperties: false
     required: [seed, axes, controller, variation, noise, logger, signal_sets, sessions]
+    additionalProperties: false
+  signal:
+    type: object
+    default: {}
+    properties:
+      resample_hz: {type: number, exclusiveMinimum: 0, default: 200.0}
+      interpolation: {enum: [linear, pchip, cubic], default: cubic}
+      max_gap_ms: {type: number, exclusiveMinimum: 0, default: 100.0}
+      min_quality: {type: number, minimum: 0, maximum: 1, default: 0.8}
+      max_lag_s: {type: number, exclusiveMinimum: 0, default: 0.5}
     additionalProperties: false
 required: [robot, trajectories]

@@ -32,7 +32,7 @@ class ServoResult:
 
 @njit(cache=True)
 def _servo_loop(P, drive, cpr, q_ref, qd_ref, qdd_ref, gains, ff_inertia, tau_limit, friction_scale, dt, window,
-                filt, quantize, q0):
+                filt, tfilt, quantize, q0):
     n = q_ref.shape[0]
     q = np.empty((n, 3))
     qd = np.empty((n, 3))
@@ -48,7 +48,7 @@ def _servo_loop(P, drive, cpr, q_ref, qd_ref, qdd_ref, gains, ff_inertia, tau_li
     v = np.zeros(3)
     integ = np.zeros(3)
     vfilt = np.zeros(3)
-    tm = np.empty(3)
+    tm = np.zeros(3)
     for k in range(n):
         for i in range(3):
             dr[2, i] = drive[2, i] * friction_scale[k]
@@ -68,8 +68,8 @@ def _servo_loop(P, drive, cpr, q_ref, qd_ref, qdd_ref, gains, ff_inertia, tau_li
             e = q_ref[k, i] - meas_q
             integ[i] += e * dt
             tj = gains[0, i] * e + gains[1, i] * integ[i] + gains[2, i] * (qd_ref[k, i] - vfilt[i]) + ff_inertia[i] * qdd_ref[k, i]
-            t_m = tj / drive[0, i]
-            tm[i] = min(max(t_m, -tau_limit[i]), tau_limit[i])
+            t_m = min(max(tj / drive[0, i], -tau_limit[i]), tau_limit[i])
+            tm[i] += tfilt * (t_m - tm[i])  # the drive's current loop follows with a low-pass
         # RK4 over the tick with the torque held
         k1v = np.array(joint_acceleration(P, dr, x, v, tm, M, h))
         k1x = v.copy()
@@ -109,12 +109,14 @@ def simulate_servo(
     dt: float,
     window: int,
     filter_hz: float,
+    torque_filter_hz: float,
     quantize: bool,
 ) -> ServoResult:
     """Track the reference (n ticks, starting at rest on q_ref[0]); see :class:`ServoResult`."""
     filt = 1.0 - math.exp(-2.0 * math.pi * filter_hz * dt)
+    tfilt = 1.0 - math.exp(-2.0 * math.pi * torque_filter_hz * dt)
     out = _servo_loop(
         P, drive, cpr.astype(float), q_ref, qd_ref, qdd_ref, gains, ff_inertia, tau_limit, friction_scale,
-        float(dt), int(window), filt, bool(quantize), q_ref[0].copy(),
+        float(dt), int(window), filt, tfilt, bool(quantize), q_ref[0].copy(),
     )
     return ServoResult(*out)

@@ -8,8 +8,9 @@ arbitrary start. Output:
 
 * ``data/raw/{session}/session.yaml`` and ``run{NN}.csv`` (the ACR-View format);
 * ``data/truth/{session}/truth.parquet`` (servo-rate true q, q', q'', joint torque N tau_m, host
-  time) and ``cycles.parquet`` (per run and cycle: true start/end in host time, whether the log
-  holds it whole, true signed and absolute energy per axis), for tests and the report only.
+  time) and ``cycles.parquet`` (per run and cycle: planned start/end in host time, the jitter of
+  its two move starts, whether the log holds it whole, true signed and absolute energy per axis;
+  per run the host time of the log start and of the first cycle), for tests and the report only.
 
 Randomness: one ``numpy.random.Generator`` per run, seeded from (seed, session name, run).
 """
@@ -133,7 +134,7 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
     ctl = rig["controller"]
     servo = simulate_servo(robot.packed(), drive, cpr, q_ref, qd_ref, qdd_ref,
                            gains, ff, tau_limit, plan.friction_scale[cycle_of_tick], dt, ctl["velocity_window"],
-                           ctl["velocity_filter_hz"], quantize)
+                           ctl["velocity_filter_hz"], ctl["torque_filter_hz"], quantize)
 
     # host logger: polls from the log start at uneven integer-ms intervals
     log_t0 = -plan.lead
@@ -170,7 +171,8 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
         inside = (t >= lo - 1e-12) & (t < hi - 1e-12)
         w = servo.work[inside]
         row = {"run": run, "cycle": c + 1, "start_host_ms": host_of(lo), "end_host_ms": host_of(hi),
-               "complete_in_log": bool(lo >= log_t[0] and hi <= log_t[-1]), "friction_scale": plan.friction_scale[c]}
+               "complete_in_log": bool(lo >= log_t[0] and hi <= log_t[-1]), "friction_scale": plan.friction_scale[c],
+               "jitter_out_ms": 1000.0 * plan.move_jitter[c, 0], "jitter_back_ms": 1000.0 * plan.move_jitter[c, 1]}
         for i in range(3):
             row[f"energy_{i + 1}"] = float(w[:, i].sum())
             row[f"energy_abs_{i + 1}"] = float(np.abs(w[:, i]).sum())

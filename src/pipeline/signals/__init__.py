@@ -1,0 +1,1 @@
+"""Signal stages: ingest, resample, segment cycles, synchronise runs, experimental energy."""

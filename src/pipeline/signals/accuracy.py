@@ -1,0 +1,67 @@
+"""Accuracy of the signal stages against a simulated session's ground truth (tests, bench, report).
+
+Only simulated sessions have a truth (``data/truth/{session}``); no stage reads it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..session import read_session
+from .energy import run_energy
+from .ingest import ingest, run_name
+from .resample import resample
+from .segment import segment
+from .synchronise import synchronise
+from .template import planned_joint_motion
+
+
+def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
+    """Run ingest -> resample -> segment -> synchronise -> energy in memory for one session."""
+    session = read_session(raw_dir)
+    sig = config["signal"]
+    step = 1.0 / sig["resample_hz"]
+    _, qd, period = planned_joint_motion(config, session.robot_config(config["robot"]), session.trajectory, step)
+    template = {j + 1: qd[:, j] for j in range(3)}
+    runs, energies = {}, []
+    for log in session.runs:
+        parsed, _ = ingest(session, log)
+        res = resample(parsed, sig["resample_hz"], method, sig["max_gap_ms"])
+        samples, cycles = segment(res, template, period, sig["min_quality"], source=str(log))
+        runs[run_name(log)] = (samples, cycles)
+        energies.append(run_energy(run_name(log), parsed, res, cycles)[0])
+    synced, offsets = synchronise(runs, period, step, sig["max_lag_s"])
+    return {"runs": runs, "energy": pd.concat(energies, ignore_index=True), "offsets": offsets, "synced": synced}
+
+
+def compare_with_truth(result: dict, truth_dir: str | Path) -> dict:
+    """Errors against the truth: energy per (run, cycle, axis, method), cycle starts, run offsets."""
+    truth = pd.read_parquet(Path(truth_dir) / "cycles.parquet")
+    truth["run_name"] = truth["run"].map(lambda r: f"run{r:02d}")
+    starts = []
+    for name, (_, cycles) in result["runs"].items():
+        tr = truth[truth.run_name == name]
+        for c in cycles[cycles.complete].itertuples():
+            i = int(np.argmin(np.abs(tr.start_host_ms.to_numpy() - c.start_ms)))
+            starts.append({"run": name, "cycle": c.cycle, "truth_cycle": int(tr.cycle.iloc[i]),
+                           "start_error_ms": c.start_ms - float(tr.start_host_ms.iloc[i]),
+                           "motion_shift_ms": 0.5 * float(tr.jitter_out_ms.iloc[i] + tr.jitter_back_ms.iloc[i])})
+    starts = pd.DataFrame(starts)
+    energy = result["energy"].merge(starts[["run", "cycle", "truth_cycle"]], on=["run", "cycle"])
+    rows = []
+    for e in energy.itertuples():
+        t = truth[(truth.run_name == e.run) & (truth.cycle == e.truth_cycle)].iloc[0]
+        rows.append({"run": e.run, "cycle": e.cycle, "axis": e.axis, "method": e.method, "energy_abs": e.energy_abs,
+                     "truth_abs": t[f"energy_abs_{e.axis}"], "energy": e.energy, "truth": t[f"energy_{e.axis}"]})
+    energy = pd.DataFrame(rows)
+    energy["rel_error_abs"] = energy.energy_abs / energy.truth_abs - 1.0
+    # synchronisation: the runs' motions (planned cycle starts moved by the jitter of their moves)
+    # should stand on one clock after the offsets: the same bias for every run
+    grouped = starts.groupby("run")
+    off = result["offsets"].set_index("run").offset_s * 1000.0
+    residual = grouped.start_error_ms.mean() + off.reindex(grouped.start_error_ms.mean().index) - grouped.motion_shift_ms.mean()
+    sync_error = residual - residual.mean()
+    return {"energy": energy, "starts": starts, "sync_error_ms": sync_error}

@@ -1,0 +1,47 @@
+"""Ingest: one ACR-View log + session.yaml -> joint-side SI samples (raw host time kept).
+
+Conversions (DESIGN.md): theta = counts / cpr * 2 pi / N, theta' = RPM * 2 pi / 60 / N,
+tau = % / 100 * I_cont * Kt * N * eta. Output columns: ``time_ms`` (host clock, as logged), ``t``
+[s] from the first sample, and one column per channel named ``{quantity}_{joint}``
+(``velocity_2``, ``torque_2``, ...) in rad, rad/s or N m.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pandas as pd
+
+from ..acrview import LogFormatError, read_log
+from ..session import Session, joint_conversion
+
+UNITS = {"position": "rad", "velocity": "rad/s", "torque": "N m"}
+
+
+def run_name(path: str | Path) -> str:
+    """``run03`` from ``.../run03.csv``."""
+    return Path(path).stem
+
+
+def ingest(session: Session, log_path: str | Path) -> tuple[pd.DataFrame, dict]:
+    """Parse and convert one run's log; refuses (LogFormatError) a log that does not belong to
+    the session: a header naming another session or run, or a channel of an axis the session
+    does not describe."""
+    log = read_log(log_path)
+    path = Path(log_path)
+    header_session = log.header.get("session")
+    if header_session is not None and header_session != session.name:
+        raise LogFormatError(path, log.lines.get("session"), f"header names session {header_session!r}, but the log is in session folder {session.name!r}")
+    m = re.fullmatch(r"run0*(\d+)", path.stem)
+    header_run = log.header.get("run")
+    if m and header_run is not None and header_run.strip().isdigit() and int(header_run) != int(m.group(1)):
+        raise LogFormatError(path, log.lines.get("run"), f"header names run {header_run}, but the file is {path.name}")
+    frame = {"time_ms": log.time_ms, "t": (log.time_ms - log.time_ms[0]) / 1000.0}
+    units = {"time_ms": "ms", "t": "s"}
+    for k, ch in enumerate(log.channels):
+        if ch.axis >= len(session.axes):
+            raise LogFormatError(path, log.lines.get(f"channel {k + 1}"), f"channel {k + 1} is {ch.label}, but session.yaml describes {len(session.axes)} axes")
+        frame[ch.name] = log.values[:, k] * joint_conversion(session.axes, ch.quantity, ch.axis)
+        units[ch.name] = UNITS[ch.quantity]
+    return pd.DataFrame(frame), units

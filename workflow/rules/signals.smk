@@ -1,0 +1,113 @@
+# Signal stages: per run ingest -> resample -> segment (one group per session), then per session
+# synchronise and energy.
+
+
+def session_dir(wc):
+    return f"data/raw/{wc.session}"
+
+
+rule ingest:
+    input:
+        log="data/raw/{session}/{run}.csv",
+        session="data/raw/{session}/session.yaml",
+    output:
+        "data/interim/{session}/{run}/parsed.parquet",
+    log:
+        "logs/ingest/{session}/{run}.log",
+    benchmark:
+        "benchmarks/ingest/{session}/{run}.tsv"
+    group:
+        "runs_{session}"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    shell:
+        "pipeline ingest --session-dir data/raw/{wildcards.session} --log {input.log} --out {output} 2> {log}"
+
+
+rule resample:
+    input:
+        "data/interim/{session}/{run}/parsed.parquet",
+    output:
+        "data/interim/{session}/{run}/resampled.parquet",
+    params:
+        signal=config["signal"],
+    log:
+        "logs/resample/{session}/{run}.log",
+    benchmark:
+        "benchmarks/resample/{session}/{run}.tsv"
+    group:
+        "runs_{session}"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    script:
+        "../scripts/resample.py"
+
+
+rule segment:
+    input:
+        resampled="data/interim/{session}/{run}/resampled.parquet",
+        session="data/raw/{session}/session.yaml",
+    output:
+        samples="data/interim/{session}/{run}/cycles.parquet",
+        table="data/interim/{session}/{run}/cycle_table.parquet",
+    params:
+        min_quality=config["signal"]["min_quality"],
+        trajectories=config["trajectories"],
+    log:
+        "logs/segment/{session}/{run}.log",
+    benchmark:
+        "benchmarks/segment/{session}/{run}.tsv"
+    group:
+        "runs_{session}"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    script:
+        "../scripts/segment.py"
+
+
+rule synchronise:
+    input:
+        cycles=lambda wc: run_outputs(wc.session, "cycles.parquet") + run_outputs(wc.session, "cycle_table.parquet"),
+        session="data/raw/{session}/session.yaml",
+    output:
+        synced="data/interim/{session}/synced.parquet",
+        offsets="data/interim/{session}/offsets.parquet",
+    params:
+        signal=config["signal"],
+    log:
+        "logs/synchronise/{session}.log",
+    benchmark:
+        "benchmarks/synchronise/{session}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/synchronise.py"
+
+
+rule energy:
+    input:
+        runs=lambda wc: run_outputs(wc.session, "parsed.parquet") + run_outputs(wc.session, "resampled.parquet")
+        + run_outputs(wc.session, "cycle_table.parquet"),
+        session="data/raw/{session}/session.yaml",
+    output:
+        energy="data/processed/{session}/energy.parquet",
+        power="data/processed/{session}/power.parquet",
+    log:
+        "logs/energy/{session}.log",
+    benchmark:
+        "benchmarks/energy/{session}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "pipeline energy --session-dir data/raw/{wildcards.session} --interim data/interim/{wildcards.session} "
+        "--out {output.energy} --power {output.power} 2> {log}"
