@@ -2,10 +2,6 @@
 # synchronise and energy.
 
 
-def session_dir(wc):
-    return f"data/raw/{wc.session}"
-
-
 rule ingest:
     input:
         log="data/raw/{session}/{run}.csv",
