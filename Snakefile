@@ -12,6 +12,7 @@ configfile: "config/config.yaml"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/signals.smk"
+include: "workflow/rules/analysis.smk"
 
 
 rule all:

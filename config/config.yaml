@@ -61,6 +61,17 @@ sweep:
   alpha2: [-3.1415926536, 3.1415926536]
   grid: [100, 100]
   objective: absolute              # absolute | signed | motoring
+  cells: 4                         # DE also from each of the cells x cells parts of the domain (Fig. 18: 16)
+  de:                              # scipy.optimize.differential_evolution, vectorized=True
+    seed: 7741
+    popsize: 20
+    maxiter: 300
+    tol: 1.0e-7
+    mutation: [0.5, 1.0]
+    recombination: 0.7
+    penalty: 1.0e6                 # objective of an infeasible architecture [J]
+  # Table VI: the two fixed architectures compared (alpha1, alpha2) [rad]
+  compare: [[-1.78, 3.49], [3.49, 1.78]]
 
 rig:
   # The simulated rig (pipeline simulate): the robot's rigid-body model plus a drive train,

@@ -76,6 +76,23 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("--out", required=True)
     en.add_argument("--power", required=True)
 
+    mo = sub.add_parser("model", help="analytic curves of a session's motion (model.parquet)")
+    mo.add_argument("--config", default=str(DEFAULT_CONFIG))
+    mo.add_argument("--session-dir", required=True)
+    mo.add_argument("--out", required=True)
+
+    va = sub.add_parser("validate", help="MSE between model and experiment (validation.parquet)")
+    va.add_argument("--model", required=True)
+    va.add_argument("--synced", required=True)
+    va.add_argument("--power", required=True)
+    va.add_argument("--out", required=True)
+
+    sw = sub.add_parser("sweep", help="energy landscape and DE optimum over (alpha1, alpha2) for one trajectory")
+    sw.add_argument("--config", default=str(DEFAULT_CONFIG))
+    sw.add_argument("--trajectory", required=True)
+    sw.add_argument("--landscape", required=True)
+    sw.add_argument("--de", required=True)
+
     bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
     bs.add_argument("--config", default=str(DEFAULT_CONFIG))
     bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
@@ -123,6 +140,17 @@ def main(argv: list[str] | None = None) -> int:
             else:
                 stages.synchronise_stage(load_config(args.config), args.session_dir, args.interim, args.out, args.offsets,
                                          1.0 / sig["resample_hz"], sig["max_lag_s"])
+            return 0
+        if args.command in ("model", "validate", "sweep"):
+            from . import stages
+            from .config import load_config
+
+            if args.command == "model":
+                stages.model_stage(load_config(args.config), args.session_dir, args.out)
+            elif args.command == "validate":
+                stages.validate_stage(args.model, args.synced, args.power, args.out)
+            else:
+                stages.sweep_stage(load_config(args.config), args.trajectory, args.landscape, args.de)
             return 0
         if args.command == "bench" and args.target == "signal":
             from .bench.signal import run as run_signal

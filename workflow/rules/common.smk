@@ -53,5 +53,7 @@ def get_final_output():
     for session in SIMULATED:
         out += [f"data/truth/{session}/truth.parquet", f"data/truth/{session}/cycles.parquet"]
     for session in SESSIONS:
-        out += [f"data/interim/{session}/synced.parquet", f"data/processed/{session}/energy.parquet"]
+        out += [f"data/processed/{session}/energy.parquet", f"data/processed/{session}/validation.parquet"]
+    for trajectory in config["trajectories"]:
+        out += [f"data/processed/sweep/{trajectory}/landscape.parquet", f"data/processed/sweep/{trajectory}/de.parquet"]
     return out

@@ -1,0 +1,129 @@
+"""The architecture sweep (Sec. 7, 8.3, Algorithm 3): the energy landscape over (alpha1, alpha2)
+and the architecture that spends the least on a trajectory, by differential evolution.
+
+COMPUTED_ENERGY(alpha1, alpha2) is the cycle energy of the task path for that architecture with
+its best IK branch (the objective: absolute, signed or motoring energy); architectures that cannot
+follow the path (unreachable point, branch jump, singularity) are infeasible: masked in the
+landscape and given a penalty in the search. :func:`scipy.optimize.differential_evolution` runs
+with ``vectorized=True``, each generation one call of the compiled sweep kernel, over the whole
+domain and from each of the 4 x 4 cells of it (Fig. 18's sixteen starting regions).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from .model import Robot
+from .model.sweep_kernel import sweep_energy
+from .trajectory import TaskTrajectory
+
+OBJECTIVES = ("absolute", "signed", "motoring")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Best-branch energy (NaN if infeasible), that branch, and every branch's total."""
+
+    energy: np.ndarray
+    branch: np.ndarray
+    feasible: np.ndarray
+    per_axis: np.ndarray  # (..., 3) absolute energy per axis of the best branch
+
+
+class ComputedEnergy:
+    """COMPUTED_ENERGY of Algorithm 3 for one trajectory, vectorised over architectures."""
+
+    def __init__(self, robot: Robot, traj: TaskTrajectory, objective: str = "absolute",
+                 max_step: float = 0.25, min_condition: float = 1e-3):
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        self.robot, self.traj, self.objective = robot, traj, objective
+        self.max_step, self.min_condition = max_step, min_condition
+        self.evaluations = 0
+
+    def __call__(self, alpha1, alpha2) -> Evaluation:
+        a1, a2 = np.broadcast_arrays(np.asarray(alpha1, float), np.asarray(alpha2, float))
+        res = sweep_energy(self.robot.with_alpha(a1, a2), self.traj.t, self.traj.p, self.traj.v, self.traj.a,
+                           self.max_step, self.min_condition)
+        self.evaluations += a1.size
+        per_branch = getattr(res.energy, self.objective).sum(-1)  # (..., 4)
+        masked = np.where(res.feasible, per_branch, np.inf)
+        branch = np.argmin(masked, axis=-1)
+        best = np.take_along_axis(masked, branch[..., None], -1)[..., 0]
+        feasible = np.isfinite(best)
+        per_axis = np.take_along_axis(res.energy.absolute, branch[..., None, None], -2)[..., 0, :]
+        return Evaluation(np.where(feasible, best, np.nan), np.where(feasible, branch, -1), feasible, per_axis)
+
+
+def landscape(energy: ComputedEnergy, alpha1: tuple[float, float], alpha2: tuple[float, float], grid: tuple[int, int]):
+    """The energy over a grid of the domain (Fig. 17): (a1 (G1,), a2 (G2,), Evaluation (G1, G2))."""
+    a1 = np.linspace(*alpha1, grid[0])
+    a2 = np.linspace(*alpha2, grid[1])
+    A1, A2 = np.meshgrid(a1, a2, indexing="ij")
+    return a1, a2, energy(A1, A2)
+
+
+def octant_cells(alpha1, alpha2, n: int = 4) -> list[tuple[str, tuple[float, float], tuple[float, float]]]:
+    """The n x n cells of the domain (Fig. 18's sixteen combinations for n = 4)."""
+    e1 = np.linspace(*alpha1, n + 1)
+    e2 = np.linspace(*alpha2, n + 1)
+    return [(f"cell {i + 1},{j + 1}", (e1[i], e1[i + 1]), (e2[j], e2[j + 1])) for i in range(n) for j in range(n)]
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    start: str
+    alpha1: float
+    alpha2: float
+    energy: float
+    branch: int
+    feasible: bool
+    generations: int
+    evaluations: int
+    seconds: float
+    bounds: tuple[tuple[float, float], tuple[float, float]]
+
+
+def search(energy: ComputedEnergy, bounds, settings: dict, rng: np.random.Generator, start: str = "domain",
+           progress: Callable[[str], None] | None = None) -> SearchResult:
+    """Differential evolution over ``bounds`` ((lo1, hi1), (lo2, hi2)), vectorised."""
+    evaluated: list[float] = []
+    penalty = float(settings.get("penalty", 1e6))
+
+    def objective(x):
+        x = np.asarray(x, float)
+        e = energy(x[0], x[1]).energy
+        return np.where(np.isfinite(e), e, penalty)
+
+    generation = [0]
+
+    def callback(intermediate_result):
+        generation[0] += 1
+        if progress is not None:
+            progress(f"{start}: generation {generation[0]}, best energy {intermediate_result.fun:.6g} J at "
+                     f"alpha = ({intermediate_result.x[0]:.5f}, {intermediate_result.x[1]:.5f})")
+
+    n0 = energy.evaluations
+    t0 = time.perf_counter()
+    res = differential_evolution(
+        objective, bounds=list(bounds), strategy=settings.get("strategy", "best1bin"), maxiter=int(settings["maxiter"]),
+        popsize=int(settings["popsize"]), tol=float(settings["tol"]), mutation=tuple(settings["mutation"]),
+        recombination=float(settings["recombination"]), rng=rng, polish=False, vectorized=True,
+        updating="deferred", callback=callback,
+    )
+    seconds = time.perf_counter() - t0
+    final = energy(res.x[0], res.x[1])
+    evaluated.append(float(res.fun))
+    return SearchResult(start, float(res.x[0]), float(res.x[1]), float(final.energy), int(final.branch),
+                        bool(final.feasible), generation[0], energy.evaluations - n0, seconds,
+                        (tuple(bounds[0]), tuple(bounds[1])))
+
+
+def percentage_difference(e_a: float, e_b: float) -> float:
+    """Table VI: how much more architecture b spends than a, in % of a."""
+    return 100.0 * (e_b - e_a) / e_a

@@ -1,0 +1,46 @@
+"""The validate stage: how well the analytic model explains the measurement (Sec. 8.2, Fig. 12-13).
+
+On the session's cycle clock: the mean-squared error between the analytic and the experimental
+(mean-cycle) joint velocity of every axis [rad^2/s^2] (the paper: 0.34 for theta'2, 0.1 for
+theta'3), and between the cumulative signed and absolute axis energies [J^2] (the paper: 1e-5 for
+axis 2), with the relative error of the cycle's absolute energy.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+
+def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -> np.ndarray:
+    """Mean over the cycles of one axis' curve, interpolated on ``phase``."""
+    rows = []
+    for _, c in curves[curves.axis == axis].groupby(["run", "cycle"]):
+        rows.append(np.interp(phase, c.phase.to_numpy(), c[value].to_numpy()))
+    return np.mean(rows, axis=0) if rows else np.full(phase.size, np.nan)
+
+
+def validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    mean = synced[synced.cycle == 0]
+    for axis in (1, 2, 3):
+        v = mean[mean.signal == f"velocity_{axis}"].sort_values("phase")
+        if len(v):
+            ph = v.phase.to_numpy()
+            v_model = np.interp(ph, model.phase, model[f"qd_{axis}"])
+            rows.append({"axis": axis, "quantity": "velocity", "mse": float(np.mean((v.value.to_numpy() - v_model) ** 2)),
+                         "unit": "rad^2/s^2", "experiment_total": np.nan, "model_total": np.nan, "rel_error": np.nan})
+        if (power.axis == axis).any():
+            ph = model.phase.to_numpy()
+            ph = ph[ph <= power[power.axis == axis].groupby(["run", "cycle"]).phase.max().min()]
+            for value, col in (("energy", f"energy_{axis}"), ("energy_abs", f"energy_abs_{axis}")):
+                exp = mean_cycle(power, value, ph, axis)
+                mod = model[col].to_numpy()[: ph.size]
+                totals = power[power.axis == axis].groupby(["run", "cycle"])[value].max() if value == "energy_abs" \
+                    else power[power.axis == axis].groupby(["run", "cycle"])[value].last()
+                exp_total = float(totals.mean())
+                mod_total = float(model[col].iloc[-1])
+                rows.append({"axis": axis, "quantity": value, "mse": float(np.mean((exp - mod) ** 2)), "unit": "J^2",
+                             "experiment_total": exp_total, "model_total": mod_total,
+                             "rel_error": (exp_total - mod_total) / mod_total if mod_total else np.nan})
+    return pd.DataFrame(rows)

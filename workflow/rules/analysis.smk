@@ -1,0 +1,64 @@
+# Analytic model, validation and the architecture sweep.
+
+
+rule model:
+    input:
+        session="data/raw/{session}/session.yaml",
+    output:
+        "data/processed/{session}/model.parquet",
+    params:
+        robot=config["robot"],
+        trajectories=config["trajectories"],
+        signal=config["signal"],
+    log:
+        "logs/model/{session}.log",
+    benchmark:
+        "benchmarks/model/{session}.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    script:
+        "../scripts/model.py"
+
+
+rule validate:
+    input:
+        model="data/processed/{session}/model.parquet",
+        synced="data/interim/{session}/synced.parquet",
+        power="data/processed/{session}/power.parquet",
+    output:
+        "data/processed/{session}/validation.parquet",
+    log:
+        "logs/validate/{session}.log",
+    benchmark:
+        "benchmarks/validate/{session}.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    shell:
+        "pipeline validate --model {input.model} --synced {input.synced} --power {input.power} --out {output} 2> {log}"
+
+
+rule sweep:
+    output:
+        landscape="data/processed/sweep/{trajectory}/landscape.parquet",
+        de="data/processed/sweep/{trajectory}/de.parquet",
+    params:
+        robot=config["robot"],
+        trajectory=lambda wc: config["trajectories"][wc.trajectory],
+        sweep=config["sweep"],
+        path=config["path"],
+    wildcard_constraints:
+        trajectory="|".join(config["trajectories"]),
+    log:
+        "logs/sweep/{trajectory}.log",
+    benchmark:
+        "benchmarks/sweep/{trajectory}.tsv"
+    threads: 2
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/sweep.py"
