@@ -93,6 +93,13 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--landscape", required=True)
     sw.add_argument("--de", required=True)
 
+    rp = sub.add_parser("report", help="the HTML report (reports/index.html)")
+    rp.add_argument("--config", default=str(DEFAULT_CONFIG))
+    rp.add_argument("--data", default="data")
+    rp.add_argument("--sessions", nargs="+", required=True)
+    rp.add_argument("--out", default="reports/index.html")
+    rp.add_argument("--figures", default="reports/figures")
+
     bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
     bs.add_argument("--config", default=str(DEFAULT_CONFIG))
     bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
@@ -151,6 +158,13 @@ def main(argv: list[str] | None = None) -> int:
                 stages.validate_stage(args.model, args.synced, args.power, args.out)
             else:
                 stages.sweep_stage(load_config(args.config), args.trajectory, args.landscape, args.de)
+            return 0
+        if args.command == "report":
+            from .config import load_config
+            from .report.stage import report_stage
+
+            cfg = load_config(args.config)
+            report_stage(cfg, args.sessions, list(cfg["trajectories"]), args.data, args.out, args.figures)
             return 0
         if args.command == "bench" and args.target == "signal":
             from .bench.signal import run as run_signal

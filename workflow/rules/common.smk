@@ -33,6 +33,15 @@ USER = user_sessions()
 SESSIONS = SIMULATED + USER
 
 
+def report_figures():
+    from pipeline.report.build import figure_names
+
+    return figure_names(SESSIONS, list(config["trajectories"]))
+
+
+REPORT_FIGURES = report_figures()
+
+
 def raw_files(session):
     return [f"data/raw/{session}/session.yaml"] + [f"data/raw/{session}/run{r:02d}.csv" for r in RUNS]
 
@@ -49,7 +58,7 @@ def run_outputs(session, name):
 
 
 def get_final_output():
-    out = []
+    out = ["reports/index.html"]
     for session in SIMULATED:
         out += [f"data/truth/{session}/truth.parquet", f"data/truth/{session}/cycles.parquet"]
     for session in SESSIONS:

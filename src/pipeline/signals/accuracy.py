@@ -65,3 +65,20 @@ def compare_with_truth(result: dict, truth_dir: str | Path) -> dict:
     residual = grouped.start_error_ms.mean() + off.reindex(grouped.start_error_ms.mean().index) - grouped.motion_shift_ms.mean()
     sync_error = residual - residual.mean()
     return {"energy": energy, "starts": starts, "sync_error_ms": sync_error}
+
+
+def accuracy_from_outputs(interim: str | Path, processed: str | Path, truth_dir: str | Path) -> dict:
+    """The report's accuracy figures from a session's stage outputs and its truth."""
+    interim, processed = Path(interim), Path(processed)
+    runs = {d.name: (None, pd.read_parquet(d / "cycle_table.parquet")) for d in sorted(interim.iterdir())
+            if d.is_dir() and (d / "cycle_table.parquet").exists()}
+    result = {"runs": runs, "energy": pd.read_parquet(processed / "energy.parquet"),
+              "offsets": pd.read_parquet(interim / "offsets.parquet")}
+    cmp = compare_with_truth(result, truth_dir)
+    e = cmp["energy"][cmp["energy"].method == "resampled"]
+    return {
+        "start_ms": float(cmp["starts"].start_error_ms.abs().max()),
+        "sync_ms": float(cmp["sync_error_ms"].abs().max()),
+        "max_rel": [float(e[e.axis == a].rel_error_abs.abs().max()) for a in (1, 2, 3)],
+        "mean_rel": [float(e[e.axis == a].rel_error_abs.mean()) for a in (1, 2, 3)],
+    }

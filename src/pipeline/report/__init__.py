@@ -1,0 +1,1 @@
+"""The HTML report (Jinja2 template, matplotlib figures embedded)."""

@@ -1,0 +1,146 @@
+"""The report stage: ``reports/index.html``, self-contained (figures embedded as data URIs), Jinja2.
+
+Sections: setup; per session Table V, raw and per-cycle curves (Fig. 4/5), model against
+experiment with MSE (Fig. 12/13); the two fixed architectures (Table VI, Fig. 14-16); per trajectory
+the landscape with the DE optima (Fig. 17/18) and the optimum table beside the paper's values;
+accuracy against the rig's truth where a truth exists; versions and config.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import platform
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+from jinja2 import Environment, PackageLoader, select_autoescape
+
+from ..model import Robot
+from ..parquet import read_metadata
+from ..sweep import ComputedEnergy
+from ..trajectory import build_trajectory
+from ..analytic import model_curves
+from . import figures as F
+
+PAPER = {
+    "optimum": {"table_i": {"alpha1": -1.3925, "alpha2": 3.0287, "seconds": 7741.8},
+                "pick_and_place": {"alpha1": -1.4302, "alpha2": 3.3581, "seconds": 14134.1}},
+    "mse": {"velocity_2": 0.34, "velocity_3": 0.1, "energy_2": 1e-5},
+    "table_vi_percent": 7.5,
+}
+PACKAGES = ("r3energy", "numpy", "scipy", "pandas", "pyarrow", "numba", "matplotlib", "jinja2", "snakemake")
+
+
+def _version(name: str) -> str:
+    try:
+        return version(name)
+    except PackageNotFoundError:
+        return "not installed"
+
+
+def _img(path: Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()
+
+
+def figure_names(sessions: list[str], trajectories: list[str]) -> list[str]:
+    """Every figure file the report writes (the rule's outputs)."""
+    names = []
+    for s in sessions:
+        names += [f"raw_{s}.png", f"cycles_{s}.png", f"fig12_{s}.png", f"fig13_{s}.png"]
+    names += ["fig14.png", "fig15.png", "fig16.png"]
+    names += [f"fig17_{t}.png" for t in trajectories]
+    return names
+
+
+def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
+    e = energy[energy.method == "resampled"]
+    rows = []
+    for (run, cycle), g in e.groupby(["run", "cycle"]):
+        row = {"run": run, "cycle": int(cycle)}
+        for r in g.itertuples():
+            row[f"E{r.axis}"] = r.energy_abs
+            row[f"P{r.axis}"] = r.energy_abs / period
+        raw = energy[(energy.method == "eq17_raw") & (energy.run == run) & (energy.cycle == cycle)]
+        row["raw"] = {int(r.axis): r.energy_abs for r in raw.itertuples()}
+        rows.append(row)
+    return rows
+
+
+def build_report(config: dict, sessions: list[str], trajectories: list[str], data: Path, out_html: Path, fig_dir: Path,
+                 accuracy: dict[str, dict] | None = None) -> None:
+    data = Path(data)
+    fig_dir = Path(fig_dir)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    env = Environment(loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"]))
+    ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
+    robot = Robot.from_config(config["robot"])
+    step = 1.0 / config["signal"]["resample_hz"]
+    for s in sessions:
+        proc = data / "processed" / s
+        interim = data / "interim" / s
+        energy = pd.read_parquet(proc / "energy.parquet")
+        power = pd.read_parquet(proc / "power.parquet")
+        model = pd.read_parquet(proc / "model.parquet")
+        validation = pd.read_parquet(proc / "validation.parquet")
+        synced = pd.read_parquet(interim / "synced.parquet")
+        meta = read_metadata(proc / "model.parquet")["params"]
+        period = float(config["trajectories"][meta["trajectory"]]["cycle"])
+        runs = sorted(p.name for p in interim.iterdir() if p.is_dir())
+        show = next((r for r in runs if "velocity_2" in pd.read_parquet(interim / r / "parsed.parquet").columns), runs[0])
+        parsed = pd.read_parquet(interim / show / "parsed.parquet")
+        table = pd.read_parquet(interim / show / "cycle_table.parquet")
+        vel_mse = {int(r.axis): r.mse for r in validation[validation.quantity == "velocity"].itertuples()}
+        en_mse = {r.quantity: r.mse for r in validation[(validation.axis == 2) & (validation.quantity != "velocity")].itertuples()}
+        F.save(F.raw_run(parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2"), fig_dir / f"raw_{s}.png")
+        F.save(F.cycles_overlay(synced, show, 2, f"{s}: {show} on the cycle clock"), fig_dir / f"cycles_{s}.png")
+        F.save(F.model_vs_experiment_velocity(model, synced, vel_mse, f"{s}: Fig. 12"), fig_dir / f"fig12_{s}.png")
+        F.save(F.model_vs_experiment_energy(model, power, en_mse, 2, f"{s}: Fig. 13"), fig_dir / f"fig13_{s}.png")
+        ctx["sessions"].append({
+            "name": s, "trajectory": meta["trajectory"], "alpha": meta["alpha"], "runs": runs, "shown_run": show,
+            "table_v": _table_v(energy, period), "validation": validation.to_dict("records"),
+            "figs": {k: _img(fig_dir / f"{k}_{s}.png") for k in ("raw", "cycles", "fig12", "fig13")},
+        })
+    # Table VI architectures on the Table I trajectory (Fig. 14-16)
+    compare = config["sweep"]["compare"]
+    ref_traj = "table_i" if "table_i" in config["trajectories"] else trajectories[0]
+    traj = build_trajectory(ref_traj, config["trajectories"][ref_traj], robot)
+    from ..model.path import follow_path
+
+    curves = {}
+    for a1, a2 in compare:
+        arch = robot.with_alpha(a1, a2)
+        ev = ComputedEnergy(robot, traj, config["sweep"]["objective"], config["path"]["max_step"], config["path"]["min_condition"])(a1, a2)
+        if not ev.feasible:
+            continue
+        res = follow_path(arch, traj.p, traj.v, traj.a, branch=int(ev.branch), max_step=config["path"]["max_step"],
+                          min_condition=config["path"]["min_condition"])
+        curves[f"alpha = ({a1:g}, {a2:g})"] = model_curves(arch, traj.t, res.q, res.qd, res.qdd)
+    for k in ("fig14", "fig15", "fig16"):
+        F.save(F.two_architectures(curves, k), fig_dir / f"{k}.png")
+    ctx["figs"] = {k: _img(fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")}
+    for t in trajectories:
+        sw = data / "processed" / "sweep" / t
+        land = pd.read_parquet(sw / "landscape.parquet")
+        de = pd.read_parquet(sw / "de.parquet")
+        meta = read_metadata(sw / "de.parquet")["params"]
+        F.save(F.landscape(land, de, f"{t}: cycle energy over the architectures"), fig_dir / f"fig17_{t}.png")
+        best = de[de.start == "domain"].iloc[0]
+        ctx["trajectories"].append({
+            "name": t, "kind": config["trajectories"][t]["kind"], "fig17": _img(fig_dir / f"fig17_{t}.png"),
+            "best": best.to_dict(), "cells": de[de.start != "domain"].to_dict("records"),
+            "feasible": float(land.feasible.mean()), "grid": config["sweep"]["grid"], "compare": meta["compare"],
+            "grid_seconds": meta["grid_seconds"], "de_seconds": float(de.seconds.sum()),
+            "paper": PAPER["optimum"].get(t),
+        })
+    ctx["robot"] = config["robot"]
+    ctx["trajectory_specs"] = config["trajectories"]
+    ctx["versions"] = {"python": platform.python_version(), **{p: _version(p) for p in PACKAGES}}
+    ctx["config_yaml"] = yaml.safe_dump(json.loads(json.dumps(config)), sort_keys=False)
+    html = env.get_template("index.html.j2").render(**ctx, fmt=lambda x, n=4: "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}")
+    tmp = Path(out_html).with_name(f".{Path(out_html).name}.tmp")
+    tmp.write_text(html, encoding="utf-8")
+    tmp.replace(out_html)

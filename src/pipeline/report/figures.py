@@ -1,0 +1,144 @@
+"""Figures of the report (matplotlib, Agg): the paper's Fig. 4/5, 12-18 for our data."""
+
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+plt.rcParams.update({"figure.dpi": 100, "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
+                     "svg.hashsalt": "r3energy", "path.simplify": False})
+EXPERIMENT = "tab:green"
+MODEL = "tab:blue"
+
+
+def save(fig, path) -> None:
+    """PNG with no timestamp in its metadata (same data, same bytes)."""
+    fig.savefig(path, format="png", metadata={"Software": None}, bbox_inches="tight")
+    plt.close(fig)
+
+
+def png_bytes(path) -> bytes:
+    with open(path, "rb") as fh:
+        return fh.read()
+
+
+def raw_run(parsed: pd.DataFrame, cycles: pd.DataFrame, axis: int, title: str):
+    """Fig. 4(b)/5: the raw logged velocity and torque of one axis over a run, cycles shaded."""
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 4.2), sharex=True)
+    t = (parsed.time_ms - parsed.time_ms.iloc[0]) / 1000.0
+    t0 = parsed.time_ms.iloc[0]
+    for ax_, col, label in ((a, f"velocity_{axis}", r"$\dot\theta_%d$ [rad/s]" % axis), (b, f"torque_{axis}", r"$\tau_%d$ [N m]" % axis)):
+        if col in parsed:
+            ax_.plot(t, parsed[col], ".", ms=2, color=EXPERIMENT)
+        ax_.set_ylabel(label)
+        for c in cycles.itertuples():
+            ax_.axvspan((c.start_ms - t0) / 1000, (c.end_ms - t0) / 1000, color="0.85" if c.cycle % 2 else "0.95", zorder=0)
+    b.set_xlabel("time since the first record [s]")
+    a.set_title(title)
+    return fig
+
+
+def cycles_overlay(synced: pd.DataFrame, run: str, axis: int, title: str):
+    """Per-cycle curves of theta'_i and tau_i on the cycle clock, with the mean cycle."""
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3))
+    for ax_, sig, label in ((axes[0], f"velocity_{axis}", r"$\dot\theta_%d$ [rad/s]" % axis), (axes[1], f"torque_{axis}", r"$\tau_%d$ [N m]" % axis)):
+        rows = synced[(synced.signal == sig) & (synced.run == run)]
+        for _, c in rows.groupby("cycle"):
+            ax_.plot(c.phase, c.value, lw=0.8, alpha=0.7)
+        mean = synced[(synced.signal == sig) & (synced.cycle == 0)]
+        ax_.plot(mean.phase, mean.value, "k--", lw=1, label="mean of all runs")
+        ax_.set_xlabel("cycle time [s]")
+        ax_.set_ylabel(label)
+    axes[0].legend(loc="best", fontsize=7)
+    fig.suptitle(title, y=1.04)
+    return fig
+
+
+def model_vs_experiment_velocity(model: pd.DataFrame, synced: pd.DataFrame, mse: dict, title: str):
+    """Fig. 12: theta'_2 and theta'_3, analytic (blue) and experimental (green)."""
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3))
+    mean = synced[synced.cycle == 0]
+    for ax_, axis in zip(axes, (2, 3)):
+        e = mean[mean.signal == f"velocity_{axis}"]
+        ax_.plot(model.phase, model[f"qd_{axis}"], color=MODEL, label="analytic")
+        ax_.plot(e.phase, e.value, color=EXPERIMENT, lw=1, label="experimental (mean cycle)")
+        ax_.set_title(r"$\dot\theta_%d$, MSE %.3g rad$^2$/s$^2$" % (axis, mse.get(axis, np.nan)))
+        ax_.set_xlabel("cycle time [s]")
+        ax_.set_ylabel("rad/s")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title, y=1.04)
+    return fig
+
+
+def model_vs_experiment_energy(model: pd.DataFrame, power: pd.DataFrame, mse: dict, axis: int, title: str):
+    """Fig. 13: energy and absolute energy of one axis over a cycle, analytic and experimental."""
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3))
+    for ax_, value, col in ((axes[0], "energy", f"energy_{axis}"), (axes[1], "energy_abs", f"energy_abs_{axis}")):
+        ax_.plot(model.phase, model[col], color=MODEL, label="analytic")
+        for _, c in power[power.axis == axis].groupby(["run", "cycle"]):
+            ax_.plot(c.phase, c[value], color=EXPERIMENT, lw=0.6, alpha=0.5)
+        ax_.set_title(f"{'absolute ' if value == 'energy_abs' else ''}energy, axis {axis}, MSE {mse.get(value, np.nan):.3g} J$^2$")
+        ax_.set_xlabel("cycle time [s]")
+        ax_.set_ylabel("J")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title, y=1.04)
+    return fig
+
+
+def two_architectures(curves: dict[str, pd.DataFrame], kind: str):
+    """Fig. 14 (velocity and torque of axes 2, 3), 15 (axis energies) or 16 (total |E|)."""
+    colours = [MODEL, EXPERIMENT]
+    if kind == "fig14":
+        fig, axes = plt.subplots(2, 2, figsize=(8, 5))
+        panels = [("qd_2", r"$\dot\theta_2$ [rad/s]"), ("tau_2", r"$\tau_2$ [N m]"), ("qd_3", r"$\dot\theta_3$ [rad/s]"), ("tau_3", r"$\tau_3$ [N m]")]
+    elif kind == "fig15":
+        fig, axes = plt.subplots(2, 2, figsize=(8, 5))
+        panels = [("energy_2", "energy, axis 2 [J]"), ("energy_abs_2", "|energy|, axis 2 [J]"),
+                  ("energy_3", "energy, axis 3 [J]"), ("energy_abs_3", "|energy|, axis 3 [J]")]
+    else:
+        fig, ax = plt.subplots(figsize=(6, 3))
+        axes = np.array([ax])
+        panels = [("total_abs", "total |energy| [J]")]
+    for ax_, (col, label) in zip(axes.ravel(), panels):
+        for colour, (name, c) in zip(colours, curves.items()):
+            y = c[["energy_abs_1", "energy_abs_2", "energy_abs_3"]].sum(axis=1) if col == "total_abs" else c[col]
+            ax_.plot(c.phase, y, color=colour, label=name)
+        ax_.set_ylabel(label)
+        ax_.set_xlabel("time [s]")
+    axes.ravel()[0].legend(fontsize=7)
+    return fig
+
+
+def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str):
+    """Fig. 17/18: the energy over (alpha1, alpha2), infeasible masked, DE optima marked."""
+    a1 = np.unique(land.alpha1)
+    a2 = np.unique(land.alpha2)
+    E = land.sort_values(["alpha1", "alpha2"]).energy.to_numpy().reshape(a1.size, a2.size)
+    fig, ax = plt.subplots(figsize=(6.2, 5))
+    mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="cycle energy [J]")
+    cells = de[de.start != "domain"]
+    for c in cells.itertuples():
+        ax.add_patch(plt.Rectangle((c.alpha2_lo, c.alpha1_lo), c.alpha2_hi - c.alpha2_lo, c.alpha1_hi - c.alpha1_lo,
+                                   fill=False, lw=0.5, ls=":", color="w"))
+    ax.plot(cells.alpha2, cells.alpha1, "o", mfc="none", mec="w", ms=6, label="DE optimum of each cell")
+    best = de[de.start == "domain"].iloc[0]
+    ax.plot(best.alpha2, best.alpha1, "r*", ms=14, label="DE optimum, whole domain")
+    ax.set_xlabel(r"$\alpha_2$ [rad]")
+    ax.set_ylabel(r"$\alpha_1$ [rad]")
+    ax.set_title(title)
+    ax.legend(loc="lower left", fontsize=7)
+    return fig
+
+
+def to_buffer(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None}, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()

@@ -1,0 +1,27 @@
+# The self-contained HTML report, and its figures for `snakemake --report`.
+
+
+rule report:
+    input:
+        processed=lambda wc: [f"data/processed/{s}/{f}.parquet" for s in SESSIONS for f in ("energy", "power", "model", "validation")],
+        synced=expand("data/interim/{session}/synced.parquet", session=SESSIONS),
+        sweep=expand("data/processed/sweep/{trajectory}/{f}.parquet", trajectory=list(config["trajectories"]), f=("landscape", "de")),
+        truth=expand("data/truth/{session}/cycles.parquet", session=SIMULATED),
+    output:
+        html="reports/index.html",
+        figures=[
+            report(f"reports/figures/{name}", caption="../report/figure.rst", category="Figures")
+            for name in REPORT_FIGURES
+        ],
+    params:
+        sessions=SESSIONS,
+    log:
+        "logs/report.log",
+    benchmark:
+        "benchmarks/report.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/report.py"
