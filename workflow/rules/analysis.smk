@@ -10,6 +10,8 @@ rule model:
         robot=config["robot"],
         trajectories=config["trajectories"],
         signal=config["signal"],
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/model/{session}.log",
     benchmark:
@@ -29,6 +31,8 @@ rule validate:
         power="data/processed/{session}/power.parquet",
     output:
         "data/processed/{session}/validation.parquet",
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/validate/{session}.log",
     benchmark:
@@ -52,6 +56,8 @@ rule sweep:
         path=config["path"],
     wildcard_constraints:
         trajectory="|".join(config["trajectories"]),
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/sweep/{trajectory}.log",
     benchmark:

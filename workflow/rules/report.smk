@@ -15,6 +15,8 @@ rule report:
         ],
     params:
         sessions=SESSIONS,
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/report.log",
     benchmark:

@@ -8,6 +8,8 @@ rule ingest:
         session="data/raw/{session}/session.yaml",
     output:
         "data/interim/{session}/{run}/parsed.parquet",
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/ingest/{session}/{run}.log",
     benchmark:
@@ -29,6 +31,8 @@ rule resample:
         "data/interim/{session}/{run}/resampled.parquet",
     params:
         signal=config["signal"],
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/resample/{session}/{run}.log",
     benchmark:
@@ -53,6 +57,8 @@ rule segment:
     params:
         min_quality=config["signal"]["min_quality"],
         trajectories=config["trajectories"],
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/segment/{session}/{run}.log",
     benchmark:
@@ -76,6 +82,8 @@ rule synchronise:
         offsets="data/interim/{session}/offsets.parquet",
     params:
         signal=config["signal"],
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/synchronise/{session}.log",
     benchmark:
@@ -96,6 +104,8 @@ rule energy:
     output:
         energy="data/processed/{session}/energy.parquet",
         power="data/processed/{session}/power.parquet",
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/energy/{session}.log",
     benchmark:

@@ -14,6 +14,8 @@ rule simulate:
         rig=lambda wc: {k: v for k, v in config["rig"].items() if k != "sessions"} | {"session": config["rig"]["sessions"][wc.session]},
         robot=config["robot"],
         trajectory=lambda wc: config["trajectories"][config["rig"]["sessions"][wc.session]["trajectory"]],
+    conda:
+        "../envs/r3energy.yaml"
     log:
         "logs/simulate/{session}.log",
     benchmark:
