@@ -27,7 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+
+from .errors import LogFormatError
+
+__all__ = ["Channel", "LogFormatError", "RawLog", "format_log", "read_log", "read_session", "write_text_atomic"]
 
 MAX_CHANNELS = 4
 #: quantity -> unit of the channels a log may hold
@@ -39,17 +42,6 @@ LONG = {v: k for k, v in SHORT.items()}
 _CHANNEL_RE = re.compile(r"^channel (\d+):\s*(.*?)\s*$")
 _SIGNAL_RE = re.compile(r"^AXIS(\d+) (actual position|actual velocity|torque) \[([^\]]*)\]$")
 _TITLE_RE = re.compile(r"^ACR-View (\S+) data capture$")
-
-
-class LogFormatError(ValueError):
-    """A raw log or session file that does not follow the format: ``file:line: problem``."""
-
-    def __init__(self, path, line: int | None, problem: str):
-        self.path = str(path)
-        self.line = line
-        self.problem = problem
-        where = f"{self.path}:{line}" if line is not None else self.path
-        super().__init__(f"{where}: {problem}")
 
 
 @dataclass(frozen=True)
@@ -99,8 +91,10 @@ class RawLog:
     header: dict[str, str] = field(default_factory=dict)
     lines: dict[str, int] = field(default_factory=dict)  # line of each header key and "channel N"
 
-    def to_frame(self) -> pd.DataFrame:
-        """Long table: one row per sample and channel (time_ms, axis, quantity, unit, value)."""
+    def to_frame(self):
+        """Long table (pandas): one row per sample and channel (time_ms, axis, quantity, unit, value)."""
+        import pandas as pd
+
         n, k = self.values.shape
         return pd.DataFrame(
             {

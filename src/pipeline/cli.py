@@ -6,10 +6,8 @@ import argparse
 import sys
 
 from . import __version__
-from .acrview import LogFormatError
 from .config import DEFAULT_CONFIG, ConfigError
-from .signals.segment import SegmentError
-from .signals.synchronise import SyncError
+from .errors import LogFormatError, SegmentError, SyncError
 
 
 def _grid(text: str) -> tuple[int, int]:
@@ -55,6 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
     res.add_argument("--in", dest="inp", required=True)
     res.add_argument("--out", required=True)
     res.add_argument("--method", choices=["linear", "pchip", "cubic"], default=None, help="default: the config's")
+    res.add_argument("--rate", type=float, default=None, help="grid rate [Hz] (default: the config's)")
+    res.add_argument("--max-gap-ms", type=float, default=None, help="default: the config's")
 
     seg = sub.add_parser("segment", help="resampled run -> cycles (cycles.parquet + cycle_table.parquet)")
     seg.add_argument("--config", default=str(DEFAULT_CONFIG))
@@ -62,6 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     seg.add_argument("--in", dest="inp", required=True)
     seg.add_argument("--out", required=True)
     seg.add_argument("--cycle-table", required=True)
+    seg.add_argument("--min-quality", type=float, default=None, help="default: the config's")
+    seg.add_argument("--config-json", default=None, help="robot/trajectories/path sections as JSON (rules pass it)")
 
     syn = sub.add_parser("synchronise", help="all runs of a session -> one cycle clock (synced.parquet)")
     syn.add_argument("--config", default=str(DEFAULT_CONFIG))
@@ -92,6 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--trajectory", required=True)
     sw.add_argument("--landscape", required=True)
     sw.add_argument("--de", required=True)
+    sw.add_argument("--timing", default=None, help="JSON file for the wall-clock times")
 
     rp = sub.add_parser("report", help="the HTML report (reports/index.html)")
     rp.add_argument("--config", default=str(DEFAULT_CONFIG))
@@ -139,14 +142,20 @@ def main(argv: list[str] | None = None) -> int:
             if args.command == "energy":
                 stages.energy_stage(args.session_dir, args.interim, args.out, args.power)
                 return 0
-            sig = load_config(args.config)["signal"]
             if args.command == "resample":
-                stages.resample_stage(args.inp, args.out, sig["resample_hz"], args.method or sig["interpolation"], sig["max_gap_ms"])
+                sig = {} if None not in (args.rate, args.method, args.max_gap_ms) else load_config(args.config)["signal"]
+                stages.resample_stage(args.inp, args.out, args.rate or sig["resample_hz"], args.method or sig["interpolation"],
+                                      args.max_gap_ms if args.max_gap_ms is not None else sig["max_gap_ms"])
             elif args.command == "segment":
-                stages.segment_stage(load_config(args.config), args.session_dir, args.inp, args.out, args.cycle_table, sig["min_quality"])
+                import json
+
+                cfg = json.loads(args.config_json) if args.config_json else load_config(args.config)
+                quality = args.min_quality if args.min_quality is not None else cfg["signal"]["min_quality"]
+                stages.segment_stage(cfg, args.session_dir, args.inp, args.out, args.cycle_table, quality)
             else:
-                stages.synchronise_stage(load_config(args.config), args.session_dir, args.interim, args.out, args.offsets,
-                                         1.0 / sig["resample_hz"], sig["max_lag_s"])
+                cfg = load_config(args.config)
+                stages.synchronise_stage(cfg, args.session_dir, args.interim, args.out, args.offsets,
+                                         1.0 / cfg["signal"]["resample_hz"], cfg["signal"]["max_lag_s"])
             return 0
         if args.command in ("model", "validate", "sweep"):
             from . import stages
@@ -157,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
             elif args.command == "validate":
                 stages.validate_stage(args.model, args.synced, args.power, args.out)
             else:
-                stages.sweep_stage(load_config(args.config), args.trajectory, args.landscape, args.de)
+                stages.sweep_stage(load_config(args.config), args.trajectory, args.landscape, args.de, args.timing)
             return 0
         if args.command == "report":
             from .config import load_config

@@ -38,7 +38,8 @@ def validate_stage(model: str, synced: str, power: str, out: str) -> None:
     write_parquet(table, out, "validate", {}, {})
 
 
-def sweep_stage(config: dict, trajectory: str, landscape_out: str, de_out: str, log=sys.stderr) -> None:
+def sweep_stage(config: dict, trajectory: str, landscape_out: str, de_out: str, timing_out: str | None = None,
+                log=sys.stderr) -> None:
     """Landscape, DE over the domain and from each cell, Table VI comparison for one trajectory."""
     sw = config["sweep"]
     robot = Robot.from_config(config["robot"])
@@ -65,17 +66,20 @@ def sweep_stage(config: dict, trajectory: str, landscape_out: str, de_out: str, 
         results.append(res)
         print(f"{name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J, "
               f"branch {res.branch}, {res.generations} generations, {res.seconds:.3f} s", file=log)
-    de = pd.DataFrame([{**{k: v for k, v in vars(r).items() if k != "bounds"},
+    timing = {"grid_seconds": grid_s, "de_seconds": {r.start: r.seconds for r in results}}
+    de = pd.DataFrame([{**{k: v for k, v in vars(r).items() if k not in ("bounds", "seconds")},
                         "alpha1_lo": r.bounds[0][0], "alpha1_hi": r.bounds[0][1],
                         "alpha2_lo": r.bounds[1][0], "alpha2_hi": r.bounds[1][1]} for r in results])
     # Table VI: two fixed architectures
     fixed = sw["compare"]
     ea = energy(*fixed[0])
     eb = energy(*fixed[1])
-    meta = {"trajectory": trajectory, "objective": sw["objective"], "grid_seconds": grid_s,
+    meta = {"trajectory": trajectory, "objective": sw["objective"],
             "compare": {"alpha_a": fixed[0], "alpha_b": fixed[1], "energy_a": float(ea.energy), "energy_b": float(eb.energy),
                         "percent_difference": percentage_difference(float(ea.energy), float(eb.energy))}}
     print("Table VI: " + json.dumps(meta["compare"]), file=log)
     write_parquet(land, landscape_out, "sweep", meta, {"alpha1": "rad", "alpha2": "rad", "energy": "J"})
-    write_parquet(de, de_out, "sweep", meta, {"alpha1": "rad", "alpha2": "rad", "energy": "J", "seconds": "s"})
-    _ = Path
+    write_parquet(de, de_out, "sweep", meta, {"alpha1": "rad", "alpha2": "rad", "energy": "J"})
+    # wall-clock times vary from run to run: kept out of the Parquet files (same config, same bytes)
+    if timing_out is not None:
+        Path(timing_out).write_text(json.dumps(timing, indent=1, sort_keys=True) + "\n")

@@ -49,6 +49,7 @@ rule sweep:
     output:
         landscape="data/processed/sweep/{trajectory}/landscape.parquet",
         de="data/processed/sweep/{trajectory}/de.parquet",
+        timing="data/processed/sweep/{trajectory}/timing.json",
     params:
         robot=config["robot"],
         trajectory=lambda wc: config["trajectories"][wc.trajectory],

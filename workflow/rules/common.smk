@@ -1,5 +1,6 @@
 # Config validation, session discovery and the input functions of the workflow.
 
+import json
 from pathlib import Path
 
 from snakemake.utils import validate

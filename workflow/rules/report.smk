@@ -5,7 +5,7 @@ rule report:
     input:
         processed=lambda wc: [f"data/processed/{s}/{f}.parquet" for s in SESSIONS for f in ("energy", "power", "model", "validation")],
         synced=expand("data/interim/{session}/synced.parquet", session=SESSIONS),
-        sweep=expand("data/processed/sweep/{trajectory}/{f}.parquet", trajectory=list(config["trajectories"]), f=("landscape", "de")),
+        sweep=expand("data/processed/sweep/{trajectory}/{f}", trajectory=list(config["trajectories"]), f=("landscape.parquet", "de.parquet", "timing.json")),
         truth=expand("data/truth/{session}/cycles.parquet", session=SIMULATED),
     output:
         html="reports/index.html",

@@ -30,7 +30,9 @@ rule resample:
     output:
         "data/interim/{session}/{run}/resampled.parquet",
     params:
-        signal=config["signal"],
+        rate=config["signal"]["resample_hz"],
+        method=config["signal"]["interpolation"],
+        max_gap=config["signal"]["max_gap_ms"],
     conda:
         "../envs/r3energy.yaml"
     log:
@@ -43,8 +45,9 @@ rule resample:
     resources:
         mem_mb=500,
         runtime=2,
-    script:
-        "../scripts/resample.py"
+    shell:
+        "pipeline resample --in {input} --out {output} --rate {params.rate} --method {params.method} "
+        "--max-gap-ms {params.max_gap} 2> {log}"
 
 
 rule segment:
@@ -56,7 +59,8 @@ rule segment:
         table="data/interim/{session}/{run}/cycle_table.parquet",
     params:
         min_quality=config["signal"]["min_quality"],
-        trajectories=config["trajectories"],
+        # the sections the cycle template depends on, handed to the command as JSON
+        sections=json.dumps({k: config[k] for k in ("robot", "trajectories", "path", "signal")}, sort_keys=True),
     conda:
         "../envs/r3energy.yaml"
     log:
@@ -69,8 +73,9 @@ rule segment:
     resources:
         mem_mb=500,
         runtime=2,
-    script:
-        "../scripts/segment.py"
+    shell:
+        "pipeline segment --session-dir data/raw/{wildcards.session} --in {input.resampled} --out {output.samples} "
+        "--cycle-table {output.table} --min-quality {params.min_quality} --config-json '{params.sections}' 2> {log}"
 
 
 rule synchronise:

@@ -6,4 +6,11 @@ from pipeline.stages import sweep_stage
 
 log = open(snakemake.log[0], "w")  # noqa: F821
 sys.stderr = log
-sweep_stage(dict(snakemake.config), snakemake.wildcards.trajectory, snakemake.output.landscape, snakemake.output.de, log=log)  # noqa: F821
+sweep_stage(
+    dict(snakemake.config),  # noqa: F821
+    snakemake.wildcards.trajectory,  # noqa: F821
+    snakemake.output.landscape,  # noqa: F821
+    snakemake.output.de,  # noqa: F821
+    snakemake.output.timing,  # noqa: F821
+    log=log,
+)

@@ -128,12 +128,17 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
         de = pd.read_parquet(sw / "de.parquet")
         meta = read_metadata(sw / "de.parquet")["params"]
         F.save(F.landscape(land, de, f"{t}: cycle energy over the architectures"), fig_dir / f"fig17_{t}.png")
-        best = de[de.start == "domain"].iloc[0]
+        best = de[de.start == "domain"].iloc[0].to_dict()
+        timing = json.loads((sw / "timing.json").read_text()) if (sw / "timing.json").exists() else {"de_seconds": {}, "grid_seconds": float("nan")}
+        best["seconds"] = timing["de_seconds"].get("domain", float("nan"))
+        cells = de[de.start != "domain"].to_dict("records")
+        for c in cells:
+            c["seconds"] = timing["de_seconds"].get(c["start"], float("nan"))
         ctx["trajectories"].append({
             "name": t, "kind": config["trajectories"][t]["kind"], "fig17": _img(fig_dir / f"fig17_{t}.png"),
-            "best": best.to_dict(), "cells": de[de.start != "domain"].to_dict("records"),
+            "best": best, "cells": cells,
             "feasible": float(land.feasible.mean()), "grid": config["sweep"]["grid"], "compare": meta["compare"],
-            "grid_seconds": meta["grid_seconds"], "de_seconds": float(de.seconds.sum()),
+            "grid_seconds": timing["grid_seconds"], "de_seconds": float(sum(timing["de_seconds"].values())),
             "paper": PAPER["optimum"].get(t),
         })
     ctx["robot"] = config["robot"]

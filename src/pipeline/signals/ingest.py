@@ -16,7 +16,7 @@ import pandas as pd
 from ..acrview import LogFormatError, read_log
 from ..session import Session, joint_conversion
 
-UNITS = {"position": "rad", "velocity": "rad/s", "torque": "N m"}
+from .stages import UNITS
 
 
 def run_name(path: str | Path) -> str:

@@ -18,9 +18,9 @@ import numpy as np
 import pandas as pd
 from scipy.signal import correlate, find_peaks
 
+from ..errors import SegmentError
 
-class SegmentError(ValueError):
-    """No cycle found in a run (message: one line)."""
+__all__ = ["SegmentError", "normalised_correlation", "parabolic_peak", "segment"]
 
 
 def parabolic_peak(y: np.ndarray, i: int) -> float:

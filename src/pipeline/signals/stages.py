@@ -13,12 +13,9 @@ import pandas as pd
 
 from ..parquet import write_parquet
 from ..session import read_session
-from .energy import run_energy
-from .ingest import UNITS, ingest, run_name
-from .resample import resample
-from .segment import segment
-from .synchronise import synchronise
-from .template import planned_joint_motion
+
+# each stage imports what it needs when it runs: a job starts in a fraction of a second
+UNITS = {"position": "rad", "velocity": "rad/s", "torque": "N m"}
 
 
 def _units(frame: pd.DataFrame) -> dict:
@@ -31,17 +28,24 @@ def _units(frame: pd.DataFrame) -> dict:
 
 
 def ingest_stage(session_dir: str, log: str, out: str) -> None:
+    from .ingest import ingest, run_name
+
     session = read_session(session_dir)
     frame, units = ingest(session, log)
     write_parquet(frame, out, "ingest", {"session": session.name, "run": run_name(log)}, units)
 
 
 def resample_stage(parsed: str, out: str, rate: float, method: str, max_gap_ms: float) -> None:
+    from .resample import resample
+
     frame = resample(pd.read_parquet(parsed), rate, method, max_gap_ms)
     write_parquet(frame, out, "resample", {"rate_hz": rate, "method": method, "max_gap_ms": max_gap_ms}, _units(frame))
 
 
 def segment_stage(config: dict, session_dir: str, resampled: str, out: str, cycle_table: str, min_quality: float) -> None:
+    from .segment import segment
+    from .template import planned_joint_motion
+
     session = read_session(session_dir)
     frame = pd.read_parquet(resampled)
     step = float(frame["time_ms"].diff().median()) / 1000.0
@@ -58,6 +62,8 @@ def _run_dirs(interim: str) -> list[Path]:
 
 
 def synchronise_stage(config: dict, session_dir: str, interim: str, out: str, offsets_out: str, step: float, max_lag: float) -> None:
+    from .synchronise import synchronise
+
     session = read_session(session_dir)
     period = float(config["trajectories"][session.trajectory]["cycle"])
     runs = {d.name: (pd.read_parquet(d / "cycles.parquet"), pd.read_parquet(d / "cycle_table.parquet")) for d in _run_dirs(interim)}
@@ -68,6 +74,8 @@ def synchronise_stage(config: dict, session_dir: str, interim: str, out: str, of
 
 
 def energy_stage(session_dir: str, interim: str, out: str, power_out: str) -> None:
+    from .energy import run_energy
+
     session = read_session(session_dir)
     energies, powers = [], []
     for d in _run_dirs(interim):

@@ -19,11 +19,10 @@ import numpy as np
 import pandas as pd
 from scipy.signal import correlate
 
+from ..errors import SyncError
 from .segment import parabolic_peak
 
-
-class SyncError(ValueError):
-    """Runs that cannot be put on one clock (message: one line)."""
+__all__ = ["SyncError", "circular_lag", "cycle_matrix", "signal_columns", "synchronise"]
 
 
 SIGNAL_COLUMNS = ("position", "velocity", "torque")

@@ -1,0 +1,64 @@
+"""The architecture sweep: DE against an exhaustive 0.5 degree grid, landscape and Table VI."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.config import load_config
+from pipeline.model import Robot
+from pipeline.sweep import ComputedEnergy, landscape, octant_cells, percentage_difference, search
+from pipeline.trajectory import build_trajectory
+
+
+@pytest.fixture(scope="module")
+def setup():
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    # a short trajectory: 60 samples a cycle, so a branch jump is a larger step than at 300
+    traj = build_trajectory("pick_and_place", cfg["trajectories"]["pick_and_place"], robot, samples=60)
+    return cfg, robot, traj
+
+
+def _energy(robot, traj):
+    return ComputedEnergy(robot, traj, max_step=1.0)
+
+
+def test_de_optimum_equals_the_best_point_of_an_exhaustive_half_degree_grid(setup):
+    cfg, robot, traj = setup
+    domain = ((-np.pi, 0.0), (0.0, np.pi))  # a quarter of the full domain keeps the grid to 129,600 points
+    energy = _energy(robot, traj)
+    n = int(round(np.degrees(np.pi) / 0.5)) + 1
+    a1, a2, ev = landscape(energy, domain[0], domain[1], (n, n))
+    assert np.degrees(a1[1] - a1[0]) == pytest.approx(0.5)
+    i, j = np.unravel_index(np.nanargmin(ev.energy), ev.energy.shape)
+    grid_best = ev.energy[i, j]
+    de = search(energy, domain, cfg["sweep"]["de"], np.random.default_rng(3))
+    assert de.feasible
+    assert de.energy == pytest.approx(grid_best, rel=1e-3)
+    assert de.energy <= grid_best * (1 + 1e-3)
+    # the same cell of the domain: the grid's best inside the DE optimum's cell is the global best
+    for name, b1, b2 in octant_cells(*domain, n=4):
+        if b1[0] <= de.alpha1 <= b1[1] and b2[0] <= de.alpha2 <= b2[1]:
+            inside = (a1[:, None] >= b1[0]) & (a1[:, None] <= b1[1]) & (a2[None, :] >= b2[0]) & (a2[None, :] <= b2[1])
+            assert np.nanmin(np.where(inside, ev.energy, np.nan)) == pytest.approx(grid_best, rel=1e-3), name
+            break
+    else:
+        pytest.fail("DE optimum outside the domain")
+
+
+def test_energy_is_the_best_branch_and_infeasible_is_masked(setup):
+    cfg, robot, traj = setup
+    energy = _energy(robot, traj)
+    a1, a2, ev = landscape(energy, (-np.pi, np.pi), (-np.pi, np.pi), (15, 15))
+    assert ev.feasible.any() and (~ev.feasible).any()
+    assert np.isnan(ev.energy[~ev.feasible]).all() and (ev.branch[~ev.feasible] == -1).all()
+    np.testing.assert_allclose(np.nansum(ev.per_axis, -1)[ev.feasible], ev.energy[ev.feasible], rtol=1e-12)
+    assert percentage_difference(10.0, 9.25) == pytest.approx(-7.5)
+
+
+def test_de_is_deterministic_for_a_seed(setup):
+    cfg, robot, traj = setup
+    runs = [search(_energy(robot, traj), ((-np.pi, np.pi), (-np.pi, np.pi)), cfg["sweep"]["de"], np.random.default_rng(11))
+            for _ in range(2)]
+    assert (runs[0].alpha1, runs[0].alpha2, runs[0].energy) == (runs[1].alpha1, runs[1].alpha2, runs[1].energy)
