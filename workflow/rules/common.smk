@@ -1,11 +1,17 @@
 # Config validation, session discovery and the input functions of the workflow.
 
 import json
+import os
+import sys
 from pathlib import Path
 
 from snakemake.utils import validate
 
 validate(config, schema="../schemas/config.schema.yaml")
+
+# shell rules call `pipeline`, installed beside the Python that runs Snakemake (a venv need not
+# be activated)
+os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
 
 RAW = Path("data/raw")
 TRUTH = Path("data/truth")
