@@ -103,9 +103,14 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default="reports/index.html")
     rp.add_argument("--figures", default="reports/figures")
 
+    bench_sub.add_parser("workflow", help="cold and no-op workflow time, DE time, job memory")
+
     bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
     bs.add_argument("--config", default=str(DEFAULT_CONFIG))
     bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
+
+    co = sub.add_parser("compile", help="compile and cache the numba kernels (run once after install)")
+    co.add_argument("--config", default=str(DEFAULT_CONFIG))
 
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
     ins.add_argument("logs", nargs="+", help="log files or session folders")
@@ -175,10 +180,21 @@ def main(argv: list[str] | None = None) -> int:
             cfg = load_config(args.config)
             report_stage(cfg, args.sessions, list(cfg["trajectories"]), args.data, args.out, args.figures)
             return 0
+        if args.command == "bench" and args.target == "workflow":
+            from .bench.workflow import run as run_workflow
+
+            run_workflow()
+            return 0
         if args.command == "bench" and args.target == "signal":
             from .bench.signal import run as run_signal
 
             run_signal(args.config, args.data)
+            return 0
+        if args.command == "compile":
+            from .compile_kernels import compile_all
+            from .config import load_config
+
+            compile_all(load_config(args.config))
             return 0
         if args.command == "inspect":
             from .inspect_logs import inspect

@@ -41,7 +41,7 @@ SESSIONS = SIMULATED + USER
 
 
 def report_figures():
-    from pipeline.report.build import figure_names
+    from pipeline.report.names import figure_names
 
     return figure_names(SESSIONS, list(config["trajectories"]))
 

@@ -25,6 +25,7 @@ from ..sweep import ComputedEnergy
 from ..trajectory import build_trajectory
 from ..analytic import model_curves
 from . import figures as F
+from .names import figure_names  # noqa: F401  (re-exported)
 
 PAPER = {
     "optimum": {"table_i": {"alpha1": -1.3925, "alpha2": 3.0287, "seconds": 7741.8},
@@ -44,16 +45,6 @@ def _version(name: str) -> str:
 
 def _img(path: Path) -> str:
     return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()
-
-
-def figure_names(sessions: list[str], trajectories: list[str]) -> list[str]:
-    """Every figure file the report writes (the rule's outputs)."""
-    names = []
-    for s in sessions:
-        names += [f"raw_{s}.png", f"cycles_{s}.png", f"fig12_{s}.png", f"fig13_{s}.png"]
-    names += ["fig14.png", "fig15.png", "fig16.png"]
-    names += [f"fig17_{t}.png" for t in trajectories]
-    return names
 
 
 def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
