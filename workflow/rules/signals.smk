@@ -1,4 +1,5 @@
-# Signal stages: per run ingest -> resample -> segment (one group per session), then per session
+# Signal stages: per run ingest -> resample -> segment (group "runs": one cluster job per run, or
+# per session with --group-components runs=6), then per session
 # synchronise and energy.
 
 
@@ -15,7 +16,7 @@ rule ingest:
     benchmark:
         "benchmarks/ingest/{session}/{run}.tsv"
     group:
-        "runs_{session}"
+        "runs"
     threads: 1
     resources:
         mem_mb=500,
@@ -40,7 +41,7 @@ rule resample:
     benchmark:
         "benchmarks/resample/{session}/{run}.tsv"
     group:
-        "runs_{session}"
+        "runs"
     threads: 1
     resources:
         mem_mb=500,
@@ -68,7 +69,7 @@ rule segment:
     benchmark:
         "benchmarks/segment/{session}/{run}.tsv"
     group:
-        "runs_{session}"
+        "runs"
     threads: 1
     resources:
         mem_mb=500,
