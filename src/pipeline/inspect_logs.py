@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .acrview import read_log
-from .session import SESSION_FILE, read_session
+from .session import read_session
 
 
 def summary(path: Path) -> str:
@@ -30,4 +30,3 @@ def inspect(targets, out) -> None:
                 out.write("  " + summary(run) + "\n")
         else:
             out.write(summary(target) + "\n")
-    _ = SESSION_FILE

@@ -92,7 +92,6 @@ class SearchResult:
 def search(energy: ComputedEnergy, bounds, settings: dict, rng: np.random.Generator, start: str = "domain",
            progress: Callable[[str], None] | None = None) -> SearchResult:
     """Differential evolution over ``bounds`` ((lo1, hi1), (lo2, hi2)), vectorised."""
-    evaluated: list[float] = []
     penalty = float(settings.get("penalty", 1e6))
 
     def objective(x):
@@ -118,7 +117,6 @@ def search(energy: ComputedEnergy, bounds, settings: dict, rng: np.random.Genera
     )
     seconds = time.perf_counter() - t0
     final = energy(res.x[0], res.x[1])
-    evaluated.append(float(res.fun))
     return SearchResult(start, float(res.x[0]), float(res.x[1]), float(final.energy), int(final.branch),
                         bool(final.feasible), generation[0], energy.evaluations - n0, seconds,
                         (tuple(bounds[0]), tuple(bounds[1])))

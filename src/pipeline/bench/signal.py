@@ -10,7 +10,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from ..config import load_config
@@ -59,5 +58,4 @@ def run(config_path: str, data: str, out=sys.stdout) -> dict:
     best = min(METHODS, key=lambda m: scores[m][1])
     w(f"least mean |error|: {best} ({100 * scores[best][1]:.3f} %); the config uses {config['signal']['interpolation']}\n")
     summary.update({"methods": scores, "eq17_raw": raw, "best": best})
-    _ = np
     return summary

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import _kernels as K
-from ._batching import flatten, unflatten
+from ._batching import flatten
 from .robot import Robot
 
 DEFAULT_MAX_STEP = 0.25  # rad between consecutive samples

@@ -69,7 +69,6 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
     env = Environment(loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"]))
     ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
     robot = Robot.from_config(config["robot"])
-    step = 1.0 / config["signal"]["resample_hz"]
     for s in sessions:
         proc = data / "processed" / s
         interim = data / "interim" / s
