@@ -75,3 +75,12 @@ def test_missing_or_broken_session_file(tmp_path):
     (tmp_path / "session.yaml").write_text("alpha: [1, 2\n")
     with pytest.raises(LogFormatError, match="not valid YAML"):
         read_session(tmp_path)
+
+
+def test_a_trajectory_the_config_lacks_is_named_in_one_line(tmp_path):
+    folder = tmp_path / "s"
+    folder.mkdir()
+    write_session(folder, {**GOOD, "trajectory": "figure_eight"})
+    with pytest.raises(LogFormatError) as info:
+        read_session(folder).check_trajectory({"trajectories": {"table_i": {}, "pick_and_place": {}}})
+    assert "figure_eight" in str(info.value) and "session.yaml" in str(info.value) and "table_i" in str(info.value)

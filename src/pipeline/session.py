@@ -54,6 +54,15 @@ class Session:
             "axes": [dict(vars(ax)) for ax in self.axes],
         }
 
+    def check_trajectory(self, config: dict) -> dict:
+        """The config's spec of this session's trajectory; LogFormatError naming session.yaml if absent."""
+        trajectories = config.get("trajectories", {})
+        if self.trajectory not in trajectories:
+            raise LogFormatError(self.folder / SESSION_FILE, None,
+                                 f"field trajectory: {self.trajectory!r} is not a trajectory of the config "
+                                 f"({', '.join(sorted(trajectories))})")
+        return trajectories[self.trajectory]
+
     def robot_config(self, config_robot: dict) -> dict:
         """The config's robot section with this session's overrides and torsion angles applied."""
         merged = {**config_robot, **{k: v for k, v in self.robot.items() if k != "masses"}}

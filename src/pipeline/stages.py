@@ -26,6 +26,7 @@ def session_robot(config: dict, session_dir: str) -> tuple[Robot, object]:
 
 def model_stage(config: dict, session_dir: str, out: str) -> None:
     robot, session = session_robot(config, session_dir)
+    session.check_trajectory(config)
     step = 1.0 / config["signal"]["resample_hz"]
     phase, q, qd, qdd = planned_motion(config, robot, session.trajectory, step)
     curves = model_curves(robot, phase, q, qd, qdd)

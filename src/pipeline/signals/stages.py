@@ -47,6 +47,7 @@ def segment_stage(config: dict, session_dir: str, resampled: str, out: str, cycl
     from .template import planned_joint_motion
 
     session = read_session(session_dir)
+    session.check_trajectory(config)
     frame = pd.read_parquet(resampled)
     step = float(frame["time_ms"].diff().median()) / 1000.0
     _, qd, period = planned_joint_motion(config, session.robot_config(config["robot"]), session.trajectory, step)
@@ -65,7 +66,7 @@ def synchronise_stage(config: dict, session_dir: str, interim: str, out: str, of
     from .synchronise import synchronise
 
     session = read_session(session_dir)
-    period = float(config["trajectories"][session.trajectory]["cycle"])
+    period = float(session.check_trajectory(config)["cycle"])
     runs = {d.name: (pd.read_parquet(d / "cycles.parquet"), pd.read_parquet(d / "cycle_table.parquet")) for d in _run_dirs(interim)}
     synced, offsets = synchronise(runs, period, step, max_lag, source=str(session_dir))
     params = {"session": session.name, "step_s": step, "max_lag_s": max_lag}
