@@ -46,8 +46,14 @@ def results(config, data):
     return out
 
 
-def test_cycle_boundaries_within_10_ms_of_the_truth(results):
+def test_cycle_boundaries_within_10_ms_of_the_truth(results, data):
     for session, (res, cmp) in results.items():
+        truth = pd.read_parquet(data / "truth" / session / "cycles.parquet")
+        for name, (_, cycles) in res["runs"].items():
+            t = truth[truth.run == int(name[3:])]
+            # the complete cycles are exactly those the log holds whole; no cycle is invented
+            assert int(cycles.complete.sum()) == int(t.complete_in_log.sum()), (session, name)
+            assert len(cycles) <= len(t)
         assert cmp["starts"].start_error_ms.abs().max() <= 10.0, session
         # every run: the complete cycles the log holds are found, none twice
         assert cmp["starts"].groupby("run").truth_cycle.apply(lambda s: s.is_unique).all()

@@ -80,7 +80,7 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
         meta = read_metadata(proc / "model.parquet")["params"]
         period = float(config["trajectories"][meta["trajectory"]]["cycle"])
         runs = sorted(p.name for p in interim.iterdir() if p.is_dir())
-        show = next((r for r in runs if "velocity_2" in pd.read_parquet(interim / r / "parsed.parquet").columns), runs[0])
+        show = next((r for r in runs if {"velocity_2", "torque_2"} <= set(pd.read_parquet(interim / r / "parsed.parquet").columns)), runs[0])
         parsed = pd.read_parquet(interim / show / "parsed.parquet")
         table = pd.read_parquet(interim / show / "cycle_table.parquet")
         vel_mse = {int(r.axis): r.mse for r in validation[validation.quantity == "velocity"].itertuples()}

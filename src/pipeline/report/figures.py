@@ -81,8 +81,8 @@ def model_vs_experiment_energy(model: pd.DataFrame, power: pd.DataFrame, mse: di
     fig, axes = plt.subplots(1, 2, figsize=(8, 3))
     for ax_, value, col in ((axes[0], "energy", f"energy_{axis}"), (axes[1], "energy_abs", f"energy_abs_{axis}")):
         ax_.plot(model.phase, model[col], color=MODEL, label="analytic")
-        for _, c in power[power.axis == axis].groupby(["run", "cycle"]):
-            ax_.plot(c.phase, c[value], color=EXPERIMENT, lw=0.6, alpha=0.5)
+        for k, (_, c) in enumerate(power[power.axis == axis].groupby(["run", "cycle"])):
+            ax_.plot(c.phase, c[value], color=EXPERIMENT, lw=0.6, alpha=0.5, label="experimental (each cycle)" if k == 0 else None)
         ax_.set_title(f"{'absolute ' if value == 'energy_abs' else ''}energy, axis {axis}, MSE {mse.get(value, np.nan):.3g} J$^2$")
         ax_.set_xlabel("cycle time [s]")
         ax_.set_ylabel("J")
@@ -112,6 +112,7 @@ def two_architectures(curves: dict[str, pd.DataFrame], kind: str):
         ax_.set_ylabel(label)
         ax_.set_xlabel("time [s]")
     axes.ravel()[0].legend(fontsize=7)
+    fig.tight_layout()
     return fig
 
 

@@ -85,13 +85,16 @@ def segment(
         k = np.zeros(1)
         slope, intercept = period * 1000.0, starts[0]
     rows = []
-    # an incomplete cycle before the first or after the last complete one, if the log cuts into
-    # its motion (the template's moving part overlaps the logged span)
+    # an incomplete cycle before the first or after the last complete one, where the log holds
+    # part of its motion: the plan moves there and so do the logged velocities
     moving = np.flatnonzero(np.any(np.abs(tmpl) > 1e-9, axis=1))
     move_lo, move_hi = moving[0] * step_ms, moving[-1] * step_ms
+    activity = np.max(np.abs(sig), axis=1)
     for kk in (k[0] - 1, k[-1] + 1):
         s0 = intercept + slope * kk
-        if s0 + move_hi > t_ms[0] and s0 + move_lo < t_ms[-1] and not (s0 >= t_ms[0] and s0 + slope <= t_ms[-1]):
+        lo, hi = max(s0 + move_lo, t_ms[0]), min(s0 + move_hi, t_ms[-1])
+        inside = (t_ms >= lo) & (t_ms <= hi)
+        if hi > lo and inside.any() and activity[inside].max() > 0.1 * activity.max():
             rows.append({"start_ms": s0, "quality": np.nan, "k": kk})
     for s, q, kk in zip(starts, quality, k):
         rows.append({"start_ms": s, "quality": q, "k": kk})
