@@ -123,17 +123,3 @@ class Robot:
         out[..., 18] = self.base_inertia
         out[..., 19] = self.gravity
         return out
-
-    def packed_for(self, ndim_trailing_batch: int) -> np.ndarray:
-        """:meth:`packed` with ``ndim_trailing_batch`` unit axes inserted after the batch axes.
-
-        This makes the robot's batch axes broadcast against the *leading* axes of an argument
-        whose batch part has ``len(shape) + ndim_trailing_batch`` axes.
-        """
-        packed = self.packed()
-        if ndim_trailing_batch < 0:
-            raise ValueError(
-                f"argument has fewer leading axes than the robot batch {self.shape}: "
-                "add axes so that the robot's batch axes come first"
-            )
-        return packed.reshape(self.shape + (1,) * ndim_trailing_batch + (N_PARAMS,))

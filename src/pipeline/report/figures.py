@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import io
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -21,11 +19,6 @@ def save(fig, path) -> None:
     """PNG with no timestamp in its metadata (same data, same bytes)."""
     fig.savefig(path, format="png", metadata={"Software": None}, bbox_inches="tight")
     plt.close(fig)
-
-
-def png_bytes(path) -> bytes:
-    with open(path, "rb") as fh:
-        return fh.read()
 
 
 def raw_run(parsed: pd.DataFrame, cycles: pd.DataFrame, axis: int, title: str):
@@ -136,10 +129,3 @@ def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str):
     ax.set_title(title)
     ax.legend(loc="lower left", fontsize=7)
     return fig
-
-
-def to_buffer(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None}, bbox_inches="tight")
-    plt.close(fig)
-    return buf.getvalue()
