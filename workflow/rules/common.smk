@@ -10,8 +10,8 @@ from snakemake.utils import validate
 validate(config, schema="../schemas/config.schema.yaml")
 
 # shell rules call `pipeline`, installed beside the Python that runs Snakemake (a venv need not
-# be activated)
-os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
+# be activated): that folder goes first on the PATH the jobs inherit
+os.environ.update(PATH=os.pathsep.join([os.path.dirname(sys.executable), os.environ.get("PATH", "")]))
 
 RAW = Path("data/raw")
 TRUTH = Path("data/truth")
