@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import Robot, forward_kinematics, jacobian, jacobian_dot
-from .scurve import Limits, MoveProgram
+from .scurve import Limits, MoveProgram, move_segments
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ def cartesian_scurve(name: str, spec: dict, t: np.ndarray) -> TaskTrajectory:
         raise ValueError(f"trajectory {name!r}: two consecutive waypoints coincide")
     limits = Limits.from_config(spec["limits"])
     # one "axis" = the arc length; moves back to back, each followed by the dwell
-    durations = np.array([MoveProgram(np.zeros(1), np.zeros((1, 1)), np.array([[L]]), limits).move_durations[0, 0] for L in lengths])
+    durations = np.array([move_segments(L, limits)[0].sum() for L in lengths])
     starts = np.concatenate([[0.0], np.cumsum(durations + float(spec["dwell"]))[:-1]])
     if starts[-1] + durations[-1] > t[-1] + 1e-9:
         raise ValueError(
