@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from ..config import load_config
+from ..config import REPO_ROOT, load_config
 from ..model import Robot
 from ..rig.simulate import simulate_run
 
@@ -21,7 +21,7 @@ from ..rig.simulate import simulate_run
 def _pinocchio_loop_seconds_per_tick(config: dict, session: str, ticks: int = 2000) -> float:
     import pinocchio as pin
 
-    sys.path.insert(0, "tests")
+    sys.path.insert(0, str(REPO_ROOT / "tests"))
     try:
         from pinocchio_reference import build_model  # the tests' DH -> Pinocchio builder
     finally:
