@@ -98,28 +98,30 @@ def test_inverse_kinematics_of_unreachable_point_is_all_nan(default_robot):
     assert np.isnan(inverse_kinematics(default_robot, far)).all()
 
 
+def _assert_round_trip(robot: Robot, q: np.ndarray, start_among_branches: bool) -> None:
+    """IK of FK(q) returns branches that all reach the target (1e-9 m), optionally q among them."""
+    target = forward_kinematics(robot, q)
+    Q = inverse_kinematics(robot, target)
+    valid = ~np.isnan(Q[:, 0])
+    assert valid.any()
+    np.testing.assert_allclose(forward_kinematics(robot, Q[valid]), np.broadcast_to(target, (valid.sum(), 3)), atol=1e-9)
+    if start_among_branches:
+        assert np.any(np.max(np.abs(np.angle(np.exp(1j * (Q[valid] - q)))), axis=1) < 1e-6)
+
+
 @pytest.mark.parametrize("alpha1", [0.0, np.pi, -np.pi])
 def test_inverse_kinematics_degenerate_mu1_is_finite_and_exact(rng, alpha1):
     """mu1 = 0: axes 1 and 2 parallel; the quartic degenerates and no division by zero occurs."""
     robot = Robot(a=[0.3, 0.25, 0.2], d=[0.1, 0.05, 0.02], alpha=[alpha1, 0.7, 0.0], link_masses=np.ones(3), origin_masses=np.ones(3))
     with np.errstate(all="raise"):
         for q in rng.uniform(-np.pi, np.pi, (20, 3)):
-            target = forward_kinematics(robot, q)
-            Q = inverse_kinematics(robot, target)
-            valid = ~np.isnan(Q[:, 0])
-            assert valid.any()
-            np.testing.assert_allclose(forward_kinematics(robot, Q[valid]), np.broadcast_to(target, (valid.sum(), 3)), atol=1e-9)
-            assert np.any(np.max(np.abs(np.angle(np.exp(1j * (Q[valid] - q)))), axis=1) < 1e-6)
+            _assert_round_trip(robot, q, start_among_branches=True)
 
 
 def test_inverse_kinematics_degenerate_a1_is_finite_and_exact(rng):
     robot = Robot(a=[0.0, 0.25, 0.2], d=[0.3, 0.05, 0.02], alpha=[-np.pi / 2, 2.5, 0.0], link_masses=np.ones(3), origin_masses=np.ones(3))
     for q in rng.uniform(-np.pi, np.pi, (20, 3)):
-        target = forward_kinematics(robot, q)
-        Q = inverse_kinematics(robot, target)
-        valid = ~np.isnan(Q[:, 0])
-        assert valid.any()
-        np.testing.assert_allclose(forward_kinematics(robot, Q[valid]), np.broadcast_to(target, (valid.sum(), 3)), atol=1e-9)
+        _assert_round_trip(robot, q, start_among_branches=False)
 
 
 def test_inverse_kinematics_vectorises_over_architectures(default_robot, rng):
