@@ -92,12 +92,16 @@ rig:
     gear_efficiency: [0.92, 0.92, 0.92]         # planetary reducers
     torque_limit: [300.0, 300.0, 300.0]         # [% of continuous current]
   controller:
-    # PID per joint with velocity and acceleration feed-forward, tuned from the nominal joint
-    # inertia at home (mass matrix diagonal + reflected rotor inertia).
+    # PID per joint with velocity and acceleration feed-forward. The feedback is tuned at the
+    # lightest joint inertia met on the path (mass matrix diagonal + reflected rotor inertia), the
+    # feed-forward uses the inertia at home. (Tuned at home, the base's loop ran up to the filter
+    # corners where the arm is lighter and rang at 28 Hz on encoder quantisation.)
     bandwidth_hz: 8.0
     damping: 0.8
     integral_hz: 1.0
     velocity_window: 4             # servo ticks of the encoder difference behind "actual velocity"
+                                   # (it lags the torque reading by (4 + 1) / 2 ticks: session.yaml
+                                   # velocity_delay_ms, compensated by resample)
     velocity_filter_hz: 30.0       # low-pass of the velocity used by the D term
     torque_filter_hz: 40.0         # the drive's current loop: low-pass of the torque command
   variation:

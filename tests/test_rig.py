@@ -81,6 +81,22 @@ def test_rig_tracks_the_table_i_motion(config):
     np.testing.assert_allclose(mid[["q1", "q2", "q3"]].mean().to_numpy(), np.add(spec["home"], spec["target"]), atol=2e-3)
 
 
+def test_servo_torque_ripple_above_the_loggers_band_is_small(session_dirs, config):
+    """Tuned at the lightest inertia of the path, no joint loop has a poorly damped mode that turns
+    encoder quantisation into torque ripple faster than a 33 records/s logger can follow (tuned at
+    home, the base's ripple above 15 Hz was 8 % of its RMS torque, peaked at 28 Hz)."""
+    from scipy.signal import welch
+
+    truth = pd.read_parquet(session_dirs / "truth" / "orthogonal" / "truth.parquet")
+    fs = float(config["rig"]["servo_rate"])
+    for run in (1, 2, 3):
+        moving = truth[(truth.run == run) & (truth.t > 0.0) & (truth.t < 45.0)]
+        for j in (1, 2, 3):
+            f, psd = welch(moving[f"tau{j}"].to_numpy(), fs=fs, nperseg=4096)
+            high = psd[f > 15.0].sum() / psd.sum()
+            assert np.sqrt(high) < 0.05, (run, j, np.sqrt(high))
+
+
 def _ideal(config: dict) -> dict:
     cfg = copy.deepcopy(config)
     ax = cfg["rig"]["axes"]

@@ -70,16 +70,19 @@ def test_synchronisation_offsets_within_2_ms_of_the_truth(results):
 
 
 def test_absolute_energy_per_axis_and_cycle_against_the_truth(results):
+    """Issue 4's bound on the default sessions: |E| of every axis in every complete cycle within
+    0.5 % of the rig's truth. The per-cycle error of the base (about 2 J a cycle) and the elbow
+    (0.3 J) is the sensor noise of a 33 records/s logger (standard deviation 0.2-0.3 % a cycle,
+    `pipeline bench signal`), so the bound holds with little margin: a change of the rig's
+    noise or seed that breaks it is to be measured, not loosened here."""
     for session, (res, cmp) in results.items():
         e = cmp["energy"]
         resampled = e[e.method == "resampled"]
-        # the shoulder, which spends most of the energy, within 0.5 % in every cycle
-        assert resampled[resampled.axis == 2].rel_error_abs.abs().max() <= 0.005
-        # every axis within 0.5 % on average over the cycles (no bias)
-        assert resampled.groupby("axis").rel_error_abs.mean().abs().max() <= 0.005
-        # base and elbow spend 2 J and 0.3 J a cycle: sampling noise of the 33 Hz logger allows
-        # about 1 % per cycle (issue 4's 0.5 % per cycle is not reached for these two axes)
-        assert resampled.rel_error_abs.abs().max() <= 0.015
+        assert set(resampled.axis) == {1, 2, 3} and len(resampled) >= 3 * 8, session
+        worst = resampled.groupby("axis").rel_error_abs.apply(lambda x: x.abs().max())
+        assert (worst <= 0.005).all(), (session, worst.to_dict())
+        # no bias: the mean error of every axis is well inside the bound
+        assert resampled.groupby("axis").rel_error_abs.mean().abs().max() <= 0.002
         assert set(e.method) == {"eq17_raw", "resampled"}
 
 
@@ -163,6 +166,60 @@ def test_synchronise_refuses_runs_that_share_no_signal(config, data, tmp_path):
         runs[name] = (samples, cycles)
     with pytest.raises(SyncError, match="run02 shares no signal"):
         synchronise(runs, 9.0, 0.005, 0.5)
+
+
+def test_velocity_delay_compensation_puts_the_channels_on_one_instant():
+    """A channel whose reading lags its stamp by d is read at grid + d: the resampled value is the
+    signal at the grid time; without the compensation it is the signal d earlier."""
+    rng = np.random.default_rng(5)
+    t_ms = np.cumsum(rng.integers(16, 43, 400)).astype(float)
+    d = 2.5
+    f = lambda ms: np.sin(2 * np.pi * 0.7 * ms / 1000.0)  # noqa: E731
+    parsed = pd.DataFrame({"time_ms": t_ms, "t": (t_ms - t_ms[0]) / 1000.0, "velocity_1": f(t_ms - d), "torque_1": f(t_ms)})
+    on = resample(parsed, 200.0, "cubic", 100.0, {"velocity_1": d})
+    off = resample(parsed, 200.0, "cubic", 100.0)
+    ok = ~on.gap
+    g = on.time_ms[ok].to_numpy()
+    assert np.abs(on.velocity_1[ok] - f(g)).max() < 1e-5
+    assert np.abs(off.velocity_1[ok] - f(g - d)).max() < 1e-5
+    assert np.abs(on.torque_1[ok] - off.torque_1[ok]).max() == 0.0
+    # the grid's last points would need readings past the log's end: flagged, not extrapolated
+    assert on.gap.iloc[-1] and np.isnan(on.velocity_1.iloc[-1]) and not off.gap.iloc[-1]
+
+
+def test_the_rig_velocity_lags_as_its_session_yaml_says(config, data):
+    """The logged velocity is the drive's encoder difference over its window: against the true
+    joint velocity it lags by window / 2 servo ticks (fitted by least squares over lags); the
+    torque read at a tick is held over the next, so session.yaml gives (window + 1) / 2 ticks."""
+    from pipeline.rig.simulate import velocity_delay_ms
+
+    session = read_session(data / "raw" / "orthogonal")
+    parsed, _ = ingest(session, data / "raw" / "orthogonal" / "run01.csv")
+    truth = pd.read_parquet(data / "truth" / "orthogonal" / "truth.parquet")
+    truth = truth[truth.run == 1]
+    lags = np.arange(0.0, 5.01, 0.25)
+    t_log = parsed.time_ms.to_numpy(float)
+    sse = [np.sum((parsed.velocity_1 - np.interp(t_log - lag, truth.host_ms, truth.qd1)) ** 2) for lag in lags]
+    window, tick_ms = config["rig"]["controller"]["velocity_window"], 1000.0 / config["rig"]["servo_rate"]
+    assert lags[int(np.argmin(sse))] == pytest.approx(window * tick_ms / 2.0, abs=0.25)
+    assert session.axes[0].velocity_delay_ms == velocity_delay_ms(config["rig"]) == (window + 1) * tick_ms / 2.0
+
+
+def test_ingest_records_the_delay_and_resample_applies_it(data, tmp_path):
+    from pipeline.parquet import read_field_metadata, read_metadata
+    from pipeline.signals.stages import ingest_stage, resample_stage
+
+    raw = data / "raw" / "orthogonal"
+    ingest_stage(str(raw), str(raw / "run01.csv"), str(tmp_path / "parsed.parquet"))
+    fields = read_field_metadata(tmp_path / "parsed.parquet")
+    delay = read_session(raw).axes[0].velocity_delay_ms
+    assert {c: float(m["delay_ms"]) for c, m in fields.items() if "delay_ms" in m} == {f"velocity_{j}": delay for j in (1, 2, 3)}
+    assert fields["velocity_1"]["unit"] == "rad/s" and "delay_ms" not in fields["torque_1"]
+    resample_stage(str(tmp_path / "parsed.parquet"), str(tmp_path / "res.parquet"), 200.0, "cubic", 100.0)
+    assert read_metadata(tmp_path / "res.parquet")["params"]["delays_ms"]["velocity_2"] == delay
+    parsed = pd.read_parquet(tmp_path / "parsed.parquet")
+    expected = resample(parsed, 200.0, "cubic", 100.0, {f"velocity_{j}": delay for j in (1, 2, 3)})
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "res.parquet"), expected)
 
 
 def test_gaps_are_flagged_not_bridged(data, tmp_path):

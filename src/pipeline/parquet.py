@@ -16,16 +16,22 @@ from . import __version__
 META_KEY = b"r3energy"
 
 
-def write_parquet(df: pd.DataFrame, path: str | Path, stage: str, params: dict, units: dict | None = None) -> None:
+def write_parquet(df: pd.DataFrame, path: str | Path, stage: str, params: dict, units: dict | None = None,
+                  fields: dict[str, dict[str, str]] | None = None) -> None:
     """Write ``df`` to ``path`` (temporary file + rename) with provenance metadata.
 
-    ``units`` maps column names to their unit, stored as field metadata (column names carry none).
+    ``units`` maps column names to their unit, stored as field metadata (column names carry none);
+    ``fields`` adds more field metadata per column (``{column: {key: value}}``).
     """
     path = Path(path)
     table = pa.Table.from_pandas(df, preserve_index=False)
-    if units:
-        fields = [f.with_metadata({b"unit": units[f.name].encode()}) if f.name in units else f for f in table.schema]
-        table = table.cast(pa.schema(fields, metadata=table.schema.metadata))
+    per_field = {name: {"unit": unit} for name, unit in (units or {}).items()}
+    for name, extra in (fields or {}).items():
+        per_field.setdefault(name, {}).update(extra)
+    if per_field:
+        schema = [f.with_metadata({k.encode(): str(v).encode() for k, v in per_field[f.name].items()})
+                  if f.name in per_field else f for f in table.schema]
+        table = table.cast(pa.schema(schema, metadata=table.schema.metadata))
     meta = dict(table.schema.metadata or {})
     meta[META_KEY] = json.dumps({"stage": stage, "params": params, "version": __version__}, sort_keys=True).encode()
     table = table.replace_schema_metadata(meta)
@@ -38,3 +44,8 @@ def read_metadata(path: str | Path) -> dict:
     """The provenance metadata written by :func:`write_parquet`."""
     meta = pq.read_schema(path).metadata or {}
     return json.loads(meta[META_KEY]) if META_KEY in meta else {}
+
+
+def read_field_metadata(path: str | Path) -> dict[str, dict[str, str]]:
+    """Field metadata per column (``{column: {key: value}}``), e.g. ``unit`` and ``delay_ms``."""
+    return {f.name: {k.decode(): v.decode() for k, v in (f.metadata or {}).items()} for f in pq.read_schema(path)}

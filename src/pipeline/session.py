@@ -30,6 +30,7 @@ class AxisSpec:
     torque_constant: float  # N m / A at the motor
     continuous_current: float  # A
     gear_efficiency: float = 1.0
+    velocity_delay_ms: float = 0.0  # lag of the velocity reading behind the torque reading
 
 
 @dataclass(frozen=True)

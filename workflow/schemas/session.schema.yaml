@@ -37,6 +37,13 @@ properties:
         torque_constant: {$ref: "#/definitions/positive", description: "N m / A at the motor"}
         continuous_current: {$ref: "#/definitions/positive", description: "A"}
         gear_efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0}
+        velocity_delay_ms:
+          description: >-
+            how far the drive's actual-velocity reading lags the torque reading of the same poll
+            [ms]; a backward encoder difference over W servo periods of T ms lags by (W + 1) T / 2
+          type: number
+          minimum: 0
+          default: 0.0
       required: [gear_ratio, encoder_counts_per_rev, torque_constant, continuous_current]
       additionalProperties: false
 required: [trajectory, alpha, axes]

@@ -41,16 +41,17 @@ def run(config_path: str, data: str, out=sys.stdout) -> dict:
                   f"max |error| {sync.abs().max():.2f} ms (target <= 2 ms)\n")
                 summary[session] = {"start_error_ms_max": float(starts.start_error_ms.abs().max()),
                                     "sync_error_ms_max": float(sync.abs().max())}
-    w("absolute energy per axis and cycle, relative error against the truth (max |error| / mean error), target <= 0.5 %:\n")
-    w(f"  {'method':12s}" + "".join(f"{'axis ' + str(a):>22s}" for a in (1, 2, 3)) + f"{'all':>12s}\n")
+    w("absolute energy per axis and cycle, relative error against the truth (max |error| / mean / standard deviation "
+      "over the cycles), target <= 0.5 %:\n")
+    w(f"  {'method':12s}" + "".join(f"{'axis ' + str(a):>31s}" for a in (1, 2, 3)) + f"{'all':>12s}\n")
 
     def line(name, frames):
         e = pd.concat(frames)
         cells = []
         for a in (1, 2, 3):
             x = e[e.axis == a].rel_error_abs
-            cells.append(f"{100 * x.abs().max():9.3f}% / {100 * x.mean():+7.3f}%")
-        w(f"  {name:12s}" + "".join(f"{c:>22s}" for c in cells) + f"{100 * e.rel_error_abs.abs().max():11.3f}%\n")
+            cells.append(f"{100 * x.abs().max():9.3f}% / {100 * x.mean():+7.3f}% / {100 * x.std():6.3f}%")
+        w(f"  {name:12s}" + "".join(f"{c:>31s}" for c in cells) + f"{100 * e.rel_error_abs.abs().max():11.3f}%\n")
         return float(e.rel_error_abs.abs().max()), float(e.rel_error_abs.abs().mean())
 
     scores = {m: line(m, per_method[m]) for m in METHODS}

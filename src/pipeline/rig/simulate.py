@@ -81,16 +81,24 @@ def _plan(rig: dict, rng: np.random.Generator, cycles: int, duration: float, n_c
     return RunPlan(lead, tail, host, jitter, friction, intervals, noise)
 
 
-def _controller(rig: dict, robot: Robot, home: np.ndarray, drive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """PID gains (3 rows: Kp, Ki, Kd) and acceleration feed-forward inertia, joint side, from
-    the nominal inertia at home: diag M(home) + N^2 Jm."""
+def _controller(rig: dict, robot: Robot, home: np.ndarray, path: np.ndarray, drive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """PID gains (3 rows: Kp, Ki, Kd) and acceleration feed-forward inertia, joint side.
+
+    The feed-forward uses the nominal inertia at home, diag M(home) + N^2 Jm. The feedback is
+    tuned, as an integrator would for a robust loop, at the lightest joint inertia met on the
+    path (joint angles ``path``): a loop tuned at home runs its velocity loop up to the drive's
+    filter corners where the arm is lighter (the base inertia halves on Table I), a poorly
+    damped mode that turns encoder quantisation into torque ripple.
+    """
     c = rig["controller"]
-    inertia = np.diag(mass_matrix(robot, home)) + drive[0] ** 2 * drive[1]
+    reflected = drive[0] ** 2 * drive[1]
+    nominal = np.diag(mass_matrix(robot, home)) + reflected
+    lightest = np.diagonal(mass_matrix(robot, path), axis1=-2, axis2=-1).min(axis=0) + reflected
     w = 2.0 * np.pi * c["bandwidth_hz"]
-    kp = inertia * w**2
-    kd = 2.0 * c["damping"] * inertia * w
+    kp = lightest * w**2
+    kd = 2.0 * c["damping"] * lightest * w
     ki = kp * 2.0 * np.pi * c["integral_hz"]
-    return np.stack([kp, ki, kd]), inertia
+    return np.stack([kp, ki, kd]), nominal
 
 
 def simulate_run(config: dict, session: str, run: int, quantize: bool | None = None) -> dict:
@@ -129,8 +137,7 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
                           limits=Limits.from_config(traj["limits"]))
     q_ref, qd_ref, qdd_ref = program.evaluate(t)
     cycle_of_tick = np.clip(np.floor(t / period).astype(int), 0, cycles - 1)
-    gains, inertia = _controller(rig, robot, home, drive)
-    ff = inertia  # acceleration feed-forward with the nominal inertia
+    gains, ff = _controller(rig, robot, home, q_ref[:: max(1, int(0.01 / dt))], drive)
     ctl = rig["controller"]
     servo = simulate_servo(robot.packed(), drive, cpr, q_ref, qd_ref, qdd_ref,
                            gains, ff, tau_limit, plan.friction_scale[cycle_of_tick], dt, ctl["velocity_window"],
@@ -184,17 +191,31 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
             "first_cycle_host_ms": float(host_of(0.0))}
 
 
+def velocity_delay_ms(rig: dict) -> float:
+    """How far the logged velocity lags the torque logged at the same poll [ms].
+
+    The torque read at a servo tick is held over the next tick (centred half a tick ahead); the
+    drive's velocity is the encoder difference over the ``velocity_window`` ticks ending at the
+    tick (centred window / 2 ticks back); an ideal logger reads the state's velocity at the tick.
+    """
+    period_ms = 1000.0 / float(rig.get("servo_rate", 1000))
+    window = int(rig["controller"]["velocity_window"]) if rig["logger"]["quantize"] else 0
+    return (window + 1) * period_ms / 2.0
+
+
 def session_yaml(config: dict, session: str) -> dict:
     rig = config["rig"]
     ax = rig["axes"]
     spec = rig["sessions"][session]
+    delay = velocity_delay_ms(rig)
     return {
         "trajectory": spec["trajectory"],
         "alpha": [float(a) for a in spec["alpha"]],
         "robot": {},
         "axes": [
             {"gear_ratio": float(ax["gear_ratio"][i]), "encoder_counts_per_rev": int(ax["encoder_counts_per_rev"][i]),
-             "torque_constant": float(ax["torque_constant"][i]), "continuous_current": float(ax["continuous_current"][i])}
+             "torque_constant": float(ax["torque_constant"][i]), "continuous_current": float(ax["continuous_current"][i]),
+             "velocity_delay_ms": delay}
             for i in range(3)
         ],
     }

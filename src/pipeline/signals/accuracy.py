@@ -12,7 +12,7 @@ import pandas as pd
 
 from ..session import read_session
 from .energy import run_energy
-from .ingest import ingest, run_name
+from .ingest import ingest, reading_delays_ms, run_name
 from .resample import resample
 from .segment import segment
 from .synchronise import synchronise
@@ -29,7 +29,7 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
     runs, energies = {}, []
     for log in session.runs:
         parsed, _ = ingest(session, log)
-        res = resample(parsed, sig["resample_hz"], method, sig["max_gap_ms"])
+        res = resample(parsed, sig["resample_hz"], method, sig["max_gap_ms"], reading_delays_ms(session, parsed.columns))
         samples, cycles = segment(res, template, period, sig["min_quality"], source=str(log))
         runs[run_name(log)] = (samples, cycles)
         energies.append(run_energy(run_name(log), parsed, res, cycles)[0])

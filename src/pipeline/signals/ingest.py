@@ -3,7 +3,9 @@
 Conversions (DESIGN.md): theta = counts / cpr * 2 pi / N, theta' = RPM * 2 pi / 60 / N,
 tau = % / 100 * I_cont * Kt * N * eta. Output columns: ``time_ms`` (host clock, as logged), ``t``
 [s] from the first sample, and one column per channel named ``{quantity}_{joint}``
-(``velocity_2``, ``torque_2``, ...) in rad, rad/s or N m.
+(``velocity_2``, ``torque_2``, ...) in rad, rad/s or N m. The stamps stay as logged: a velocity
+reading that lags the torque reading of its poll (session.yaml ``velocity_delay_ms``) is recorded
+as the column's ``delay_ms`` field metadata and compensated by ``resample``.
 """
 
 from __future__ import annotations
@@ -45,3 +47,16 @@ def ingest(session: Session, log_path: str | Path) -> tuple[pd.DataFrame, dict]:
         frame[ch.name] = log.values[:, k] * joint_conversion(session.axes, ch.quantity, ch.axis)
         units[ch.name] = UNITS[ch.quantity]
     return pd.DataFrame(frame), units
+
+
+def reading_delays_ms(session: Session, columns) -> dict[str, float]:
+    """``{column: delay_ms}`` of the velocity columns whose axis has a non-zero
+    ``velocity_delay_ms`` in session.yaml (the reading at stamp t is the velocity at t - delay)."""
+    delays = {}
+    for col in columns:
+        quantity, _, joint = col.partition("_")
+        if quantity == "velocity" and joint.isdigit() and 1 <= int(joint) <= len(session.axes):
+            delay = float(session.axes[int(joint) - 1].velocity_delay_ms)
+            if delay:
+                delays[col] = delay
+    return delays

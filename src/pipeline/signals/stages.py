@@ -28,18 +28,22 @@ def _units(frame: pd.DataFrame) -> dict:
 
 
 def ingest_stage(session_dir: str, log: str, out: str) -> None:
-    from .ingest import ingest, run_name
+    from .ingest import ingest, reading_delays_ms, run_name
 
     session = read_session(session_dir)
     frame, units = ingest(session, log)
-    write_parquet(frame, out, "ingest", {"session": session.name, "run": run_name(log)}, units)
+    delays = {col: {"delay_ms": repr(d)} for col, d in reading_delays_ms(session, frame.columns).items()}
+    write_parquet(frame, out, "ingest", {"session": session.name, "run": run_name(log)}, units, delays)
 
 
 def resample_stage(parsed: str, out: str, rate: float, method: str, max_gap_ms: float) -> None:
+    from ..parquet import read_field_metadata
     from .resample import resample
 
-    frame = resample(pd.read_parquet(parsed), rate, method, max_gap_ms)
-    write_parquet(frame, out, "resample", {"rate_hz": rate, "method": method, "max_gap_ms": max_gap_ms}, _units(frame))
+    delays = {col: float(meta["delay_ms"]) for col, meta in read_field_metadata(parsed).items() if "delay_ms" in meta}
+    frame = resample(pd.read_parquet(parsed), rate, method, max_gap_ms, delays)
+    params = {"rate_hz": rate, "method": method, "max_gap_ms": max_gap_ms, "delays_ms": delays}
+    write_parquet(frame, out, "resample", params, _units(frame))
 
 
 def segment_stage(config: dict, session_dir: str, resampled: str, out: str, cycle_table: str, min_quality: float) -> None:
