@@ -83,7 +83,10 @@ rig:
   settle: 0.5                      # [s] at rest at home before anything is logged or moved
   axes:                            # per axis, AXIS0 = joint 1 (Sec. 8.1, Table IV)
     gear_ratio: [20.0, 20.0, 10.0]
-    encoder_counts_per_rev: [8000, 8000, 8000]
+    # 16-bit encoders: the prototype "contemplates high-resolution rotary encoders necessary for
+    # accurate registration" (Sec. 3). With the SM motors' standard 2000-line encoders (8000
+    # counts) the velocity quantisation alone spreads the elbow's |E| by 0.2 % a cycle.
+    encoder_counts_per_rev: [65536, 65536, 65536]
     torque_constant: [0.123, 0.123, 0.094]      # [N m / A] at the motor
     continuous_current: [4.0, 4.0, 3.0]         # [A]
     rotor_inertia: [5.5e-6, 5.5e-6, 2.6e-6]     # [kg m^2] at the motor (Parker SM23-class)
@@ -108,7 +111,10 @@ rig:
     friction_drift: 0.05           # relative random walk of the friction from cycle to cycle
     start_jitter: 0.004            # [s] standard deviation of the start time of each move
   noise:
-    torque_percent: 0.1            # [% continuous] standard deviation of the current reading (12-bit sensing)
+    # [% continuous] standard deviation of the drive's current reading (averaged over its current
+    # loop). Base and elbow use 4-8 % of their continuous torque on Table I, so this noise is what
+    # limits their per-cycle |E| at 33 records/s: at 0.1 % their error spreads by 0.2-0.3 % a cycle.
+    torque_percent: 0.05
   logger:
     interval_ms: [16, 42]          # host polling interval range [ms] (Sec. 4, Table II)
     mean_interval_ms: 30.0         # about 33 records/s

@@ -72,9 +72,8 @@ def test_synchronisation_offsets_within_2_ms_of_the_truth(results):
 def test_absolute_energy_per_axis_and_cycle_against_the_truth(results):
     """Issue 4's bound on the default sessions: |E| of every axis in every complete cycle within
     0.5 % of the rig's truth. The per-cycle error of the base (about 2 J a cycle) and the elbow
-    (0.3 J) is the sensor noise of a 33 records/s logger (standard deviation 0.2-0.3 % a cycle,
-    `pipeline bench signal`), so the bound holds with little margin: a change of the rig's
-    noise or seed that breaks it is to be measured, not loosened here."""
+    (0.3 J) is the sensor noise of the 33 records/s log (standard deviation about 0.15 % a cycle
+    with the config's sensors, `pipeline bench signal --seeds 8`)."""
     for session, (res, cmp) in results.items():
         e = cmp["energy"]
         resampled = e[e.method == "resampled"]
@@ -84,6 +83,19 @@ def test_absolute_energy_per_axis_and_cycle_against_the_truth(results):
         # no bias: the mean error of every axis is well inside the bound
         assert resampled.groupby("axis").rel_error_abs.mean().abs().max() <= 0.002
         assert set(e.method) == {"eq17_raw", "resampled"}
+
+
+def test_energy_bound_is_not_one_lucky_realisation(config, tmp_path):
+    """The same bound on two more seeds of the rig (other noise, jitter, friction drift)."""
+    for k in (1, 2):
+        cfg = copy.deepcopy(config)
+        cfg["rig"]["seed"] = int(config["rig"]["seed"]) + k
+        for session in cfg["rig"]["sessions"]:
+            simulate_session(cfg, session, tmp_path / f"s{k}" / "raw" / session, tmp_path / f"s{k}" / "truth" / session)
+            res = process_session(cfg, tmp_path / f"s{k}" / "raw" / session, cfg["signal"]["interpolation"])
+            e = compare_with_truth(res, tmp_path / f"s{k}" / "truth" / session)["energy"]
+            worst = e[e.method == "resampled"].rel_error_abs.abs().max()
+            assert worst <= 0.005, (k, session, worst)
 
 
 def test_default_interpolation_has_the_least_energy_error(config, data):

@@ -108,6 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
     bs.add_argument("--config", default=str(DEFAULT_CONFIG))
     bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
+    bs.add_argument("--seeds", type=int, default=0,
+                    help="also simulate the rig's sessions with this many more seeds and pool their cycles")
 
     co = sub.add_parser("compile", help="compile and cache the numba kernels (run once after install)")
     co.add_argument("--config", default=str(DEFAULT_CONFIG))
@@ -188,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "bench" and args.target == "signal":
             from .bench.signal import run as run_signal
 
-            run_signal(args.config, args.data)
+            run_signal(args.config, args.data, args.seeds)
             return 0
         if args.command == "compile":
             from .compile_kernels import compile_all

@@ -3,47 +3,46 @@
 For every simulated session under ``{data}/raw`` with a truth under ``{data}/truth``: the
 absolute energy error per axis and cycle for each interpolation method and for the paper's
 Eq. 17 on the raw samples, the cycle-boundary errors and the synchronisation offset errors.
+With ``seeds=K`` the rig's sessions are also simulated with K more seeds (config seed + 1 … + K,
+in a temporary folder) and the energy errors of all those cycles are pooled: the per-cycle
+error is sensor noise, so one realisation says little about how often a bound holds.
 """
 
 from __future__ import annotations
 
+import copy
 import sys
+import tempfile
 from pathlib import Path
 
 import pandas as pd
 
 from ..config import load_config
+from ..rig.simulate import simulate_session
 from ..signals.accuracy import compare_with_truth, process_session
 from ..signals.resample import METHODS
 
 
-def run(config_path: str, data: str, out=sys.stdout) -> dict:
-    config = load_config(config_path)
-    data = Path(data)
-    sessions = [s for s in config["rig"]["sessions"] if (data / "raw" / s).exists() and (data / "truth" / s).exists()]
-    if not sessions:
-        raise SystemExit(f"pipeline bench signal: no simulated session with a truth under {data}; run `snakemake --cores 2` first")
-    w = out.write
-    summary = {}
+def evaluate(config: dict, data: Path, sessions: list[str]) -> tuple[dict, list[pd.DataFrame], dict]:
+    """Energy errors per method (resampled), of Eq. 17 on the raw samples, and per session the
+    cycle-start and synchronisation errors [ms]."""
     per_method = {m: [] for m in METHODS}
-    raw_errors = []
+    raw, timing = [], {}
     for session in sessions:
         for method in METHODS:
-            res = process_session(config, data / "raw" / session, method)
-            cmp = compare_with_truth(res, data / "truth" / session)
+            cmp = compare_with_truth(process_session(config, data / "raw" / session, method), data / "truth" / session)
             e = cmp["energy"]
             per_method[method].append(e[e.method == "resampled"].assign(session=session))
             if method == METHODS[0]:
-                raw_errors.append(e[e.method == "eq17_raw"].assign(session=session))
-                starts, sync = cmp["starts"], cmp["sync_error_ms"]
-                w(f"{session}: cycle starts vs truth: max |error| {starts.start_error_ms.abs().max():.2f} ms "
-                  f"(mean {starts.start_error_ms.mean():+.2f} ms, target <= 10 ms); synchronisation offsets vs truth: "
-                  f"max |error| {sync.abs().max():.2f} ms (target <= 2 ms)\n")
-                summary[session] = {"start_error_ms_max": float(starts.start_error_ms.abs().max()),
-                                    "sync_error_ms_max": float(sync.abs().max())}
-    w("absolute energy per axis and cycle, relative error against the truth (max |error| / mean / standard deviation "
-      "over the cycles), target <= 0.5 %:\n")
-    w(f"  {'method':12s}" + "".join(f"{'axis ' + str(a):>31s}" for a in (1, 2, 3)) + f"{'all':>12s}\n")
+                raw.append(e[e.method == "eq17_raw"].assign(session=session))
+                timing[session] = (cmp["starts"], cmp["sync_error_ms"])
+    return per_method, raw, timing
+
+
+def _table(w, title: str, per_method: dict, raw: list[pd.DataFrame]) -> dict:
+    w(f"{title}: absolute energy per axis and cycle, relative error against the truth "
+      "(max |error| / mean / standard deviation over the cycles), target <= 0.5 %:\n")
+    w(f"  {'method':12s}" + "".join(f"{'axis ' + str(a):>31s}" for a in (1, 2, 3)) + f"{'all':>12s}{'cycles/axis':>13s}\n")
 
     def line(name, frames):
         e = pd.concat(frames)
@@ -51,12 +50,48 @@ def run(config_path: str, data: str, out=sys.stdout) -> dict:
         for a in (1, 2, 3):
             x = e[e.axis == a].rel_error_abs
             cells.append(f"{100 * x.abs().max():9.3f}% / {100 * x.mean():+7.3f}% / {100 * x.std():6.3f}%")
-        w(f"  {name:12s}" + "".join(f"{c:>31s}" for c in cells) + f"{100 * e.rel_error_abs.abs().max():11.3f}%\n")
-        return float(e.rel_error_abs.abs().max()), float(e.rel_error_abs.abs().mean())
+        w(f"  {name:12s}" + "".join(f"{c:>31s}" for c in cells) + f"{100 * e.rel_error_abs.abs().max():11.3f}%"
+          f"{e.groupby('axis').size().min():13d}\n")
+        return {"max": float(e.rel_error_abs.abs().max()), "mean_abs": float(e.rel_error_abs.abs().mean()),
+                "max_per_axis": [float(e[e.axis == a].rel_error_abs.abs().max()) for a in (1, 2, 3)]}
 
     scores = {m: line(m, per_method[m]) for m in METHODS}
-    raw = line("eq17_raw", raw_errors)
-    best = min(METHODS, key=lambda m: scores[m][1])
-    w(f"least mean |error|: {best} ({100 * scores[best][1]:.3f} %); the config uses {config['signal']['interpolation']}\n")
-    summary.update({"methods": scores, "eq17_raw": raw, "best": best})
+    return {"methods": scores, "eq17_raw": line("eq17_raw", raw)}
+
+
+def run(config_path: str, data: str, seeds: int = 0, out=sys.stdout) -> dict:
+    config = load_config(config_path)
+    data = Path(data)
+    sessions = [s for s in config["rig"]["sessions"] if (data / "raw" / s).exists() and (data / "truth" / s).exists()]
+    if not sessions:
+        raise SystemExit(f"pipeline bench signal: no simulated session with a truth under {data}; run `snakemake --cores 2` first")
+    w = out.write
+    per_method, raw, timing = evaluate(config, data, sessions)
+    summary = {}
+    for session, (starts, sync) in timing.items():
+        w(f"{session}: cycle starts vs truth: max |error| {starts.start_error_ms.abs().max():.2f} ms "
+          f"(mean {starts.start_error_ms.mean():+.2f} ms, target <= 10 ms); synchronisation offsets vs truth: "
+          f"max |error| {sync.abs().max():.2f} ms (target <= 2 ms)\n")
+        summary[session] = {"start_error_ms_max": float(starts.start_error_ms.abs().max()),
+                            "sync_error_ms_max": float(sync.abs().max())}
+    summary.update(_table(w, f"default sessions ({', '.join(sessions)})", per_method, raw))
+    scores = summary["methods"]
+    best = min(METHODS, key=lambda m: scores[m]["mean_abs"])
+    w(f"least mean |error|: {best} ({100 * scores[best]['mean_abs']:.3f} %); the config uses {config['signal']['interpolation']}\n")
+    summary["best"] = best
+    if seeds:
+        pooled = {m: list(per_method[m]) for m in METHODS}
+        pooled_raw = list(raw)
+        with tempfile.TemporaryDirectory(prefix="r3energy-bench-signal-") as tmp:
+            for k in range(1, seeds + 1):
+                cfg = copy.deepcopy(config)
+                cfg["rig"]["seed"] = int(config["rig"]["seed"]) + k
+                root = Path(tmp) / f"seed{k}"
+                for session in config["rig"]["sessions"]:
+                    simulate_session(cfg, session, root / "raw" / session, root / "truth" / session)
+                pm, r, _ = evaluate(cfg, root, list(config["rig"]["sessions"]))
+                for m in METHODS:
+                    pooled[m].extend(pm[m])
+                pooled_raw.extend(r)
+        summary["pooled"] = _table(w, f"pooled over the default seed and {seeds} more (seed + 1 ... + {seeds})", pooled, pooled_raw)
     return summary
