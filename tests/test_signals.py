@@ -234,6 +234,39 @@ def test_ingest_records_the_delay_and_resample_applies_it(data, tmp_path):
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "res.parquet"), expected)
 
 
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "pipeline.cli", *map(str, args)], capture_output=True, text=True)
+
+
+def test_segment_and_synchronise_commands_refuse_with_one_line(config, data, tmp_path):
+    """The commands the rules run: exit status 2, one line naming the file, no output left."""
+    from pipeline.parquet import write_parquet
+
+    dst = _copy_session(data, tmp_path)
+    parsed, _ = ingest(read_session(dst), dst / "run01.csv")
+    still = parsed.copy()
+    for col in [c for c in still.columns if c.startswith("velocity")]:
+        still[col] = 0.01 * np.sin(np.arange(len(still)))
+    write_parquet(resample(still, 200.0, "cubic", 100.0), tmp_path / "still.parquet", "resample", {})
+    out, table = tmp_path / "cycles.parquet", tmp_path / "cycle_table.parquet"
+    proc = _cli("segment", "--session-dir", dst, "--in", tmp_path / "still.parquet", "--out", out, "--cycle-table", table)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "still.parquet: no cycle found" in proc.stderr and not out.exists() and not table.exists()
+
+    qd = joint_program(config["trajectories"]["table_i"]).evaluate(np.arange(1800) * 0.005)[1]
+    interim = tmp_path / "interim"
+    for name, keep in (("run01", ["velocity_1"]), ("run02", ["velocity_2", "torque_2"])):
+        p, _ = ingest(read_session(dst), dst / f"{name}.csv")
+        samples, cycles = segment(resample(p[["time_ms", "t"] + keep], 200.0, "cubic", 100.0), {j + 1: qd[:, j] for j in range(3)}, 9.0)
+        (interim / name).mkdir(parents=True)
+        write_parquet(samples, interim / name / "cycles.parquet", "segment", {})
+        write_parquet(cycles, interim / name / "cycle_table.parquet", "segment", {})
+    synced, offsets = tmp_path / "synced.parquet", tmp_path / "offsets.parquet"
+    proc = _cli("synchronise", "--session-dir", dst, "--interim", interim, "--out", synced, "--offsets", offsets)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "run02 shares no signal" in proc.stderr and not synced.exists() and not offsets.exists()
+
+
 def test_gaps_are_flagged_not_bridged(data, tmp_path):
     dst = _copy_session(data, tmp_path)
     parsed, _ = ingest(read_session(dst), dst / "run02.csv")
