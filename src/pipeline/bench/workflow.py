@@ -37,10 +37,12 @@ def run(out=sys.stdout) -> dict:
         os.symlink("workflow/profiles", work / "profiles")
         cold = _run(work)
         noop = _run(work)
-        memory = {}
+        memory, seconds = {}, {}
         for bench in sorted((work / "benchmarks").rglob("*.tsv")):
-            header, row = bench.read_text().splitlines()[:2]
-            memory[str(bench.relative_to(work / "benchmarks"))] = float(row.split("\t")[header.split("\t").index("max_rss")])
+            header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
+            name = str(bench.relative_to(work / "benchmarks"))
+            memory[name] = float(row[header.index("max_rss")])
+            seconds[name] = float(row[header.index("s")])
         de = {}
         for timing in sorted((work / "data" / "processed" / "sweep").glob("*/timing.json")):
             t = json.loads(timing.read_text())
@@ -54,4 +56,7 @@ def run(out=sys.stdout) -> dict:
         w(f"DE {name}: {t['domain_s']:.3f} s over the whole domain (target <= 1 s; the paper: 7741.8 s / 14134.1 s), "
           f"{t['all_starts_s']:.2f} s with the cells, landscape {t['landscape_s']:.2f} s\n")
     w(f"peak memory: largest {memory[worst]:.0f} MiB ({worst})   (target <= 1024 MiB per job)\n")
-    return {"cold_s": cold, "noop_s": noop, "de": de, "max_rss_mib": memory}
+    slowest = sorted(seconds, key=seconds.get, reverse=True)[:5]
+    w(f"job time: {sum(seconds.values()):.1f} s summed over the jobs; slowest: "
+      + ", ".join(f"{name} {seconds[name]:.1f} s" for name in slowest) + "\n")
+    return {"cold_s": cold, "noop_s": noop, "de": de, "max_rss_mib": memory, "job_s": seconds}
