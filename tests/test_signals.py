@@ -85,17 +85,20 @@ def test_absolute_energy_per_axis_and_cycle_against_the_truth(results):
         assert set(e.method) == {"eq17_raw", "resampled"}
 
 
-def test_energy_bound_is_not_one_lucky_realisation(config, tmp_path):
-    """The same bound on two more seeds of the rig (other noise, jitter, friction drift)."""
+def test_bounds_are_not_one_lucky_realisation(config, tmp_path):
+    """Issue 4's bounds on two more seeds of the rig (other noise, jitter, friction drift)."""
     for k in (1, 2):
         cfg = copy.deepcopy(config)
         cfg["rig"]["seed"] = int(config["rig"]["seed"]) + k
         for session in cfg["rig"]["sessions"]:
             simulate_session(cfg, session, tmp_path / f"s{k}" / "raw" / session, tmp_path / f"s{k}" / "truth" / session)
             res = process_session(cfg, tmp_path / f"s{k}" / "raw" / session, cfg["signal"]["interpolation"])
-            e = compare_with_truth(res, tmp_path / f"s{k}" / "truth" / session)["energy"]
+            cmp = compare_with_truth(res, tmp_path / f"s{k}" / "truth" / session)
+            e = cmp["energy"]
             worst = e[e.method == "resampled"].rel_error_abs.abs().max()
             assert worst <= 0.005, (k, session, worst)
+            assert cmp["sync_error_ms"].abs().max() <= 2.0, (k, session)
+            assert cmp["starts"].start_error_ms.abs().max() <= 10.0, (k, session)
 
 
 def test_default_interpolation_has_the_least_energy_error(config, data):
@@ -265,6 +268,29 @@ def test_segment_and_synchronise_commands_refuse_with_one_line(config, data, tmp
     proc = _cli("synchronise", "--session-dir", dst, "--interim", interim, "--out", synced, "--offsets", offsets)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
     assert "run02 shares no signal" in proc.stderr and not synced.exists() and not offsets.exists()
+
+
+def test_synchronise_aligns_on_torques_only_when_no_motion_signal_is_shared(config, data, results):
+    """The default sessions' runs all share velocities: the offsets come from those alone. Two runs
+    that share nothing but a torque are still aligned, on it, to the offset the velocities give."""
+    for session, (res, _) in results.items():
+        assert set(res["offsets"].aligned_on) == {"kinematic"}, session
+    session = read_session(data / "raw" / "orthogonal")
+    qd = joint_program(config["trajectories"]["table_i"]).evaluate(np.arange(1800) * 0.005)[1]
+    template = {j + 1: qd[:, j] for j in range(3)}
+
+    def run(name, keep):
+        parsed, _ = ingest(session, data / "raw" / "orthogonal" / f"{name}.csv")
+        return segment(resample(parsed[["time_ms", "t"] + keep], 200.0, "cubic", 100.0), template, 9.0)
+
+    # base and shoulder torques shared (the elbow's 0.3 N m torque alone aligns 7.5 ms off)
+    torque_only = {"run04": run("run04", ["velocity_1", "torque_1", "torque_2"]),
+                   "run05": run("run05", ["velocity_2", "torque_1", "torque_2"])}
+    _, off = synchronise(torque_only, 9.0, 0.005, 0.5)
+    assert set(off.aligned_on) == {"all"}
+    full = results["orthogonal"][0]["offsets"].set_index("run").offset_s
+    expected = full["run05"] - full["run04"]
+    assert off.set_index("run").offset_s.diff().iloc[-1] == pytest.approx(expected, abs=2e-3)
 
 
 def test_gaps_are_flagged_not_bridged(data, tmp_path):

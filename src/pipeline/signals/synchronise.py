@@ -4,8 +4,11 @@ Segmentation puts every run on its own cycle clock. Here each run's mean cycle (
 complete cycles on a common phase grid) is cross-correlated with every other run's on each signal
 the two share (:func:`scipy.signal.correlate`, circular over the cycle, a parabola through the
 peak for sub-sample lags); the per-run clock offsets then follow by least squares over all pairs
-(:func:`numpy.linalg.lstsq`, the first run fixed at 0). Shifting each run's phase by its offset
-puts tau_i and theta'_i of every axis on the same time base.
+(:func:`numpy.linalg.lstsq`, the first run fixed at 0). Only the kinematic signals (velocity,
+position) are aligned on when they connect every run: the torque's shape changes with the
+friction's drift between runs, which biased the offsets by up to 2.3 ms on the simulated rig
+(0.7 ms on velocities alone); torques are used when a run shares no kinematic signal. Shifting
+each run's phase by its offset puts tau_i and theta'_i of every axis on the same time base.
 
 Output (long): ``signal, run, cycle, phase, value`` on the phase grid for every complete cycle,
 plus mean-cycle rows (``cycle = 0``) with ``spread`` = the standard deviation across cycles.
@@ -26,6 +29,7 @@ __all__ = ["SyncError", "circular_lag", "cycle_matrix", "signal_columns", "synch
 
 
 SIGNAL_COLUMNS = ("position", "velocity", "torque")
+KINEMATIC = ("position", "velocity")
 
 
 def signal_columns(frame: pd.DataFrame) -> list[str]:
@@ -74,34 +78,18 @@ def synchronise(runs: dict[str, tuple[pd.DataFrame, pd.DataFrame]], period: floa
             raise SyncError(f"{source}: {name} has no complete cycle to synchronise")
         per_cycle[name] = {col: cycle_matrix(samples, cycles, col, phase) for col in signal_columns(samples)}
         means[name] = {col: np.nanmean(m, axis=0) for col, (_, m) in per_cycle[name].items()}
-    # pairwise lags on shared signals -> least squares offsets
-    eqs, rhs, weights = [], [], []
-    for a, b in combinations(range(len(names)), 2):
-        shared = sorted(set(means[names[a]]) & set(means[names[b]]))
-        for col in shared:
-            lag, corr = circular_lag(means[names[a]][col], means[names[b]][col], step, max_lag)
-            if corr < 0.5:
-                continue
-            row = np.zeros(len(names))
-            row[b], row[a] = 1.0, -1.0
-            eqs.append(row)
-            rhs.append(lag)
-            weights.append(corr)
-    # every run must be connected to the first through shared signals
+    # pairwise lags on shared signals -> least squares offsets; the motion's own signals first
+    # (velocity and position: the same shape in every run), the torques only where those leave a
+    # run unconnected (their shape drifts with the friction from run to run and biases the lag)
+    eqs, rhs, weights = _pair_lags(names, means, KINEMATIC, step, max_lag)
+    aligned_on = "kinematic"
+    if _unconnected(eqs, names):
+        eqs, rhs, weights = _pair_lags(names, means, SIGNAL_COLUMNS, step, max_lag)
+        aligned_on = "all"
+    missing = _unconnected(eqs, names)
+    if missing:
+        raise SyncError(f"{source}: {missing[0]} shares no signal with the other runs to align on")
     A = np.array(eqs).reshape(-1, len(names))
-    if len(names) > 1:
-        graph = {0}
-        changed = True
-        while changed:
-            changed = False
-            for row in A:
-                i, j = np.flatnonzero(row)
-                if (i in graph) != (j in graph):
-                    graph |= {i, j}
-                    changed = True
-        missing = [names[i] for i in range(len(names)) if i not in graph]
-        if missing:
-            raise SyncError(f"{source}: {missing[0]} shares no signal with the other runs to align on")
     offsets = np.zeros(len(names))
     if len(eqs):
         w = np.sqrt(np.array(weights))
@@ -123,5 +111,37 @@ def synchronise(runs: dict[str, tuple[pd.DataFrame, pd.DataFrame]], period: floa
     mean_rows = pd.DataFrame({"signal": mean["signal"], "run": "mean", "cycle": 0, "phase": mean["phase"],
                               "value": mean["mean"], "spread": mean["std"]})
     synced = pd.concat([synced, mean_rows], ignore_index=True)
-    offsets_table = pd.DataFrame({"run": names, "offset_s": offsets})
+    offsets_table = pd.DataFrame({"run": names, "offset_s": offsets, "aligned_on": aligned_on})
     return synced, offsets_table
+
+
+def _pair_lags(names: list[str], means: dict, kinds: tuple[str, ...], step: float, max_lag: float):
+    """One equation offset[b] - offset[a] = lag per pair of runs and shared signal of ``kinds``
+    whose mean cycles correlate (>= 0.5); (rows, lags, correlations)."""
+    eqs, rhs, weights = [], [], []
+    for a, b in combinations(range(len(names)), 2):
+        shared = sorted(c for c in set(means[names[a]]) & set(means[names[b]]) if c.split("_")[0] in kinds)
+        for col in shared:
+            lag, corr = circular_lag(means[names[a]][col], means[names[b]][col], step, max_lag)
+            if corr < 0.5:
+                continue
+            row = np.zeros(len(names))
+            row[b], row[a] = 1.0, -1.0
+            eqs.append(row)
+            rhs.append(lag)
+            weights.append(corr)
+    return eqs, rhs, weights
+
+
+def _unconnected(eqs: list[np.ndarray], names: list[str]) -> list[str]:
+    """The runs that the equations do not connect to the first run."""
+    graph = {0}
+    changed = True
+    while changed:
+        changed = False
+        for row in eqs:
+            i, j = np.flatnonzero(row)
+            if (i in graph) != (j in graph):
+                graph |= {i, j}
+                changed = True
+    return [names[i] for i in range(len(names)) if i not in graph]
