@@ -82,6 +82,8 @@ def run(config_path: str, data: str, seeds: int = 0, out=sys.stdout) -> dict:
     if seeds:
         pooled = {m: list(per_method[m]) for m in METHODS}
         pooled_raw = list(raw)
+        start_max = [starts.start_error_ms.abs().max() for starts, _ in timing.values()]
+        sync_max = [sync.abs().max() for _, sync in timing.values()]
         with tempfile.TemporaryDirectory(prefix="r3energy-bench-signal-") as tmp:
             for k in range(1, seeds + 1):
                 cfg = copy.deepcopy(config)
@@ -89,9 +91,15 @@ def run(config_path: str, data: str, seeds: int = 0, out=sys.stdout) -> dict:
                 root = Path(tmp) / f"seed{k}"
                 for session in config["rig"]["sessions"]:
                     simulate_session(cfg, session, root / "raw" / session, root / "truth" / session)
-                pm, r, _ = evaluate(cfg, root, list(config["rig"]["sessions"]))
+                pm, r, tm = evaluate(cfg, root, list(config["rig"]["sessions"]))
+                start_max += [starts.start_error_ms.abs().max() for starts, _ in tm.values()]
+                sync_max += [sync.abs().max() for _, sync in tm.values()]
                 for m in METHODS:
                     pooled[m].extend(pm[m])
                 pooled_raw.extend(r)
-        summary["pooled"] = _table(w, f"pooled over the default seed and {seeds} more (seed + 1 ... + {seeds})", pooled, pooled_raw)
+        title = f"pooled over the default seed and {seeds} more (seed + 1 ... + {seeds})"
+        w(f"{title}: {len(start_max)} sessions, cycle starts vs truth: max |error| {max(start_max):.2f} ms; "
+          f"synchronisation offsets vs truth: max |error| {max(sync_max):.2f} ms\n")
+        summary["pooled"] = _table(w, title, pooled, pooled_raw)
+        summary["pooled"].update(start_error_ms_max=float(max(start_max)), sync_error_ms_max=float(max(sync_max)))
     return summary
