@@ -7,6 +7,7 @@ rule model:
     output:
         "data/processed/{session}/model.parquet",
     params:
+        code=CODE["model"],  # the package source it runs (pipeline.source_hash)
         robot=config["robot"],
         trajectories=config["trajectories"],
         signal=config["signal"],
@@ -31,6 +32,8 @@ rule validate:
         power="data/processed/{session}/power.parquet",
     output:
         "data/processed/{session}/validation.parquet",
+    params:
+        code=CODE["validate"],  # the package source it runs (pipeline.source_hash)
     conda:
         "../envs/r3energy.yaml"
     log:
@@ -51,6 +54,7 @@ rule sweep:
         de="data/processed/sweep/{trajectory}/de.parquet",
         timing="data/processed/sweep/{trajectory}/timing.json",
     params:
+        code=CODE["sweep"],  # the package source it runs (pipeline.source_hash)
         robot=config["robot"],
         trajectory=lambda wc: config["trajectories"][wc.trajectory],
         sweep=config["sweep"],

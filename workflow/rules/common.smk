@@ -13,6 +13,12 @@ validate(config, schema="../schemas/config.schema.yaml")
 # be activated): that folder goes first on the PATH the jobs inherit
 os.environ.update(PATH=os.pathsep.join([os.path.dirname(sys.executable), os.environ.get("PATH", "")]))
 
+# every rule's params carry the hash of the package source its stage runs: editing or upgrading
+# the package reruns exactly the jobs whose code changed
+from pipeline.source_hash import stage_hashes
+
+CODE = stage_hashes()
+
 RAW = Path("data/raw")
 TRUTH = Path("data/truth")
 SIMULATED_MARKER = ".simulated"

@@ -14,6 +14,7 @@ rule report:
             for name in REPORT_FIGURES
         ],
     params:
+        code=CODE["report"],  # the package source it runs (pipeline.source_hash)
         sessions=SESSIONS,
     conda:
         "../envs/r3energy.yaml"

@@ -9,6 +9,8 @@ rule ingest:
         session="data/raw/{session}/session.yaml",
     output:
         "data/interim/{session}/{run}/parsed.parquet",
+    params:
+        code=CODE["ingest"],  # the package source it runs (pipeline.source_hash)
     conda:
         "../envs/r3energy.yaml"
     log:
@@ -31,6 +33,7 @@ rule resample:
     output:
         "data/interim/{session}/{run}/resampled.parquet",
     params:
+        code=CODE["resample"],  # the package source it runs (pipeline.source_hash)
         rate=config["signal"]["resample_hz"],
         method=config["signal"]["interpolation"],
         max_gap=config["signal"]["max_gap_ms"],
@@ -59,6 +62,7 @@ rule segment:
         samples="data/interim/{session}/{run}/cycles.parquet",
         table="data/interim/{session}/{run}/cycle_table.parquet",
     params:
+        code=CODE["segment"],  # the package source it runs (pipeline.source_hash)
         min_quality=config["signal"]["min_quality"],
         # the sections the cycle template depends on, handed to the command as JSON
         sections=json.dumps({k: config[k] for k in ("robot", "trajectories", "path", "signal")}, sort_keys=True),
@@ -87,6 +91,7 @@ rule synchronise:
         synced="data/interim/{session}/synced.parquet",
         offsets="data/interim/{session}/offsets.parquet",
     params:
+        code=CODE["synchronise"],  # the package source it runs (pipeline.source_hash)
         signal=config["signal"],
     conda:
         "../envs/r3energy.yaml"
@@ -110,6 +115,8 @@ rule energy:
     output:
         energy="data/processed/{session}/energy.parquet",
         power="data/processed/{session}/power.parquet",
+    params:
+        code=CODE["energy"],  # the package source it runs (pipeline.source_hash)
     conda:
         "../envs/r3energy.yaml"
     log:

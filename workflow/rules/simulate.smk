@@ -10,6 +10,7 @@ rule simulate:
     wildcard_constraints:
         session="|".join(SIMULATED) if SIMULATED else "(?!)",
     params:
+        code=CODE["simulate"],  # the package source it runs (pipeline.source_hash)
         # what the simulation depends on, so that editing it reruns the job
         rig=lambda wc: {k: v for k, v in config["rig"].items() if k != "sessions"} | {"session": config["rig"]["sessions"][wc.session]},
         robot=config["robot"],

@@ -1,0 +1,109 @@
+"""The package source a workflow stage runs, and a hash of it, so that editing or upgrading the
+code reruns exactly the jobs it changes.
+
+Snakemake reruns a job when its rule's code or params change, not when the Python package the
+rule calls does; a new version of ``pipeline`` would leave every result stale. Each rule
+therefore carries ``params: code=`` the hash of the files its stage can execute: the closure
+of the stage's entry module over the package's own imports (found with :mod:`ast`, function-level
+imports included, with the ``__init__`` of every package on the way), plus data files it reads
+(the report's templates). Editing ``pipeline/sweep.py`` reruns the sweeps and the report, not the
+rig or the signal stages.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+from pathlib import Path
+
+PACKAGE = "pipeline"
+ROOT = Path(__file__).resolve().parent
+
+#: per workflow rule: the package modules it enters, and package files it uses besides them
+STAGES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "simulate": (("pipeline.rig.simulate",), ()),
+    "ingest": (("pipeline.signals.stages",), ("cli.py",)),
+    "resample": (("pipeline.signals.stages",), ("cli.py",)),
+    "segment": (("pipeline.signals.stages",), ("cli.py",)),
+    "synchronise": (("pipeline.signals.stages",), ()),
+    "energy": (("pipeline.signals.stages",), ("cli.py",)),
+    "model": (("pipeline.stages",), ()),
+    "validate": (("pipeline.stages",), ("cli.py",)),
+    "sweep": (("pipeline.stages",), ()),
+    "report": (("pipeline.report.stage",), ("report/templates",)),
+}
+
+
+def module_file(name: str, root: Path = ROOT) -> Path | None:
+    """The file of package module ``name`` (``pipeline.x.y``), None if it is not a module."""
+    base = root.joinpath(*name.split(".")[1:])
+    for candidate in (base / "__init__.py", base.with_suffix(".py")):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def package_imports(path: Path, module: str) -> frozenset[str]:
+    """Names of the package's modules that ``path`` (module ``module``) may import, anywhere in it."""
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = package.split(".")
+                base = ".".join(parts[: len(parts) - node.level + 1])
+                target = f"{base}.{node.module}" if node.module else base
+            else:
+                target = node.module or ""
+            found.add(target)
+            found |= {f"{target}.{a.name}" for a in node.names}  # `from . import x` of a submodule
+    return frozenset(n for n in found if n == PACKAGE or n.startswith(PACKAGE + "."))
+
+
+def source_closure(entries: tuple[str, ...] | list[str], root: Path = ROOT, _imports: dict | None = None) -> list[Path]:
+    """The files of the entry modules, of every package module they import (transitively) and of
+    the packages' ``__init__`` files, sorted. (``_imports``: a cache shared by several calls.)"""
+    _imports = {} if _imports is None else _imports
+    seen: set[str] = set()
+    files: set[Path] = set()
+    todo = list(entries)
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        path = module_file(name, root)
+        if path is None:
+            continue  # an attribute (`from .x import f`), not a module
+        files.add(path)
+        parts = name.split(".")
+        todo += [".".join(parts[:k]) for k in range(1, len(parts))]  # parent packages run first
+        if path not in _imports:
+            _imports[path] = package_imports(path, name)
+        todo += sorted(_imports[path])
+    return sorted(files)
+
+
+def code_hash(entries, extra: tuple[str, ...] | list[str] = (), root: Path = ROOT, _caches: tuple[dict, dict] | None = None) -> str:
+    """A short hash of the closure's files and of ``extra`` files or folders (relative to the
+    package), names included. (``_caches``: import and digest caches shared by several calls.)"""
+    imports, digests = _caches if _caches is not None else ({}, {})
+    paths = set(source_closure(entries, root, imports))
+    for rel in extra:
+        target = root / rel
+        paths |= {p for p in target.rglob("*") if p.is_file()} if target.is_dir() else {target}
+    digest = hashlib.sha256()
+    for path in sorted(p for p in paths if "__pycache__" not in p.parts):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        if path not in digests:
+            digests[path] = hashlib.sha256(path.read_bytes()).digest()
+        digest.update(digests[path])
+    return digest.hexdigest()[:16]
+
+
+def stage_hashes(root: Path = ROOT) -> dict[str, str]:
+    """``{rule: code hash}`` for the workflow's rules (:data:`STAGES`)."""
+    caches = ({}, {})  # the stages share most of their files: read and parse each once
+    return {rule: code_hash(entries, extra, root, caches) for rule, (entries, extra) in STAGES.items()}

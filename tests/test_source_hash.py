@@ -1,0 +1,63 @@
+"""Which source a stage runs (import closure) and its hash: reruns follow code changes."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from pipeline.config import REPO_ROOT
+from pipeline.source_hash import STAGES, code_hash, source_closure
+
+
+def _package(root: Path) -> Path:
+    pkg = root / "pipeline"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "entry.py").write_text("from .sub.leaf import f\n\ndef g():\n    from . import lazy\n    return f()\n")
+    (pkg / "sub" / "leaf.py").write_text("import numpy\nfrom ..base import K\n\ndef f():\n    return K\n")
+    (pkg / "base.py").write_text("K = 1\n")
+    (pkg / "lazy.py").write_text("")
+    (pkg / "unrelated.py").write_text("import pipeline.base\n")
+    return pkg
+
+
+def test_closure_follows_relative_absolute_and_function_level_imports(tmp_path):
+    pkg = _package(tmp_path)
+    names = {p.relative_to(pkg).as_posix() for p in source_closure(["pipeline.entry"], pkg)}
+    assert names == {"__init__.py", "entry.py", "lazy.py", "sub/__init__.py", "sub/leaf.py", "base.py"}
+    assert {p.relative_to(pkg).as_posix() for p in source_closure(["pipeline.unrelated"], pkg)} == {
+        "__init__.py", "unrelated.py", "base.py"}
+
+
+def test_hash_changes_with_the_code_a_stage_runs_and_only_with_it(tmp_path):
+    pkg = _package(tmp_path)
+    before = code_hash(["pipeline.entry"], root=pkg)
+    assert code_hash(["pipeline.entry"], root=pkg) == before
+    (pkg / "unrelated.py").write_text("import pipeline.base\nX = 2\n")
+    assert code_hash(["pipeline.entry"], root=pkg) == before
+    (pkg / "base.py").write_text("K = 2\n")  # two imports away (same size: content, not mtime)
+    assert code_hash(["pipeline.entry"], root=pkg) != before
+
+
+def test_the_real_stages_closures():
+    sim = {p.name for p in source_closure(STAGES["simulate"][0])}
+    assert {"simulate.py", "servo.py", "plant.py", "acrview.py"} <= sim
+    assert not {"sweep.py", "segment.py", "build.py"} & sim
+    signals = {p.name for p in source_closure(STAGES["segment"][0])}
+    assert {"ingest.py", "resample.py", "segment.py", "synchronise.py", "energy.py", "template.py"} <= signals
+    assert "servo.py" not in signals and "sweep.py" not in signals
+    assert "index.html.j2" in {p.name for p in Path(source_closure(["pipeline"])[0]).parent.joinpath("report", "templates").iterdir()}
+
+
+def test_every_rule_carries_its_code_hash():
+    rules = {}
+    for smk in (REPO_ROOT / "workflow" / "rules").glob("*.smk"):
+        for block in re.split(r"(?m)^(?=rule )", smk.read_text()):
+            m = re.match(r"rule (\w+):", block)
+            if m:
+                rules[m.group(1)] = block
+    rules.pop("all", None)
+    assert set(rules) == set(STAGES)
+    for name, block in rules.items():
+        assert f'code=CODE["{name}"]' in block, name
