@@ -65,6 +65,8 @@ def test_workflow_produces_the_report_and_the_stage_files(workdir):
     assert "Session orthogonal" in html and "Table V" in html and "table_i" in html and "pick_and_place" in html
     assert html.count("data:image/png;base64,") >= 9
     assert not re.search(r"""(src|href)=["']https?://""", html), "the report must not load anything from outside"
+    # what the signal stages did is stated: the compensated velocity delay of the simulated drive
+    assert "velocity_2 2.5 ms" in html and "aligned on their shared velocity and position signals" in html
     for path in ["data/processed/orthogonal/energy.parquet", "data/processed/orthogonal/validation.parquet",
                  "data/processed/sweep/table_i/de.parquet", "data/interim/orthogonal/synced.parquet"]:
         meta = read_metadata(workdir / path)

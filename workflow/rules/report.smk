@@ -4,7 +4,8 @@
 rule report:
     input:
         processed=lambda wc: [f"data/processed/{s}/{f}.parquet" for s in SESSIONS for f in ("energy", "power", "model", "validation")],
-        synced=expand("data/interim/{session}/synced.parquet", session=SESSIONS),
+        synced=expand("data/interim/{session}/{f}.parquet", session=SESSIONS, f=("synced", "offsets")),
+        runs=lambda wc: [path for s in SESSIONS for f in ("parsed", "resampled", "cycle_table") for path in run_outputs(s, f"{f}.parquet")],
         sweep=expand("data/processed/sweep/{trajectory}/{f}", trajectory=list(config["trajectories"]), f=("landscape.parquet", "de.parquet", "timing.json")),
         truth=expand("data/truth/{session}/cycles.parquet", session=SIMULATED),
     output:

@@ -83,6 +83,14 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
         show = next((r for r in runs if {"velocity_2", "torque_2"} <= set(pd.read_parquet(interim / r / "parsed.parquet").columns)), runs[0])
         parsed = pd.read_parquet(interim / show / "parsed.parquet")
         table = pd.read_parquet(interim / show / "cycle_table.parquet")
+        resampling = read_metadata(interim / show / "resampled.parquet")["params"]
+        offsets = pd.read_parquet(interim / "offsets.parquet")
+        signal_note = {
+            "rate_hz": resampling["rate_hz"], "method": resampling["method"], "max_gap_ms": resampling["max_gap_ms"],
+            "delays_ms": resampling.get("delays_ms", {}),
+            "aligned_on": ", ".join(sorted(set(offsets.aligned_on))) if "aligned_on" in offsets else "all",
+            "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples()},
+        }
         vel_mse = {int(r.axis): r.mse for r in validation[validation.quantity == "velocity"].itertuples()}
         en_mse = {r.quantity: r.mse for r in validation[(validation.axis == 2) & (validation.quantity != "velocity")].itertuples()}
         F.save(F.raw_run(parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2"), fig_dir / f"raw_{s}.png")
@@ -91,6 +99,7 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
         F.save(F.model_vs_experiment_energy(model, power, en_mse, 2, f"{s}: Fig. 13"), fig_dir / f"fig13_{s}.png")
         ctx["sessions"].append({
             "name": s, "trajectory": meta["trajectory"], "alpha": meta["alpha"], "runs": runs, "shown_run": show,
+            "signal": signal_note,
             "table_v": _table_v(energy, period), "validation": validation.to_dict("records"),
             "figs": {k: _img(fig_dir / f"{k}_{s}.png") for k in ("raw", "cycles", "fig12", "fig13")},
         })
