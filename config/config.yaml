@@ -49,7 +49,8 @@ trajectories:
 
 path:
   # Path following (Algorithms 1, 2): an architecture is infeasible for a trajectory when the
-  # nearest IK solution moves a joint by more than max_step between samples (a branch jump), or
+  # nearest IK solution is more than max_step from the joint vector predicted from the previous
+  # sample (q + q' h + q'' h^2 / 2: a branch jump, told from fast motion at any sampling), or
   # the Jacobian's inverse condition number 3 / (|J|_F |J^-1|_F) falls below min_condition (a
   # singularity; 1 for an orthogonal J).
   max_step: 0.25                   # [rad]

@@ -80,6 +80,30 @@ def test_jump_between_branches_is_reported(default_robot):
     assert Status.BRANCH_JUMP in res.status
     assert not res.feasible.any()
     assert np.all(np.isnan(res.q[res.status == Status.BRANCH_JUMP][:, 30:]))
+    # tracked against the motion predicted from the sample times, the teleport is still a jump
+    predicted = follow_path(default_robot, p, v, a, t=t)
+    assert not predicted.feasible.any() and Status.BRANCH_JUMP in predicted.status
+
+
+def test_feasibility_does_not_depend_on_the_sampling(setup):
+    """Predicting each sample from the last (q + q' h + q'' h^2 / 2) tells a branch jump from fast
+    motion at any sampling: the same architectures are feasible at 300 and at 60 samples a cycle
+    (a threshold on the plain step between samples lost 85 % of them at 60), with the same least
+    energy up to the integration error."""
+    from pipeline.sweep import ComputedEnergy, landscape
+
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    runs = {}
+    for n in (300, 60):
+        traj = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=n)
+        energy = ComputedEnergy(robot, traj, "absolute", cfg["path"]["max_step"], cfg["path"]["min_condition"])
+        runs[n] = landscape(energy, (-np.pi, np.pi), (-np.pi, np.pi), (40, 40))[2]
+    fine, coarse = runs[300], runs[60]
+    assert 0.4 < fine.feasible.mean() < 0.7
+    assert (fine.feasible == coarse.feasible).mean() >= 0.99
+    best = np.nanmin(np.where(fine.feasible, fine.energy, np.nan))
+    assert np.nanmin(np.where(coarse.feasible, coarse.energy, np.nan)) == pytest.approx(best, rel=0.01)
 
 
 def test_near_singular_jacobian_is_reported_by_threshold(default_robot):

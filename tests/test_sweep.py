@@ -15,13 +15,14 @@ from pipeline.trajectory import build_trajectory
 def setup():
     cfg = load_config()
     robot = Robot.from_config(cfg["robot"])
-    # a short trajectory: 60 samples a cycle, so a branch jump is a larger step than at 300
+    # a coarse trajectory (60 samples a cycle) keeps the exhaustive grid affordable; branch
+    # tracking predicts each sample from the last, so the default max_step holds at any sampling
     traj = build_trajectory("pick_and_place", cfg["trajectories"]["pick_and_place"], robot, samples=60)
     return cfg, robot, traj
 
 
 def _energy(robot, traj):
-    return ComputedEnergy(robot, traj, max_step=1.0)
+    return ComputedEnergy(robot, traj)
 
 
 def test_de_optimum_equals_the_best_point_of_an_exhaustive_half_degree_grid(setup):

@@ -20,7 +20,7 @@ def test_sweep_kernel_matches_the_staged_computation():
         a1, a2 = np.meshgrid(np.linspace(-np.pi, np.pi, 9), np.linspace(-np.pi, np.pi, 7), indexing="ij")
         batch = robot.with_alpha(a1, a2)
         fused = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
-        staged = follow_path(batch, tr.p[None, None], tr.v[None, None], tr.a[None, None])
+        staged = follow_path(batch, tr.p[None, None], tr.v[None, None], tr.a[None, None], t=tr.t)
         np.testing.assert_array_equal(fused.status, staged.status)
         assert fused.feasible.any() and (~fused.feasible).any()
         e = energy(tr.t, staged.tau, staged.qd)

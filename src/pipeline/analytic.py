@@ -26,7 +26,8 @@ def planned_motion(config: dict, robot: Robot, trajectory: str, step: float):
         q, qd, qdd = joint_program(spec).evaluate(phase)
         return phase, q, qd, qdd
     traj = build_trajectory(trajectory, spec, robot, samples=n)
-    res = follow_path(robot, traj.p, traj.v, traj.a, max_step=config["path"]["max_step"], min_condition=config["path"]["min_condition"])
+    res = follow_path(robot, traj.p, traj.v, traj.a, max_step=config["path"]["max_step"], min_condition=config["path"]["min_condition"],
+                      t=traj.t)
     feasible = np.flatnonzero(res.feasible)
     if feasible.size == 0:
         raise ValueError(f"trajectory {trajectory!r} is infeasible for this architecture")

@@ -30,8 +30,8 @@ def compile_all(config: dict, out=sys.stdout) -> float:
     inverse_kinematics(robot, forward_kinematics(robot, q))
     name = next(iter(config["trajectories"]))
     traj = build_trajectory(name, config["trajectories"][name], robot, samples=20)
-    follow_path(robot, traj.p, traj.v, traj.a)
-    follow_path(robot, traj.p, traj.v, traj.a, branch=0)
+    follow_path(robot, traj.p, traj.v, traj.a, t=traj.t)
+    follow_path(robot, traj.p, traj.v, traj.a, branch=0, t=traj.t)
     sweep_energy(robot.with_alpha(np.array([-1.5, -1.4]), np.array([3.0, 3.1])), traj.t, traj.p, traj.v, traj.a)
     if config.get("rig", {}).get("sessions"):
         simulate_run(config, next(iter(config["rig"]["sessions"])), 1)

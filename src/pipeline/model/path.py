@@ -1,12 +1,16 @@
 """Path following (Algorithms 1 and 2): a continuous joint trajectory along a Cartesian path.
 
 At every sample the closed-form IK gives up to four solutions; starting from a chosen branch, the
-next sample takes the solution nearest to the previous joint vector (Algorithm 1). Then
+next sample takes the solution nearest to the joint vector predicted from the previous sample,
+q + theta' h + theta'' h^2 / 2 over the time step h (Algorithm 1; without sample times, the
+previous joint vector itself). Then
 theta' = J^-1 v (Eq. 9) and theta'' = J^-1 (a - J' theta') (Eq. 10 with the sign corrected).
 
 An architecture is *infeasible* for the path, reported per architecture and start branch and never
 raised, when a sample has no solution near the tracked branch (``UNREACHABLE``), the nearest
-solution is further than ``max_step`` (``BRANCH_JUMP``), or the Jacobian's inverse condition number
+solution is further than ``max_step`` from the prediction (``BRANCH_JUMP``: a jump of branch is
+O(1) rad whatever the sampling, while a predicted motion is off by O(jerk h^3)), or the Jacobian's
+inverse condition number
 ``3 / (|J|_F |J^-1|_F)`` drops below ``min_condition`` (``SINGULAR``).
 """
 
@@ -22,7 +26,7 @@ from . import _kernels as K
 from ._batching import flatten
 from .robot import Robot
 
-DEFAULT_MAX_STEP = 0.25  # rad between consecutive samples
+DEFAULT_MAX_STEP = 0.25  # rad a joint may deviate from its predicted position at the next sample
 DEFAULT_MIN_CONDITION = 1e-3
 
 
@@ -59,7 +63,7 @@ def ik_along(P, p, CALL, T):
 
 
 @njit(cache=True, parallel=True)
-def _follow_loop(P, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau, status):
+def _follow_loop(P, t, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau, status):
     n_arch = P.shape[0]
     n_t = p.shape[1]
     for i in prange(n_arch):
@@ -68,7 +72,7 @@ def _follow_loop(P, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau,
         ik_along(P[i], p[i], CALL, T)
         for b in range(branches.shape[0]):
             status[i, b] = K.follow_path(
-                P[i], CALL, v[i], a[i], branches[b], max_step, min_condition, q[i, b], qd[i, b], qdd[i, b], tau[i, b]
+                P[i], CALL, t, v[i], a[i], branches[b], max_step, min_condition, q[i, b], qd[i, b], qdd[i, b], tau[i, b]
             )
 
 
@@ -80,8 +84,11 @@ def follow_path(
     branch: int | None = None,
     max_step: float = DEFAULT_MAX_STEP,
     min_condition: float = DEFAULT_MIN_CONDITION,
+    t=None,
 ) -> PathResult:
-    """Follow the path p, v, a (..., T, 3) with every architecture of ``robot``.
+    """Follow the path p, v, a (..., T, 3) sampled at times ``t`` (T,) with every architecture
+    of ``robot``. Without ``t`` the branch is tracked to the nearest solution of the previous
+    sample, which tells a branch jump from fast motion only when the samples are dense.
 
     ``branch`` picks the IK solution (0-3) at the first sample; ``None`` follows all four and
     puts a branch axis before the time axis. The robot's batch axes align with the leading axes
@@ -96,9 +103,12 @@ def follow_path(
     if np.any((branches < 0) | (branches > 3)):
         raise ValueError("branch must be 0, 1, 2 or 3")
     n_p, n_t = pf.shape[:2]
+    t = np.zeros(n_t) if t is None else np.ascontiguousarray(t, dtype=float).reshape(-1)
+    if t.shape != (n_t,):
+        raise ValueError(f"t has {t.size} sample times, the path {n_t} samples")
     q, qd, qdd, tau = (np.empty((n_p, len(branches), n_t, 3)) for _ in range(4))
     status = np.empty((n_p, len(branches)), dtype=np.int64)
-    _follow_loop(P, pf, vf, af, branches, float(max_step), float(min_condition), q, qd, qdd, tau, status)
+    _follow_loop(P, t, pf, vf, af, branches, float(max_step), float(min_condition), q, qd, qdd, tau, status)
     squeeze = branch is not None
     shape = tuple(batch)
 

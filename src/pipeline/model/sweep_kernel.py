@@ -34,7 +34,7 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, E, status):
         tau = np.empty((n_t, 3))
         ik_along(P[i], p, CALL, T)
         for b in range(4):
-            st = K.follow_path(P[i], CALL, v, a, b, max_step, min_condition, q, qd, qdd, tau)
+            st = K.follow_path(P[i], CALL, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
             status[i, b] = st
             for m in range(3):
                 for j in range(3):

@@ -115,7 +115,7 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
         ev = ComputedEnergy(robot, traj, config["sweep"]["objective"], config["path"]["max_step"], config["path"]["min_condition"])(a1, a2)
         if not ev.feasible:
             continue
-        res = follow_path(arch, traj.p, traj.v, traj.a, branch=int(ev.branch), max_step=config["path"]["max_step"],
+        res = follow_path(arch, traj.p, traj.v, traj.a, branch=int(ev.branch), max_step=config["path"]["max_step"], t=traj.t,
                           min_condition=config["path"]["min_condition"])
         curves[f"alpha = ({a1:g}, {a2:g})"] = model_curves(arch, traj.t, res.q, res.qd, res.qdd)
     for k in ("fig14", "fig15", "fig16"):
