@@ -105,3 +105,16 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(workdir):
                       "synchronise": 1, "total": 24, "validate": 1}
     planned = proc.stdout + proc.stderr
     assert "wildcards: session=orthogonal" not in planned and "wildcards: trajectory" not in planned
+
+
+def test_slurm_profile_plans_one_group_job_per_session(workdir):
+    """The cluster profile parses with the SLURM executor plugin and puts each session's per-run
+    stages into one group job (group-components runs=6); a dry run submits nothing."""
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/slurm",
+                           "--dry-run", "--forceall"], cwd=workdir, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = proc.stdout + proc.stderr
+    counts = _job_counts(out)
+    sessions = counts["synchronise"]  # one a session (a dropped-in session may have joined the simulated one)
+    assert sessions >= 1 and counts["segment"] == 6 * sessions
+    assert out.count("Group job runs") == sessions  # each session's 18 per-run jobs: one cluster job
