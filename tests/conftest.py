@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipeline.config import load_config
 from pipeline.model import Robot
 
 DEFAULT_ROBOT = {
@@ -35,3 +36,9 @@ def rng() -> np.random.Generator:
 @pytest.fixture
 def default_robot() -> Robot:
     return Robot.from_config(DEFAULT_ROBOT)
+
+
+@pytest.fixture(scope="module")
+def config() -> dict:
+    """The default config (validated, defaults filled); a fresh copy for every test module."""
+    return load_config()

@@ -9,15 +9,9 @@ import pandas as pd
 import pytest
 
 from pipeline.acrview import read_log, read_session
-from pipeline.config import load_config
 from pipeline.model import Robot, inverse_dynamics
 from pipeline.rig.simulate import SIMULATED_MARKER, simulate_run, simulate_session
 from pipeline.session import joint_conversion
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 @pytest.fixture(scope="module")

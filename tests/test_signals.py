@@ -12,7 +12,6 @@ import pandas as pd
 import pytest
 
 from pipeline.acrview import LogFormatError, read_session
-from pipeline.config import load_config
 from pipeline.model import Robot, inverse_dynamics
 from pipeline.model.energy import energy as analytic_energy
 from pipeline.rig.simulate import simulate_session
@@ -22,11 +21,6 @@ from pipeline.signals.resample import resample
 from pipeline.signals.segment import SegmentError, segment
 from pipeline.signals.synchronise import SyncError, synchronise
 from pipeline.trajectory import joint_program
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 @pytest.fixture(scope="module")

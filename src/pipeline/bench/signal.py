@@ -39,6 +39,12 @@ def evaluate(config: dict, data: Path, sessions: list[str]) -> tuple[dict, list[
     return per_method, raw, timing
 
 
+def _timing_maxima(timing: dict) -> tuple[list[float], list[float]]:
+    """Per session the largest |cycle-start error| and |synchronisation offset error| [ms]."""
+    return ([float(starts.start_error_ms.abs().max()) for starts, _ in timing.values()],
+            [float(sync.abs().max()) for _, sync in timing.values()])
+
+
 def _table(w, title: str, per_method: dict, raw: list[pd.DataFrame]) -> dict:
     w(f"{title}: absolute energy per axis and cycle, relative error against the truth "
       "(max |error| / mean / standard deviation over the cycles), target <= 0.5 %:\n")
@@ -82,8 +88,7 @@ def run(config_path: str, data: str, seeds: int = 0, out=sys.stdout) -> dict:
     if seeds:
         pooled = {m: list(per_method[m]) for m in METHODS}
         pooled_raw = list(raw)
-        start_max = [starts.start_error_ms.abs().max() for starts, _ in timing.values()]
-        sync_max = [sync.abs().max() for _, sync in timing.values()]
+        start_max, sync_max = _timing_maxima(timing)
         with tempfile.TemporaryDirectory(prefix="r3energy-bench-signal-") as tmp:
             for k in range(1, seeds + 1):
                 cfg = copy.deepcopy(config)
@@ -92,8 +97,9 @@ def run(config_path: str, data: str, seeds: int = 0, out=sys.stdout) -> dict:
                 for session in config["rig"]["sessions"]:
                     simulate_session(cfg, session, root / "raw" / session, root / "truth" / session)
                 pm, r, tm = evaluate(cfg, root, list(config["rig"]["sessions"]))
-                start_max += [starts.start_error_ms.abs().max() for starts, _ in tm.values()]
-                sync_max += [sync.abs().max() for _, sync in tm.values()]
+                starts_k, sync_k = _timing_maxima(tm)
+                start_max += starts_k
+                sync_max += sync_k
                 for m in METHODS:
                     pooled[m].extend(pm[m])
                 pooled_raw.extend(r)

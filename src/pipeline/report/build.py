@@ -87,8 +87,7 @@ def build_report(config: dict, sessions: list[str], trajectories: list[str], dat
         offsets = pd.read_parquet(interim / "offsets.parquet")
         signal_note = {
             "rate_hz": resampling["rate_hz"], "method": resampling["method"], "max_gap_ms": resampling["max_gap_ms"],
-            "delays_ms": resampling.get("delays_ms", {}),
-            "aligned_on": ", ".join(sorted(set(offsets.aligned_on))) if "aligned_on" in offsets else "all",
+            "delays_ms": resampling["delays_ms"], "aligned_on": offsets.aligned_on.iloc[0],
             "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples()},
         }
         vel_mse = {int(r.axis): r.mse for r in validation[validation.quantity == "velocity"].itertuples()}
