@@ -61,7 +61,7 @@ sweep:
   alpha1: [-3.1415926536, 3.1415926536]
   alpha2: [-3.1415926536, 3.1415926536]
   grid: [100, 100]
-  objective: absolute              # absolute | signed | motoring
+  objective: mechanical             # mechanical (= absolute) | signed | motoring | drive | electrical
   cells: 4                         # DE also from each of the cells x cells parts of the domain (Fig. 18: 16)
   de:                              # scipy.optimize.differential_evolution, vectorized=True
     seed: 7741
@@ -71,8 +71,29 @@ sweep:
     mutation: [0.5, 1.0]
     recombination: 0.7
     penalty: 1.0e+6                # objective of an infeasible architecture [J]
+  # Besides the landscape's objective: the DE optimum over the domain of each of these (the
+  # report shows them side by side). mechanical = the link's absolute energy (the paper's),
+  # drive = what the motors deliver with the drive-train losses, electrical = that plus the copper
+  # loss (only when drive.winding_resistance or the sessions' axes give a resistance).
+  objectives: [mechanical, drive, electrical]
   # Table VI: the two fixed architectures compared (alpha1, alpha2) [rad]
   compare: [[-1.78, 3.49], [3.49, 1.78]]
+
+drive:
+  # The drive train between motor and link (pipeline.model.drive, joint side): identified per
+  # session from its logs (rule identify, data/processed/{session}/drive.parquet), then used by
+  # validate (each session with the losses identified on the others) and the sweep (pooled over
+  # every session).
+  coulomb_speed: 0.01              # [rad/s] joint speed over which the Coulomb friction's sign is smoothed
+  max_vif: 200.0                   # variance inflation above which a parameter is not identifiable
+  regenerative: false              # true: energy the link feeds back is recovered (counted); false: dissipated
+  # Optional joint-side values per axis that replace the identified ones in validate and the sweep
+  # (rotor_inertia [kg m^2], coulomb [N m], viscous [N m s/rad], efficiency [1]), e.g.
+  # parameters: {efficiency: [0.9, 0.9, 0.9]}
+  parameters: {}
+  # Optional winding resistance per axis [ohm] (with each session's torque constant and gear
+  # ratio: the copper loss R i^2 and the electrical objective). No default: none is invented.
+  # winding_resistance: [1.2, 1.2, 2.0]
 
 rig:
   # The simulated rig (pipeline simulate): the robot's rigid-body model plus a drive train,

@@ -76,7 +76,12 @@ def _files(root: Path, session: str, runs: list[str]) -> dict:
         "resampled": [f(layout.RESAMPLED, run=r) for r in runs],
         "cycles": [f(layout.CYCLES, run=r) for r in runs],
         "cycle_tables": [f(layout.CYCLE_TABLE, run=r) for r in runs],
-        **{k: f(getattr(layout, k.upper())) for k in ("synced", "offsets", "energy", "power", "model", "validation")},
+        **{
+            k: f(getattr(layout, k.upper()))
+            for k in ("synced", "offsets", "energy", "power", "model", "validation", "drive", "energy_summary")
+        },
+        "drives": [f(layout.DRIVE)],
+        "session_yamls": [f(layout.SESSION_YAML)],
         "programs": [],  # no joint_file trajectory in the small config
     }
 
@@ -115,13 +120,20 @@ def _jobs(root: Path, out: Path):
     for session_yaml in (src["session_yaml"], str(out / "pp" / "session.yaml")):
         yield _job("segment", src, out, session_yaml=session_yaml, resampled=src["resampled"][1])
         yield _job("model", src, out, session_yaml=session_yaml)
-    for rule in ("synchronise", "energy", "validate"):
+    for rule in ("synchronise", "energy", "identify"):
         yield _job(rule, src, out)
+    validate = _job("validate", src, out)
+    yield validate[0], {"session": "orthogonal"}, validate[2]
     for t in trajectories:
         yield (
             "sweep",
             {"trajectory": t},
-            {"programs": [], **{k: str(out / f"{t}.{k}") for k in ("landscape", "de", "timing")}},
+            {
+                "programs": [],
+                "drives": src["drives"],
+                "session_yamls": src["session_yamls"],
+                **{k: str(out / f"{t}.{k}") for k in ("landscape", "de", "timing")},
+            },
         )
     sweep = {
         k: [str(root / getattr(layout, k.upper()).format(trajectory=t)) for t in trajectories]

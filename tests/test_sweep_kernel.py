@@ -37,3 +37,35 @@ def test_sweep_kernel_is_deterministic():
     b = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
     assert a.energy.absolute.tobytes() == b.energy.absolute.tobytes()
     assert a.status.tobytes() == b.status.tobytes()
+
+
+def test_sweep_kernel_drive_energies_match_the_drive_model():
+    """The kernel's drive and electrical energies equal pipeline.model.drive on the staged motion."""
+    from pipeline.model.drive import DriveTrain, cycle_energy, power_flow
+
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=120)
+    a1, a2 = np.meshgrid(np.linspace(-np.pi, np.pi, 6), np.linspace(-np.pi, np.pi, 5), indexing="ij")
+    batch = robot.with_alpha(a1, a2)
+    drive = DriveTrain(
+        [0.002, 0.002, 0.0003],
+        [0.1, 0.1, 0.02],
+        [0.01, 0.01, 0.002],
+        [0.9, 0.85, 0.92],
+        copper=[0.5, 0.5, 2.0],
+        speed=0.02,
+    )
+    fused = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=drive)
+    staged = follow_path(batch, tr.p[None, None], tr.v[None, None], tr.a[None, None], t=tr.t)
+    flow = power_flow(drive, staged.tau, staged.qd, staged.qdd)
+    ok = fused.feasible
+    assert ok.any()
+    for name, power in (("drive", flow["motor"]), ("electrical", flow["electrical"])):
+        for regen, suffix in ((False, "motoring"), (True, "signed")):
+            expected = cycle_energy(power, tr.t, regen)
+            np.testing.assert_allclose(fused.measures[f"{name}_{suffix}"][ok], expected[ok], rtol=1e-10, atol=1e-12)
+    # a loss-free drive delivers exactly the link's power
+    free = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
+    np.testing.assert_allclose(free.measures["drive_signed"][ok], free.energy.signed[ok], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(free.measures["drive_motoring"][ok], free.energy.motoring[ok], rtol=1e-12, atol=1e-12)

@@ -86,7 +86,15 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     assert {"cycle", "axis", "method", "energy", "energy_abs"} <= set(energy.columns)
     assert set(energy.method) == {"eq17_raw", "resampled"} and set(energy.axis) == {1, 2, 3}
     de = pd.read_parquet(workdir / "data/processed/sweep/table_i/de.parquet")
-    assert list(de.start) == ["domain", "cell 1,1", "cell 1,2", "cell 2,1", "cell 2,2"]
+    assert list(de[de.objective == "absolute"].start) == ["domain", "cell 1,1", "cell 1,2", "cell 2,1", "cell 2,2"]
+    # and the optimum of the drive objective (no winding resistance: no electrical one)
+    assert list(de[de.objective != "absolute"].objective) == ["drive"]
+    drive = pd.read_parquet(workdir / "data/processed/orthogonal/drive.parquet")
+    assert len(drive) == 12 and drive.identifiable.any()
+    summary = pd.read_parquet(workdir / "data/processed/orthogonal/energy_summary.parquet")
+    assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
+    validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")
+    assert set(validation.model) == {"rigid", "drive"}
     assert "generation 1, best energy" in (workdir / "logs/sweep/table_i.log").read_text()
     for bench in (workdir / "benchmarks").rglob("*.tsv"):
         assert float(bench.read_text().splitlines()[1].split("\t")[2]) < 1024.0, bench  # max_rss [MiB]
@@ -107,19 +115,24 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     _user_session(workdir, "mine")
     counts, planned = _planned(snakemake(workdir, "-n"))
+    # its own jobs; and, as its losses join the pool: the other session's validation (leave one
+    # session out) and the sweeps (pooled losses)
     assert counts == {
         "all": 1,
         "energy": 1,
+        "identify": 1,
         "ingest": 6,
         "model": 1,
         "report": 1,
         "resample": 6,
         "segment": 6,
+        "sweep": 2,
         "synchronise": 1,
-        "total": 24,
-        "validate": 1,
+        "total": 28,
+        "validate": 2,
     }
-    assert "wildcards: session=orthogonal" not in planned and "wildcards: trajectory" not in planned
+    orthogonal = [b for b in planned.split("\n\n") if "wildcards: session=orthogonal" in b]
+    assert len(orthogonal) == 1 and "rule validate" in orthogonal[0]
 
 
 def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
@@ -131,7 +144,16 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     (mine / "run06.csv").unlink()
     counts, _ = _planned(snakemake(workdir, "-n"))
-    assert counts == {"all": 1, "energy": 1, "report": 1, "synchronise": 1, "total": 5, "validate": 1}
+    assert counts == {
+        "all": 1,
+        "energy": 1,
+        "identify": 1,
+        "report": 1,
+        "sweep": 2,
+        "synchronise": 1,
+        "total": 10,
+        "validate": 2,
+    }
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (workdir / "data/interim/mine/run06/cycles.parquet").exists()  # stale, and unused:
@@ -153,18 +175,19 @@ def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workf
     assert best.feasible
     _user_session(workdir, "pp", trajectory="pick_and_place", alpha=[float(best.alpha1), float(best.alpha2)])
     targets = ["data/processed/pp/model.parquet", "data/processed/orthogonal/model.parquet"]
-    proc = snakemake(workdir, *targets)
+    sweeps = [f"data/processed/sweep/{t}/de.parquet" for t in ("table_i", "pick_and_place")]
+    proc = snakemake(workdir, *targets, *sweeps)
     assert proc.returncode == 0, proc.stderr[-3000:]
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.3))
     counts, planned = _planned(snakemake(workdir, "-n", *targets))
     assert counts == {"model": 1, "total": 1} and "wildcards: session=pp" in planned
-    sweeps = [f"data/processed/sweep/{t}/de.parquet" for t in ("table_i", "pick_and_place")]
     counts, _ = _planned(snakemake(workdir, "-n", *sweeps))
     assert counts == {"sweep": 2, "total": 2}
     # a signal setting: the synchronisation and what depends on it, nothing upstream
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.25) or cfg["signal"].update(max_lag_s=0.4))
     counts, _ = _planned(snakemake(workdir, "-n", "data/processed/orthogonal/validation.parquet"))
-    assert counts == {"synchronise": 1, "total": 2, "validate": 1}
+    # (both sessions' synchronisation and losses: the validation predicts with the other's)
+    assert counts == {"identify": 2, "synchronise": 2, "total": 5, "validate": 1}
 
 
 def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, tmp_path):

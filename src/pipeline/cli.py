@@ -99,6 +99,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="simulate the rig's sessions with every program departure (rig.program) and compare",
     )
 
+    bd = bench_sub.add_parser(
+        "drive", help="identified drive-train losses against the rig's, and the drive model's prediction"
+    )
+    bd.add_argument("--config", default=str(DEFAULT_CONFIG))
+    bd.add_argument("--case", action="append", default=None, help="only this case (repeatable; default: all)")
+
     bt = bench_sub.add_parser("tables", help="table values under a data folder, or which differ from another's")
     bt.add_argument("data", help="a data folder (e.g. data)")
     bt.add_argument("against", nargs="?", default=None, help="another data folder to compare with")
@@ -132,6 +138,10 @@ def _run(args: argparse.Namespace) -> None:
             from .bench.workflow import run
 
             run()
+        elif args.target == "drive":
+            from .bench.drive import run
+
+            run(args.config, cases=args.case)
         else:
             from .bench.signal import run
 

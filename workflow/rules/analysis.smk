@@ -23,11 +23,35 @@ rule model:
         "../scripts/stage.py"
 
 
+rule identify:
+    input:
+        synced=layout.SYNCED,
+        model=layout.MODEL,
+        session_yaml=layout.SESSION_YAML,
+    output:
+        drive=layout.DRIVE,
+    log:
+        "logs/identify/{session}.log",
+    benchmark:
+        "benchmarks/identify/{session}.tsv"
+    conda:
+        "../envs/r3energy.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=2,
+    params:
+        **stage_params("identify"),
+    script:
+        "../scripts/stage.py"
+
+
 rule validate:
     input:
         model=layout.MODEL,
         synced=layout.SYNCED,
         power=layout.POWER,
+        drives=every_session(layout.DRIVE),
     output:
         validation=layout.VALIDATION,
     log:
@@ -49,6 +73,8 @@ rule validate:
 rule sweep:
     input:
         programs=program_files,
+        drives=every_session(layout.DRIVE),
+        session_yamls=every_session(layout.SESSION_YAML),
     output:
         landscape=layout.LANDSCAPE,
         de=layout.DE,

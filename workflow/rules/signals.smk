@@ -108,6 +108,7 @@ rule energy:
     output:
         energy=layout.ENERGY,
         power=layout.POWER,
+        summary=layout.ENERGY_SUMMARY,
     log:
         "logs/energy/{session}.log",
     benchmark:

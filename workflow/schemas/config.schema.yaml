@@ -136,7 +136,7 @@ properties:
         minItems: 2
         maxItems: 2
         default: [100, 100]
-      objective: {enum: [absolute, signed, motoring], default: absolute, description: "cycle energy minimised: sum of |tau theta'| (Table V), signed (Eq. 16) or only where the motors drive"}
+      objective: {enum: [mechanical, absolute, signed, motoring, drive, electrical], default: mechanical, description: "cycle energy of the landscape, the cells' DE and Table VI: mechanical (= absolute, sum of |tau theta'|, Table V), signed (Eq. 16), motoring (only where the links are driven), drive (what the motors deliver, with the drive-train losses) or electrical (plus the copper loss)"}
       cells: {type: integer, minimum: 1, default: 4, description: "DE also runs from each of the cells x cells parts of the domain (Fig. 18: 4)"}
       de:
         type: object
@@ -151,6 +151,12 @@ properties:
           recombination: {type: number, minimum: 0, maximum: 1, default: 0.7, description: "crossover probability"}
           penalty: {type: number, default: 1.0e+6, description: "objective of an infeasible architecture [J]"}
           strategy: {type: string, default: best1bin, description: "DE strategy"}
+      objectives:
+        description: "objectives whose DE optimum over the domain the sweep reports side by side: mechanical (the link's absolute energy), drive (with the drive-train losses), electrical (with the copper loss; skipped without a winding resistance)"
+        type: array
+        items: {enum: [mechanical, drive, electrical]}
+        uniqueItems: true
+        default: [mechanical, drive, electrical]
       compare:
         description: "Table VI: the two fixed architectures compared, [[alpha1, alpha2], [alpha1, alpha2]] [rad]"
         type: array
@@ -158,6 +164,31 @@ properties:
         minItems: 2
         maxItems: 2
         default: [[-1.78, 3.49], [3.49, 1.78]]
+  drive:
+    type: object
+    description: the drive train between motor and link (joint side), identified per session (rule identify) and used by validate and the sweep
+    default: {}
+    additionalProperties: false
+    properties:
+      coulomb_speed: {$ref: "#/definitions/positive", default: 0.01, description: "joint speed [rad/s] over which the Coulomb friction's sign is smoothed (tanh)"}
+      max_vif: {type: number, minimum: 1, default: 200.0, description: "variance inflation factor above which a parameter is reported not identifiable"}
+      regenerative: {type: boolean, default: false, description: "true: energy the link feeds back to the drive is recovered (signed energy); false: it is dissipated (only the motoring part counts)"}
+      parameters:
+        type: object
+        description: "joint-side values per axis that replace the identified ones in validate and the sweep"
+        default: {}
+        additionalProperties: false
+        properties:
+          rotor_inertia: {$ref: "#/definitions/vec3nonneg", description: "reflected rotor inertia N^2 Jm per axis [kg m^2]"}
+          coulomb: {$ref: "#/definitions/vec3nonneg", description: "Coulomb friction N Tc per axis [N m]"}
+          viscous: {$ref: "#/definitions/vec3nonneg", description: "viscous friction N^2 B per axis [N m s/rad]"}
+          efficiency:
+            description: "gear efficiency per axis, in (0, 1]"
+            type: array
+            items: {type: number, exclusiveMinimum: 0, maximum: 1}
+            minItems: 3
+            maxItems: 3
+      winding_resistance: {$ref: "#/definitions/vec3nonneg", description: "winding resistance per axis [ohm]: the copper loss and the electrical objective (no default)"}
   rig:
     type: object
     description: the simulated rig (pipeline simulate); nothing downstream reads its truth but the tests and the report's accuracy section

@@ -39,6 +39,7 @@ properties:
         torque_constant: {$ref: "#/definitions/positive", description: "N m / A at the motor"}
         continuous_current: {$ref: "#/definitions/positive", description: "A"}
         gear_efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0, description: "reducer efficiency (scales the torque reading)"}
+        winding_resistance: {type: number, minimum: 0, description: "motor winding resistance [ohm] (optional): the copper loss R i^2 of the electrical energy"}
         velocity_delay_ms:
           description: >-
             how far the drive's actual-velocity reading lags the torque reading of the same poll

@@ -20,10 +20,20 @@ import pandas as pd
 from scipy.optimize import differential_evolution
 
 from ..model import Robot
+from ..model.drive import DriveTrain
 from ..model.sweep_kernel import sweep_energy
 from ..motion.trajectory import TaskTrajectory
 
-OBJECTIVES = ("absolute", "signed", "motoring")
+OBJECTIVES = ("absolute", "signed", "motoring", "mechanical", "drive", "electrical")
+
+
+def measure(objective: str, regenerative: bool) -> str:
+    """The sweep kernel's measure (:data:`pipeline.model.sweep_kernel.MEASURES`) an objective minimises:
+    ``mechanical`` is the link's absolute energy; ``drive`` and ``electrical`` count the energy fed
+    back only when ``regenerative``."""
+    if objective in ("drive", "electrical"):
+        return f"{objective}_{'signed' if regenerative else 'motoring'}"
+    return "absolute" if objective == "mechanical" else objective
 
 
 @dataclass(frozen=True)
@@ -46,12 +56,23 @@ class ComputedEnergy:
         objective: str = "absolute",
         max_step: float = 0.25,
         min_condition: float = 1e-3,
+        drive: DriveTrain | None = None,
+        regenerative: bool = False,
     ):
         if objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        if objective == "electrical" and (drive is None or drive.copper is None):
+            raise ValueError("the electrical objective needs a winding resistance per axis (drive.copper)")
         self.robot, self.traj, self.objective = robot, traj, objective
-        self.max_step, self.min_condition = max_step, min_condition
+        self.measure, self.regenerative = measure(objective, regenerative), regenerative
+        self.max_step, self.min_condition, self.drive = max_step, min_condition, drive
         self.evaluations = 0
+
+    def with_drive(self, drive: DriveTrain) -> ComputedEnergy:
+        """The same objective on the same trajectory through another drive train."""
+        return ComputedEnergy(
+            self.robot, self.traj, self.objective, self.max_step, self.min_condition, drive, self.regenerative
+        )
 
     def __call__(self, alpha1, alpha2) -> Evaluation:
         a1, a2 = np.broadcast_arrays(np.asarray(alpha1, float), np.asarray(alpha2, float))
@@ -63,9 +84,10 @@ class ComputedEnergy:
             self.traj.a,
             self.max_step,
             self.min_condition,
+            self.drive,
         )
         self.evaluations += a1.size
-        per_branch = getattr(res.energy, self.objective).sum(-1)  # (..., 4)
+        per_branch = res.measures[self.measure].sum(-1)  # (..., 4)
         masked = np.where(res.feasible, per_branch, np.inf)
         branch = np.argmin(masked, axis=-1)
         best = np.take_along_axis(masked, branch[..., None], -1)[..., 0]
@@ -167,9 +189,16 @@ def percentage_difference(e_a: float, e_b: float) -> float:
     return 100.0 * (e_b - e_a) / e_a
 
 
-def sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[[str], None] = lambda msg: None):
+def sweep(
+    energy: ComputedEnergy,
+    settings: Mapping,
+    progress: Callable[[str], None] = lambda msg: None,
+    others: Mapping[str, ComputedEnergy] | None = None,
+):
     """One trajectory's sweep (``settings``: the config's ``sweep`` section): the landscape table,
-    DE over the whole domain and from each of its cells, and Table VI's two fixed architectures.
+    DE over the whole domain and from each of its cells, and Table VI's two fixed architectures,
+    all on ``energy``'s objective; and DE over the whole domain on each objective of ``others``
+    (de rows with their ``objective``).
 
     Returns (landscape, de, compare, timing): two tables, Table VI's figures and the wall-clock
     times (kept apart: same config, same table bytes)."""
@@ -202,17 +231,31 @@ def sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[[str], N
             f"{name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J, "
             f"branch {res.branch}, {res.generations} generations, {res.seconds:.3f} s"
         )
-    timing = {"grid_seconds": grid_s, "de_seconds": {r.start: r.seconds for r in results}}
+    objective = [energy.objective] * len(results)
+    for k, (name, other) in enumerate((others or {}).items()):
+        rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 1, k]))
+        res = search(other, starts[0][1:], sw["de"], rng, start="domain", progress=progress)
+        results.append(res)
+        objective.append(name)
+        progress(f"objective {name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J")
+    timing = {
+        "grid_seconds": grid_s,
+        "de_seconds": {
+            f"{o}: {r.start}" if o != energy.objective else r.start: r.seconds
+            for o, r in zip(objective, results, strict=True)
+        },
+    }
     de = pd.DataFrame(
         [
             {
+                "objective": o,
                 **{k: v for k, v in vars(r).items() if k not in ("bounds", "seconds")},
                 "alpha1_lo": r.bounds[0][0],
                 "alpha1_hi": r.bounds[0][1],
                 "alpha2_lo": r.bounds[1][0],
                 "alpha2_hi": r.bounds[1][1],
             }
-            for r in results
+            for o, r in zip(objective, results, strict=True)
         ]
     )
     fixed = [list(sw["compare"][0]), list(sw["compare"][1])]

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from scipy.integrate import cumulative_trapezoid
+
+from ..model.drive import DriveTrain, motor_torque
 
 
 def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -> np.ndarray:
@@ -20,8 +23,37 @@ def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -
     return np.mean(rows, axis=0) if rows else np.full(phase.size, np.nan)
 
 
-def validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) -> pd.DataFrame:
-    """The validation table (Sec. 8.2): per axis the MSE of theta' and of the signed and absolute energy."""
+def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFrame:
+    """The model table's power and cumulative energies with the drive train between motor and link:
+    tau_i becomes the motor's joint-side torque (:func:`pipeline.model.drive.motor_torque`)."""
+    q = {n: model[[f"{n}_{i}" for i in (1, 2, 3)]].to_numpy(float) for n in ("qd", "qdd", "tau")}
+    tau = motor_torque(drive, q["tau"], q["qd"], q["qdd"])
+    P = tau * q["qd"]
+    phase = model.phase.to_numpy(float)
+    E = cumulative_trapezoid(P, phase, axis=0, initial=0.0)
+    Ea = cumulative_trapezoid(np.abs(P), phase, axis=0, initial=0.0)
+    out = model.copy()
+    for i in range(3):
+        out[f"tau_{i + 1}"], out[f"power_{i + 1}"] = tau[:, i], P[:, i]
+        out[f"energy_{i + 1}"], out[f"energy_abs_{i + 1}"] = E[:, i], Ea[:, i]
+    return out
+
+
+def validate(
+    model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame, drive: DriveTrain | None = None
+) -> pd.DataFrame:
+    """The validation table (Sec. 8.2): per axis and model (``rigid``: Eq. 13 alone; ``drive``:
+    with the drive-train losses, when ``drive`` is given) the MSE of theta' and of the signed and
+    absolute energy, and the cycle totals."""
+    models = {"rigid": model}
+    if drive is not None:
+        models["drive"] = model_curves_with_drive(model, drive)
+    return pd.concat([_validate(m, synced, power).assign(model=name) for name, m in models.items()], ignore_index=True)[
+        ["axis", "quantity", "model", "mse", "unit", "experiment_total", "model_total", "rel_error"]
+    ]
+
+
+def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) -> pd.DataFrame:
     rows = []
     mean = synced[synced.cycle == 0]
     for axis in (1, 2, 3):
@@ -64,4 +96,6 @@ def validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) -> 
                         "rel_error": (exp_total - mod_total) / mod_total if mod_total else np.nan,
                     }
                 )
-    return pd.DataFrame(rows)
+    return pd.DataFrame(
+        rows, columns=["axis", "quantity", "mse", "unit", "experiment_total", "model_total", "rel_error"]
+    )

@@ -32,6 +32,13 @@ class AxisSpec:
     continuous_current: float  # A
     gear_efficiency: float = 1.0
     velocity_delay_ms: float = 0.0  # lag of the velocity reading behind the torque reading
+    winding_resistance: float | None = None  # ohm; none given: no copper loss
+
+    def copper(self) -> float | None:
+        """Copper-loss coefficient R / (Kt N)^2 [W / (N m)^2] of the joint-side torque, if R is given."""
+        if self.winding_resistance is None:
+            return None
+        return self.winding_resistance / (self.torque_constant * self.gear_ratio) ** 2
 
 
 @dataclass(frozen=True)
@@ -53,7 +60,7 @@ class Session:
             "trajectory": self.trajectory,
             "alpha": [float(a) for a in self.alpha],
             "robot": self.robot,
-            "axes": [dict(vars(ax)) for ax in self.axes],
+            "axes": [{k: v for k, v in vars(ax).items() if v is not None} for ax in self.axes],
         }
 
     def check_trajectory(self, config: dict) -> dict:

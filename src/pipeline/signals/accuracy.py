@@ -26,7 +26,7 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
     sig = config["signal"]
     step = 1.0 / sig["resample_hz"]
     template, period = session_template(session, config, step)
-    runs, energies = {}, []
+    runs, energies, powers = {}, [], []
     for log in session.runs:
         parsed, _ = ingest(session, log)
         res = resample(
@@ -34,9 +34,17 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
         )
         samples, cycles = segment(res, template, period, sig["min_quality"], source=str(log))
         runs[run_of(log)] = (samples, cycles)
-        energies.append(run_energy(run_of(log), parsed, res, cycles)[0])
+        energy, power = run_energy(run_of(log), parsed, res, cycles)
+        energies.append(energy)
+        powers.append(power)
     synced, offsets = synchronise(runs, period, step, sig["max_lag_s"])
-    return {"runs": runs, "energy": pd.concat(energies, ignore_index=True), "offsets": offsets, "synced": synced}
+    return {
+        "runs": runs,
+        "energy": pd.concat(energies, ignore_index=True),
+        "power": pd.concat(powers, ignore_index=True),
+        "offsets": offsets,
+        "synced": synced,
+    }
 
 
 #: how close to the log's start or end a cycle's edge may lie and the cycle count either way [ms]

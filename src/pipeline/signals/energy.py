@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid, trapezoid
+from scipy.stats import t as student_t
 
 METHODS = ("eq17_raw", "resampled")
 
@@ -86,3 +87,29 @@ def run_energy(
         else pd.DataFrame(columns=["run", "cycle", "axis", "phase", "power", "energy", "energy_abs"])
     )
     return energy, power
+
+
+def energy_summary(energy: pd.DataFrame) -> pd.DataFrame:
+    """energy_summary.parquet: per axis and method, over every counted cycle of every run, the
+    number of cycles and the mean, standard deviation and 95 % interval of the mean of |E| [J]
+    (Student t, cycles - 1 degrees of freedom; NaN below two cycles)."""
+    rows = []
+    for (axis, method), d in energy[energy.gap_free.astype(bool)].groupby(["axis", "method"]):
+        x = d.energy_abs.to_numpy(float)
+        x = x[np.isfinite(x)]
+        n = x.size
+        mean = float(x.mean()) if n else np.nan
+        std = float(x.std(ddof=1)) if n > 1 else np.nan
+        half = float(student_t.ppf(0.975, n - 1) * std / np.sqrt(n)) if n > 1 else np.nan
+        rows.append(
+            {
+                "axis": int(axis),
+                "method": method,
+                "cycles": n,
+                "mean": mean,
+                "std": std,
+                "ci_low": mean - half,
+                "ci_high": mean + half,
+            }
+        )
+    return pd.DataFrame(rows, columns=["axis", "method", "cycles", "mean", "std", "ci_low", "ci_high"])

@@ -14,6 +14,7 @@ SPEC = Spec(
     outputs={
         "energy": File("energy.parquet: per run, cycle, axis and method"),
         "power": File("power.parquet: power and cumulative energy curves per cycle"),
+        "summary": File("energy_summary.parquet: per axis and method the mean |E| with its 95 % interval"),
     },
 )
 
@@ -27,13 +28,14 @@ def run(
     session_yaml: str,
     energy: str,
     power: str,
+    summary: str,
 ) -> None:
     """Energy of every complete cycle of every run (:func:`pipeline.signals.energy.run_energy`)."""
     import pandas as pd
 
     from ..io.parquet import write_parquet
     from ..io.session import read_session
-    from ..signals.energy import run_energy
+    from ..signals.energy import energy_summary, run_energy
 
     session = read_session(session_yaml)
     by_run = {
@@ -52,3 +54,5 @@ def run(
     table_units = {"energy": "J", "energy_abs": "J", "start_ms": "ms", "end_ms": "ms"}
     for frames, out, units in ((powers, power, curves_units), (energies, energy, table_units)):
         write_parquet(pd.concat(frames, ignore_index=True), out, "energy", params, units)
+    stats = energy_summary(pd.concat(energies, ignore_index=True))
+    write_parquet(stats, summary, "energy", params, {c: "J" for c in ("mean", "std", "ci_low", "ci_high")})

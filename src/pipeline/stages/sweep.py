@@ -1,4 +1,5 @@
-"""Rule ``sweep``: one trajectory's energy landscape over (alpha1, alpha2), its DE optima and Table VI."""
+"""Rule ``sweep``: one trajectory's energy landscape over (alpha1, alpha2), its DE optima per
+objective and Table VI."""
 
 from __future__ import annotations
 
@@ -6,24 +7,91 @@ from ..errors import ConfigError
 from ._spec import PROGRAMS, File, Spec
 
 SPEC = Spec(
-    help="energy landscape and DE optimum over (alpha1, alpha2) for one trajectory",
-    inputs={**PROGRAMS},
+    help="energy landscape and DE optimum over (alpha1, alpha2) for one trajectory, per objective",
+    inputs={
+        **PROGRAMS,
+        "drives": File("every session's drive.parquet (the losses, pooled)", many=True, optional=True),
+        "session_yamls": File("every session's session.yaml (torque constants, gear ratios)", many=True, optional=True),
+    },
     outputs={
         "landscape": File("landscape.parquet: the energy on the alpha grid"),
-        "de": File("de.parquet: the DE optimum over the domain and from each cell"),
+        "de": File("de.parquet: the DE optimum over the domain and from each cell, and per objective"),
         "timing": File("timing.json: wall-clock times of the grid and of each DE"),
     },
-    config=("robot", "trajectories.{trajectory}", "sweep", "path"),
+    config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
     wildcards=("trajectory",),
 )
 
 
-def run(config, *, trajectory: str, programs: list[str], landscape: str, de: str, timing: str) -> None:
+def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str]):
+    """The drive train the sweep's objectives use: the sessions' identified losses pooled (the
+    config's ``drive.parameters`` where given), the copper coefficient R / (Kt N)^2 averaged over
+    the sessions that give a winding resistance (the config's ``drive.winding_resistance`` with
+    each session's Kt and N), None when none does. Returns (drive, the pooled table, the source in words)."""
+    import numpy as np
+    import pandas as pd
+
+    from ..analysis.identify import drive_values, pooled
+    from ..io.session import read_session
+    from ..model.drive import DriveTrain
+
+    table = pooled([pd.read_parquet(p) for p in drives])
+    overrides = drive_config.get("parameters") or {}
+    coefficients = []
+    for path in session_yamls:
+        axes = read_session(path).axes
+        given = drive_config.get("winding_resistance")
+        r = [given[i] if given is not None else ax.winding_resistance for i, ax in enumerate(axes)]
+        if all(x is not None for x in r):
+            coefficients.append([x / (ax.torque_constant * ax.gear_ratio) ** 2 for x, ax in zip(r, axes, strict=True)])
+    copper = np.mean(coefficients, axis=0) if coefficients else None
+    source = f"identified on {len(drives)} session(s), pooled" + (
+        f"; config drive.parameters for {', '.join(sorted(overrides))}" if overrides else ""
+    )
+    train = DriveTrain.from_values(drive_values(table, overrides), copper=copper, speed=drive_config["coulomb_speed"])
+    return train, table, source
+
+
+#: draws of the losses behind each optimum's energy interval
+DRAWS = 200
+
+
+def energy_interval(energy, alpha, table, overrides, rng) -> tuple[float, float]:
+    """2.5 and 97.5 percentiles of an optimum's energy over :data:`DRAWS` draws of the pooled
+    losses (:func:`pipeline.analysis.identify.drive_draws`; the config's values are held)."""
+    import numpy as np
+
+    from ..analysis.identify import drive_draws
+    from ..model.drive import DriveTrain
+
+    base = energy.drive
+    values = []
+    for draw in drive_draws(table, DRAWS, rng):
+        draw.update({k: np.asarray(v, float) for k, v in (overrides or {}).items()})
+        train = DriveTrain.from_values(draw, copper=base.copper, speed=base.speed)
+        values.append(float(energy.with_drive(train)(*alpha).energy))
+    low, high = np.nanpercentile(values, [2.5, 97.5])
+    return float(low), float(high)
+
+
+def run(
+    config,
+    *,
+    trajectory: str,
+    programs: list[str],
+    drives: list[str],
+    session_yamls: list[str],
+    landscape: str,
+    de: str,
+    timing: str,
+) -> None:
     """Sweep one trajectory (:func:`pipeline.analysis.sweep.sweep`); DE progress to stderr (the job log)."""
     import json
     import sys
 
-    from ..analysis.sweep import ComputedEnergy, sweep
+    import numpy as np
+
+    from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
     from ..model import Robot
@@ -31,13 +99,48 @@ def run(config, *, trajectory: str, programs: list[str], landscape: str, de: str
 
     if trajectory not in config["trajectories"]:
         raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
-    sw, path = config["sweep"], config["path"]
+    sw, path, dc = config["sweep"], config["path"], config["drive"]
     robot = Robot.from_config(config["robot"])
     traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
-    energy = ComputedEnergy(robot, traj, sw["objective"], path["max_step"], path["min_condition"])
-    land, table, compare, times = sweep(energy, sw, progress=lambda msg: print(msg, file=sys.stderr))
+    train, pooled_table, source = sweep_drive(dc, drives, session_yamls)
+    regen = bool(dc["regenerative"])
+    if sw["objective"] == "electrical" and train.copper is None:
+        raise ConfigError(
+            "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
+            "or winding_resistance in the sessions' axes)"
+        )
+
+    def computed(objective):
+        return ComputedEnergy(robot, traj, objective, path["max_step"], path["min_condition"], train, regen)
+
+    skipped = [o for o in sw["objectives"] if o == "electrical" and train.copper is None]
+    for o in skipped:
+        print(f"objective {o}: skipped, no winding resistance is given (drive.winding_resistance)", file=sys.stderr)
+    primary = measure(sw["objective"], regen)
+    others = {o: computed(o) for o in sw["objectives"] if o not in skipped and measure(o, regen) != primary}
+    land, table, compare, times = sweep(
+        computed(sw["objective"]), sw, progress=lambda msg: print(msg, file=sys.stderr), others=others
+    )
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
-    meta = {"trajectory": trajectory, "objective": sw["objective"], "compare": compare}
+    # the energy of every objective's optimum with the interval the losses' uncertainty gives it
+    rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2]))
+    low, high = [], []
+    for r in table.itertuples():
+        if r.start == "domain" and r.feasible and measure(r.objective, regen).startswith(("drive", "electrical")):
+            ce = others.get(r.objective) or computed(r.objective)
+            lo, hi = energy_interval(ce, (r.alpha1, r.alpha2), pooled_table, dc.get("parameters"), rng)
+        else:
+            lo = hi = r.energy if r.start == "domain" else np.nan
+        low.append(lo)
+        high.append(hi)
+    table = table.assign(energy_ci_low=low, energy_ci_high=high)
+    meta = {
+        "trajectory": trajectory,
+        "objective": sw["objective"],
+        "objectives": list(others),
+        "compare": compare,
+        "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
+    }
     units = {"alpha1": "rad", "alpha2": "rad", "energy": "J"}
     write_parquet(land, landscape, "sweep", meta, units)
     write_parquet(table, de, "sweep", meta, units)

@@ -1,26 +1,48 @@
-"""Rule ``validate``: how well the model explains the measurement, MSE of theta' and energy (validation.parquet)."""
+"""Rule ``validate``: how well the model explains the measurement, without and with the drive train
+(validation.parquet)."""
 
 from __future__ import annotations
 
 from ._spec import File, Spec
 
 SPEC = Spec(
-    help="MSE between model and experiment (validation.parquet)",
+    help="MSE between model and experiment, rigid and with the drive train (validation.parquet)",
     inputs={
         "model": File("the session's model.parquet"),
         "synced": File("the session's synced.parquet"),
         "power": File("the session's power.parquet"),
+        "drives": File("every session's drive.parquet (the others' losses predict this one's)", many=True),
     },
-    outputs={"validation": File("validation.parquet: MSE and totals per axis and quantity")},
+    outputs={"validation": File("validation.parquet: MSE and totals per axis, quantity and model")},
+    config=("drive",),
+    wildcards=("session",),
 )
 
 
-def run(config, *, model: str, synced: str, power: str, validation: str) -> None:
-    """Compare model and experiment on the cycle clock (:func:`pipeline.analysis.validation.validate`)."""
+def run(config, *, session: str, model: str, synced: str, power: str, drives: list[str], validation: str) -> None:
+    """Compare model and experiment on the cycle clock (:func:`pipeline.analysis.validation.validate`).
+
+    The drive model's losses are a prediction, not a fit: those identified on the *other* sessions,
+    pooled (leave one session out); the session's own only when it is the only one."""
+    import sys
+
     import pandas as pd
 
+    from ..analysis.identify import drive_values, pooled
     from ..analysis.validation import validate
+    from ..io import layout
     from ..io.parquet import write_parquet
+    from ..model.drive import DriveTrain
 
-    table = validate(pd.read_parquet(model), pd.read_parquet(synced), pd.read_parquet(power))
-    write_parquet(table, validation, "validate", {}, {})
+    d = config["drive"]
+    tables = {layout.session_of(p): pd.read_parquet(p) for p in drives}
+    others = [t for name, t in sorted(tables.items()) if name != session]
+    source = "the other sessions" if others else "this session (no other session)"
+    values = drive_values(pooled(others or [tables[session]]), d.get("parameters"))
+    train = DriveTrain.from_values(values, speed=d["coulomb_speed"])
+    print(
+        f"{session}: drive losses from {source}: { ({k: v.round(6).tolist() for k, v in values.items()}) }",
+        file=sys.stderr,
+    )
+    table = validate(pd.read_parquet(model), pd.read_parquet(synced), pd.read_parquet(power), train)
+    write_parquet(table, validation, "validate", {"session": session, "drive_from": source}, {})

@@ -1,0 +1,327 @@
+"""Drive-train identification from a session's logs (DESIGN.md, drive.parquet).
+
+Per axis j, least squares of the measured joint torque against the drive model of
+:mod:`pipeline.model.drive` applied to the rigid-body torque (Eq. 13) of the synchronised motion:
+
+    tau_j = k (tau_rb,j + N^2 Jm theta''_j) + N Tc s(theta'_j) + N^2 B theta'_j,   k = 1/eta or eta,
+
+for the four joint-side parameters N^2 Jm, N Tc, N^2 B, eta (:func:`scipy.optimize.least_squares`;
+linear in all but eta, whose two power directions are told apart by the sign of the load's power).
+
+* The samples: every complete cycle of every run that logs theta'_j and tau_j, on the cycle clock.
+  theta''_j is the Savitzky-Golay derivative of that cycle's theta'_j (:func:`scipy.signal.savgol_filter`);
+  the other joints move as the session's mean cycle; the positions are the mean velocities
+  integrated, placed where the planned motion rests (ACR-View logs no position in the paper's sets).
+* The 95 % intervals are cluster-robust (sandwich covariance, one cluster per cycle, Student t with
+  clusters - 1 degrees of freedom): the friction drifts from cycle to cycle and the residuals of one
+  cycle are correlated, so the per-sample scatter would give intervals far too narrow.
+* A parameter whose regressor the others explain (variance inflation factor above ``max_vif`` on
+  the column-scaled Jacobian) or that has no excitation is *not identifiable*: it is reported so,
+  with its reason, held at its loss-free value, and the others are fitted again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.integrate import cumulative_trapezoid
+from scipy.optimize import least_squares
+from scipy.signal import savgol_filter
+from scipy.stats import t as student_t
+
+from ..model import Robot, inverse_dynamics
+from ..model.drive import COULOMB_SPEED, NEUTRAL, PARAMETERS, UNITS, smooth_sign
+
+#: the Savitzky-Golay window of theta'' [s] and its polynomial order
+DERIVATIVE_WINDOW_S = 0.1
+DERIVATIVE_ORDER = 3
+#: fewest complete cycles an axis needs for an interval (clusters of the covariance)
+MIN_CYCLES = 3
+#: samples slower than this share of the axis' peak speed are left out: how friction rises from
+#: rest (breakaway, Stribeck, the smoothing of s) is no part of the model
+MIN_SPEED_SHARE = 0.15
+#: a variance inflation factor above this: the parameter is not separable from the others
+MAX_VIF = 200.0
+COLUMNS = ["axis", "parameter", "value", "ci_low", "ci_high", "unit", "identifiable", "reason", "condition", "cycles"]
+
+
+@dataclass(frozen=True)
+class Motion:
+    """The session's mean cycle as measured: phase (T,) and q, q', q'' (T, 3)."""
+
+    phase: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+def derivative(values: np.ndarray, step: float) -> np.ndarray:
+    """d/dt of a periodic signal on a uniform grid (Savitzky-Golay, wrapped at the cycle's ends)."""
+    window = max(DERIVATIVE_ORDER + 2, int(round(DERIVATIVE_WINDOW_S / step)) | 1)
+    return savgol_filter(values, window, DERIVATIVE_ORDER, deriv=1, delta=step, mode="wrap", axis=0)
+
+
+def _signal(frame: pd.DataFrame, signal: str) -> pd.DataFrame:
+    return frame[frame.signal == signal]
+
+
+def measured_motion(synced: pd.DataFrame, model: pd.DataFrame) -> Motion:
+    """The mean cycle's q, q', q'' per joint; a joint no run logs moves as planned (``model``)."""
+    mean = synced[synced.cycle == 0]
+    phase = np.sort(mean.phase.unique())
+    step = float(np.median(np.diff(phase)))
+    planned = {
+        n: np.stack([np.interp(phase, model.phase, model[f"{n}_{j}"]) for j in (1, 2, 3)], 1)
+        for n in ("q", "qd", "qdd")
+    }
+    q, qd, qdd = (planned[n].copy() for n in ("q", "qd", "qdd"))
+    speed = np.abs(planned["qd"])
+    resting = np.all(speed <= 1e-3 * np.maximum(speed.max(axis=0), 1e-12), axis=1)
+    for j in (1, 2, 3):
+        v = _signal(mean, f"velocity_{j}").sort_values("phase")
+        if len(v) != phase.size or not np.isfinite(v.value).all():
+            continue
+        vel = v.value.to_numpy(float)
+        qd[:, j - 1] = vel
+        qdd[:, j - 1] = derivative(vel, step)
+        # a cycle returns home: integrate the velocity without its mean, place it where the plan rests
+        pos = cumulative_trapezoid(vel - vel.mean(), phase, initial=0.0)
+        at = resting if resting.any() else np.ones(phase.size, bool)
+        q[:, j - 1] = pos + np.mean(planned["q"][at, j - 1] - pos[at])
+    return Motion(phase, q, qd, qdd)
+
+
+@dataclass(frozen=True)
+class AxisSamples:
+    """The regression data of one axis: measured torque, rigid-body torque, theta', theta'' and
+    the cycle (cluster) of every sample."""
+
+    tau: np.ndarray
+    tau_rb: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    cluster: np.ndarray
+
+
+def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) -> AxisSamples | None:
+    """Every complete cycle that logs theta' and tau of ``axis``, with tau_rb of its motion."""
+    cyc = synced[synced.cycle > 0]
+    tau_rows = _signal(cyc, f"torque_{axis}")
+    vel_rows = _signal(cyc, f"velocity_{axis}")
+    step = float(np.median(np.diff(motion.phase)))
+    parts = []
+    for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
+        vr = vel_rows[(vel_rows.run == run) & (vel_rows.cycle == cycle)]
+        if len(vr) != motion.phase.size or len(tr) != motion.phase.size:
+            continue
+        tau = tr.sort_values("phase").value.to_numpy(float)
+        vel = vr.sort_values("phase").value.to_numpy(float)
+        if not (np.isfinite(tau).all() and np.isfinite(vel).all()):
+            continue
+        qd, qdd = motion.qd.copy(), motion.qdd.copy()
+        qd[:, axis - 1], qdd[:, axis - 1] = vel, derivative(vel, step)
+        tau_rb = inverse_dynamics(robot, motion.q, qd, qdd)[:, axis - 1]
+        parts.append((tau, tau_rb, vel, qdd[:, axis - 1], np.full(tau.size, len(parts))))
+    if not parts:
+        return None
+    return AxisSamples(*(np.concatenate(x) for x in zip(*parts, strict=True)))
+
+
+def _model(p: np.ndarray, s: AxisSamples, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The drive model's torque and its Jacobian (n, 4) in (N^2 Jm, N Tc, N^2 B, eta)."""
+    load = s.tau_rb + p[0] * s.qdd
+    motoring = load * s.qd >= 0.0
+    k = np.where(motoring, 1.0 / p[3], p[3])
+    dk = np.where(motoring, -1.0 / p[3] ** 2, 1.0)
+    f = k * load + p[1] * sign + p[2] * s.qd
+    return f, np.stack([k * s.qdd, sign, s.qd, dk * load], 1)
+
+
+def _fit(s: AxisSamples, sign: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least squares over the ``free`` parameters (the others at their neutral values): (p, J)."""
+    p0 = np.array([NEUTRAL[n] for n in PARAMETERS])
+
+    def full(x):
+        p = p0.copy()
+        p[free] = x
+        return p
+
+    def residual(x):
+        return _model(full(x), s, sign)[0] - s.tau
+
+    def jacobian(x):
+        return _model(full(x), s, sign)[1][:, free]
+
+    sol = least_squares(residual, p0[free], jac=jacobian, method="lm", x_scale="jac")
+    p = full(sol.x)
+    return p, _model(p, s, sign)[1]
+
+
+def _vif(jac: np.ndarray) -> tuple[np.ndarray, float]:
+    """Variance inflation factor 1 / (1 - R^2) of every column of a Jacobian, R^2 of its least
+    squares on the other columns, and the condition number of the column-scaled Jacobian (a column
+    without excitation: infinite factor)."""
+    norms = np.linalg.norm(jac, axis=0)
+    vif = np.full(jac.shape[1], np.inf)
+    ok = np.flatnonzero(norms > 0)
+    if not ok.size:
+        return vif, np.inf
+    scaled = jac[:, ok] / norms[ok]
+    for k, j in enumerate(ok):
+        others = np.delete(scaled, k, axis=1)
+        if not others.shape[1]:
+            vif[j] = 1.0
+            continue
+        coef = np.linalg.lstsq(others, scaled[:, k], rcond=None)[0]
+        unexplained = float(np.sum((scaled[:, k] - others @ coef) ** 2))  # 1 - R^2 (unit norm)
+        vif[j] = 1.0 / max(unexplained, 1e-300)
+    return vif, float(np.linalg.cond(scaled))
+
+
+def _intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray) -> np.ndarray:
+    """95 % half-widths of the parameters from the cluster-robust (sandwich) covariance."""
+    bread = np.linalg.inv(jac.T @ jac)
+    groups = np.unique(cluster)
+    meat = np.zeros((jac.shape[1], jac.shape[1]))
+    for g in groups:
+        w = cluster == g
+        score = jac[w].T @ residual[w]
+        meat += np.outer(score, score)
+    G = groups.size
+    cov = bread @ meat @ bread * G / (G - 1)
+    return student_t.ppf(0.975, G - 1) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
+def identify_axis(
+    s: AxisSamples | None, axis: int, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
+) -> list[dict]:
+    """drive.parquet rows of one axis (:data:`COLUMNS`)."""
+
+    def rows(values, half, ident, reasons, cond, cycles):
+        return [
+            {
+                "axis": axis,
+                "parameter": name,
+                "value": float(values[i]) if ident[i] else np.nan,
+                "ci_low": float(values[i] - half[i]) if ident[i] else np.nan,
+                "ci_high": float(values[i] + half[i]) if ident[i] else np.nan,
+                "unit": UNITS[name],
+                "identifiable": bool(ident[i]),
+                "reason": reasons[i],
+                "condition": cond,
+                "cycles": cycles,
+            }
+            for i, name in enumerate(PARAMETERS)
+        ]
+
+    n = len(PARAMETERS)
+    cycles = 0 if s is None else int(np.unique(s.cluster).size)
+    if cycles < MIN_CYCLES:
+        why = f"fewer than {MIN_CYCLES} complete cycles log theta' and tau of axis {axis} ({cycles})"
+        return rows(np.full(n, np.nan), np.full(n, np.nan), np.zeros(n, bool), [why] * n, np.nan, cycles)
+    fast = np.abs(s.qd) >= MIN_SPEED_SHARE * np.abs(s.qd).max()
+    s = AxisSamples(*(x[fast] for x in (s.tau, s.tau_rb, s.qd, s.qdd, s.cluster)))
+    sign = smooth_sign(s.qd, speed)
+    free = np.ones(n, bool)
+    reasons = [""] * n
+    for _ in range(n):
+        p, jac = _fit(s, sign, free)
+        vif, cond = _vif(jac[:, free])
+        worst = int(np.argmax(vif))
+        if vif[worst] <= max_vif:
+            break
+        index = np.flatnonzero(free)[worst]
+        reasons[index] = (
+            f"axis {axis} {PARAMETERS[index]}: not separable from the other parameters on this motion "
+            f"(variance inflation {vif[worst]:.3g} > {max_vif:g})"
+            if np.isfinite(vif[worst])
+            else f"axis {axis} {PARAMETERS[index]}: the motion does not excite it"
+        )
+        free[index] = False
+        if not free.any():
+            break
+    half = np.full(n, np.nan)
+    if free.any():
+        p, jac = _fit(s, sign, free)
+        _, cond = _vif(jac[:, free])
+        half[free] = _intervals(jac[:, free], _model(p, s, sign)[0] - s.tau, s.cluster)
+    return rows(p, half, free, reasons, cond, cycles)
+
+
+def identify(
+    synced: pd.DataFrame, model: pd.DataFrame, robot: Robot, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
+) -> pd.DataFrame:
+    """The drive.parquet table of a session: four parameters per axis with 95 % intervals."""
+    motion = measured_motion(synced, model)
+    rows = []
+    for axis in (1, 2, 3):
+        rows += identify_axis(axis_samples(synced, robot, motion, axis), axis, speed, max_vif)
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
+    """The identified parameters pooled over sessions: per axis and parameter the inverse-variance
+    weighted mean of the sessions that identified it (half-width / 1.96 as the standard error),
+    its 95 % interval and the number of sessions; no session identified it: NaN, 0 sessions."""
+    rows = []
+    both = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
+    for axis in (1, 2, 3):
+        for name in PARAMETERS:
+            d = both[(both.axis == axis) & (both.parameter == name) & both.identifiable.astype(bool)]
+            se = (d.ci_high - d.ci_low).to_numpy(float) / (2 * 1.96)
+            ok = np.isfinite(se) & (se > 0)
+            if ok.any():
+                w = 1.0 / se[ok] ** 2
+                value = float(np.sum(w * d.value.to_numpy(float)[ok]) / w.sum())
+                half = 1.96 / np.sqrt(w.sum())
+            else:
+                value, half = np.nan, np.nan
+            rows.append(
+                {
+                    "axis": axis,
+                    "parameter": name,
+                    "value": value,
+                    "ci_low": value - half,
+                    "ci_high": value + half,
+                    "sessions": int(ok.sum()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def drive_values(table: pd.DataFrame, overrides: dict | None = None) -> dict[str, np.ndarray]:
+    """Per parameter the (3,) values of a drive or pooled table (NaN where not identified),
+    replaced by the config's ``drive.parameters`` where it gives them."""
+    out = {}
+    for name in PARAMETERS:
+        d = table[table.parameter == name].set_index("axis")
+        out[name] = np.array([float(d.value.get(axis, np.nan)) for axis in (1, 2, 3)])
+        if overrides and name in overrides:
+            out[name] = np.asarray(overrides[name], float)
+    return out
+
+
+def drive_draws(table: pd.DataFrame, n: int, rng: np.random.Generator) -> list[dict[str, np.ndarray]]:
+    """``n`` draws of the parameter values of a drive or pooled table, each parameter normal about
+    its value with the standard error of its 95 % interval (half-width / 1.96): what the losses'
+    uncertainty does to an energy. Parameters without an interval stay at their value."""
+    base = drive_values(table)
+    half = {
+        name: np.array(
+            [
+                float((d.ci_high - d.ci_low).iloc[0]) / 2
+                if len(d := table[(table.parameter == name) & (table.axis == a)])
+                else np.nan
+                for a in (1, 2, 3)
+            ]
+        )
+        for name in PARAMETERS
+    }
+    draws = []
+    for _ in range(n):
+        draws.append(
+            {name: base[name] + np.nan_to_num(half[name] / 1.96) * rng.standard_normal(3) for name in PARAMETERS}
+        )
+    return draws

@@ -1,0 +1,175 @@
+"""``pipeline bench drive``: the identified drive-train losses against the rig's true ones, and the
+drive model's prediction of the measured energy, on the rig's sessions with its default losses and
+with others (the result must follow the data, not the defaults).
+
+Per case (:data:`CASES`: the rig's ``axes`` changed) every session of ``rig.sessions`` is simulated
+and run through the signal stages in memory (:func:`pipeline.signals.accuracy.process_session`),
+identified (:func:`pipeline.analysis.identify.identify`) and validated with the losses identified on
+the *other* sessions (leave one session out). The true joint-side values are N^2 Jm, N Tc, N^2 B and
+eta of the rig's config; the friction drifts from cycle to cycle on the rig, so Tc and B are compared
+with their mean over the cycles the identification used (the truth's ``friction_scale``).
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..analysis.curves import model_curves
+from ..analysis.identify import drive_values, identify, pooled
+from ..analysis.validation import validate
+from ..io.config import load_config
+from ..io.session import read_session
+from ..model import Robot
+from ..model.drive import DriveTrain
+from ..motion.planned import needs_robot, planned_motion
+from ..rig.simulate import simulate_session
+from ..signals.accuracy import process_session
+
+#: the rig's drive trains of the bench: its config's, none, and others (factors on the config's)
+CASES = {
+    "config": {},
+    "zero losses": {"rotor_inertia": 0.0, "coulomb_friction": 0.0, "viscous_friction": 0.0, "gear_efficiency": None},
+    "changed": {"rotor_inertia": 2.0, "coulomb_friction": 1.6, "viscous_friction": 0.5, "gear_efficiency": 0.85},
+}
+
+
+def rig_axes(config: dict, case: dict) -> dict:
+    """The rig's ``axes`` of a case: each named loss times its factor; efficiency set (None: 1)."""
+    axes = copy.deepcopy(config["rig"]["axes"])
+    for key, factor in case.items():
+        if key == "gear_efficiency":
+            axes[key] = [1.0 if factor is None else float(factor)] * 3
+        else:
+            axes[key] = [float(v) * factor for v in axes[key]]
+    return axes
+
+
+def true_values(axes: dict, friction: np.ndarray) -> dict[str, np.ndarray]:
+    """Joint-side true parameters per axis; ``friction`` (3,) the mean friction scale per axis."""
+    N = np.asarray(axes["gear_ratio"], float)
+    return {
+        "rotor_inertia": N**2 * np.asarray(axes["rotor_inertia"], float),
+        "coulomb": N * np.asarray(axes["coulomb_friction"], float) * friction,
+        "viscous": N**2 * np.asarray(axes["viscous_friction"], float) * friction,
+        "efficiency": np.asarray(axes["gear_efficiency"], float),
+    }
+
+
+def friction_scale(synced: pd.DataFrame, truth_cycles: pd.DataFrame) -> np.ndarray:
+    """Per axis the rig's mean friction scale over the cycles that log theta' and tau of the axis
+    (matched by run and by the cycle's place in the run)."""
+    truth = truth_cycles.assign(run_name=truth_cycles.run.map(lambda r: f"run{r:02d}"))
+    cyc = synced[synced.cycle > 0]
+    out = []
+    for axis in (1, 2, 3):
+        keys = set()
+        for sig in (f"torque_{axis}", f"velocity_{axis}"):
+            k = set(map(tuple, cyc[cyc.signal == sig][["run", "cycle"]].drop_duplicates().to_numpy()))
+            keys = k if not keys else keys & k
+        scales = [
+            truth[(truth.run_name == run)].friction_scale.to_numpy()[
+                np.argmin(np.abs(truth[truth.run_name == run].cycle.to_numpy() - cycle))
+            ]
+            for run, cycle in keys
+        ]
+        out.append(float(np.mean(scales)) if scales else np.nan)
+    return np.array(out)
+
+
+def session_result(config: dict, raw: Path, truth: Path) -> dict:
+    """Signal stages, model curves and identification of one simulated session."""
+    result = process_session(config, raw, config["signal"]["interpolation"])
+    session = read_session(raw)
+    spec = session.check_trajectory(config)
+    robot = Robot.from_config(session.robot_config(config["robot"]))
+    step = 1.0 / config["signal"]["resample_hz"]
+    path = config["path"] if needs_robot(spec) else None
+    model = model_curves(robot, *planned_motion(session.trajectory, spec, step, robot, path))
+    d = config.get("drive", {})
+    drive = identify(result["synced"], model, robot, d.get("coulomb_speed", 0.01), d.get("max_vif", 200.0))
+    scale = friction_scale(result["synced"], pd.read_parquet(truth / "cycles.parquet"))
+    return {"result": result, "model": model, "drive": drive, "scale": scale}
+
+
+def run_case(config: dict, case: dict, root: Path) -> dict:
+    """Identification and leave-one-session-out validation of every rig session for one case."""
+    cfg = copy.deepcopy(config)
+    cfg["rig"]["axes"] = rig_axes(config, case)
+    sessions = {}
+    for name in cfg["rig"]["sessions"]:
+        simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)
+        sessions[name] = session_result(cfg, root / "raw" / name, root / "truth" / name)
+    rows, checks = [], []
+    for name, s in sessions.items():
+        truth = true_values(cfg["rig"]["axes"], s["scale"])
+        for r in s["drive"].itertuples():
+            t = float(truth[r.parameter][r.axis - 1])
+            inside = bool(r.ci_low <= t <= r.ci_high) if r.identifiable else None
+            rows.append(
+                {
+                    "session": name,
+                    "axis": r.axis,
+                    "parameter": r.parameter,
+                    "true": t,
+                    "value": r.value,
+                    "ci_low": r.ci_low,
+                    "ci_high": r.ci_high,
+                    "identifiable": r.identifiable,
+                    "inside": inside,
+                }
+            )
+        others = [o["drive"] for other, o in sessions.items() if other != name]
+        train = DriveTrain.from_values(drive_values(pooled(others)), speed=cfg["drive"]["coulomb_speed"])
+        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train)
+        v = v[(v.model == "drive") & v.quantity.isin(["energy", "energy_abs"])]
+        for r in v.itertuples():
+            checks.append({"session": name, "axis": r.axis, "quantity": r.quantity, "rel_error": r.rel_error})
+    return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks)}
+
+
+def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dict:
+    """Every case of :data:`CASES`: print identified vs true and the prediction errors; return them."""
+    config = load_config(config_path)
+    w = out.write
+    w(
+        "drive-train identification on the rig's sessions "
+        f"({', '.join(config['rig']['sessions'])}); targets: every identified parameter's 95 % interval "
+        "holds the true value; the drive model (losses of the other sessions) predicts |E| within 1 % "
+        "per axis and E within 5 %\n"
+    )
+    results = {}
+    with tempfile.TemporaryDirectory(prefix="r3energy-bench-drive-") as tmp:
+        for name, case in CASES.items():
+            if cases is not None and name not in cases:
+                continue
+            r = run_case(config, case, Path(tmp) / name.replace(" ", "_"))
+            results[name] = r
+            p, v = r["parameters"], r["validation"]
+            ident = p[p.identifiable]
+            w(
+                f"\n{name}: {len(ident)}/{len(p)} parameters identifiable, "
+                f"{int(ident.inside.sum())}/{len(ident)} intervals hold the true value\n"
+            )
+            w(
+                f"  {'parameter':14s} {'axis':>4s} {'true':>11s}"
+                + "".join(f"{s:>34s}" for s in p.session.unique())
+                + "\n"
+            )
+            for (param, axis), d in p.groupby(["parameter", "axis"], sort=False):
+                cells = "".join(
+                    f"{'not identifiable':>34s}"
+                    if not r.identifiable
+                    else f"{r.value:11.5g} [{r.ci_low:9.4g},{r.ci_high:9.4g}]{'' if r.inside else ' !':2s}"
+                    for r in d.itertuples()
+                )
+                w(f"  {param:14s} {axis:4d} {d['true'].iloc[0]:11.5g}{cells}\n")
+            w("  drive model vs measured, leave one session out (relative error of the cycle total, %):\n")
+            for (session, quantity), d in v.groupby(["session", "quantity"]):
+                w(f"    {session:12s} {quantity:10s} " + " ".join(f"{100 * x:+7.2f}" for x in d.rel_error) + "\n")
+    return results

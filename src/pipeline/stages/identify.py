@@ -1,0 +1,38 @@
+"""Rule ``identify``: the session's drive-train losses from its logs, with 95 % intervals (drive.parquet)."""
+
+from __future__ import annotations
+
+from ._spec import SESSION_YAML, File, Spec
+
+SPEC = Spec(
+    help="drive-train losses per axis identified from the logs (drive.parquet)",
+    inputs={
+        "synced": File("the session's synced.parquet"),
+        "model": File("the session's model.parquet (where the planned motion rests)"),
+        **SESSION_YAML,
+    },
+    outputs={"drive": File("drive.parquet: rotor inertia, Coulomb, viscous, efficiency per axis, joint side")},
+    config=("robot", "drive.coulomb_speed", "drive.max_vif"),
+)
+
+
+def run(config, *, synced: str, model: str, session_yaml: str, drive: str) -> None:
+    """Least squares of the measured torque (:func:`pipeline.analysis.identify.identify`); every
+    parameter the motion cannot separate is one line in the job log."""
+    import sys
+
+    import pandas as pd
+
+    from ..analysis.identify import identify
+    from ..io.parquet import write_parquet
+    from ..io.session import read_session
+    from ..model import Robot
+
+    session = read_session(session_yaml)
+    robot = Robot.from_config(session.robot_config(config["robot"]))
+    d = config["drive"]
+    table = identify(pd.read_parquet(synced), pd.read_parquet(model), robot, d["coulomb_speed"], d["max_vif"])
+    for reason in table.loc[~table.identifiable, "reason"]:
+        print(f"{session.name}: not identifiable: {reason}", file=sys.stderr)
+    params = {"session": session.name, "coulomb_speed": d["coulomb_speed"], "max_vif": d["max_vif"]}
+    write_parquet(table, drive, "identify", params, {"value": "see unit", "ci_low": "see unit", "ci_high": "see unit"})

@@ -1,0 +1,154 @@
+"""The drive model (pipeline.model.drive) and its identification from logs (pipeline.analysis.identify)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.stats import t as student_t
+
+from pipeline.analysis.identify import AxisSamples, identify_axis, pooled
+from pipeline.io.config import load_config
+from pipeline.model import Robot, inverse_dynamics
+from pipeline.model.drive import DriveTrain, motor_torque, objective_energies, power_flow
+from pipeline.rig.plant import COULOMB_SPEED as RIG_COULOMB_SPEED
+from pipeline.rig.plant import joint_acceleration
+from pipeline.signals.energy import energy_summary
+
+DRIVE = DriveTrain([0.0022, 0.0022, 0.00026], [0.098, 0.098, 0.021], [0.0096, 0.0096, 0.0017], [0.92, 0.9, 0.85])
+
+
+def _states(n=400, seed=3):
+    rng = np.random.default_rng(seed)
+    return rng.normal(0, 1.5, (n, 3)), rng.normal(0, 1.0, (n, 3)), rng.normal(0, 3.0, (n, 3))
+
+
+def test_motor_power_is_link_power_plus_losses():
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    q, qd, qdd = _states()
+    tau_rb = inverse_dynamics(robot, q, qd, qdd)
+    flow = power_flow(DRIVE, tau_rb, qd, qdd)
+    np.testing.assert_allclose(
+        flow["motor"], flow["link"] + flow["rotor"] + flow["gear"] + flow["friction"], atol=1e-12
+    )
+    assert (flow["gear"] >= -1e-15).all() and (flow["friction"] >= -1e-15).all()
+    np.testing.assert_allclose(flow["motor"], motor_torque(DRIVE, tau_rb, qd, qdd) * qd, atol=1e-12)
+    # a loss-free drive delivers the link's power, its energies are the link's
+    free = DriveTrain()
+    np.testing.assert_allclose(power_flow(free, tau_rb, qd, qdd)["motor"], flow["link"], atol=1e-12)
+
+
+def test_drive_model_inverts_the_rigs_plant():
+    """The rig's forward dynamics (a Lagrange formulation of its own, motor side) driven by the drive
+    model's motor torque give back the acceleration the torque was computed for."""
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"]).with_alpha(-2.0, 3.6)
+    N = np.array([20.0, 20.0, 10.0])
+    Jm, Tc, B, eta = (
+        np.array([5.5e-6, 5.5e-6, 2.6e-6]),
+        np.array([0.0049, 0.0049, 0.0021]),
+        np.array([2.41e-5, 2.41e-5, 1.67e-5]),
+        np.array([0.92, 0.9, 0.85]),
+    )
+    rig = np.ascontiguousarray(np.stack([N, Jm, Tc, B, eta]))
+    drive = DriveTrain(N**2 * Jm, N * Tc, N**2 * B, eta, speed=RIG_COULOMB_SPEED / N)
+    q, qd, qdd = _states(60, seed=8)
+    tau = motor_torque(drive, inverse_dynamics(robot, q, qd, qdd), qd, qdd)
+    M, h = np.empty((3, 3)), np.empty(3)
+    back = np.array([joint_acceleration(robot.packed(), rig, q[k], qd[k], tau[k] / N, M, h) for k in range(len(q))])
+    np.testing.assert_allclose(back, qdd, rtol=1e-9, atol=1e-9)
+
+
+def test_objective_energies_follow_regeneration_and_copper():
+    t = np.linspace(0.0, 2.0, 801)
+    qd = np.stack([np.sin(np.pi * t)] * 3, 1)
+    qdd = np.stack([np.pi * np.cos(np.pi * t)] * 3, 1)
+    tau_rb = 0.5 * qdd + 0.2
+    drive = DriveTrain(DRIVE.rotor_inertia, DRIVE.coulomb, DRIVE.viscous, DRIVE.efficiency, copper=[0.1, 0.2, 0.3])
+    dissipated = objective_energies(drive, t, tau_rb, qd, qdd, regenerative=False)
+    recovered = objective_energies(drive, t, tau_rb, qd, qdd, regenerative=True)
+    assert (recovered["drive"] < dissipated["drive"]).all()  # braking phases count back
+    assert (dissipated["electrical"] > dissipated["drive"]).all()  # copper loss on top
+    link = np.trapezoid(np.abs(tau_rb * qd), t, axis=0)
+    np.testing.assert_allclose(dissipated["mechanical"], link)
+    assert "electrical" not in objective_energies(DRIVE, t, tau_rb, qd, qdd)
+
+
+def _synthetic(drive, axis, noise, cycles=8, seed=1):
+    """Samples of one axis: a varied motion, the drive model's torque plus noise, one cluster per cycle."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 9.0, 1800, endpoint=False)
+    parts = []
+    for c in range(cycles):
+        qd = 1.2 * np.sin(2 * np.pi * t / 9.0 + 0.1 * c) + 0.4 * np.sin(6 * np.pi * t / 9.0)
+        qdd = 1.2 * 2 * np.pi / 9 * np.cos(2 * np.pi * t / 9.0 + 0.1 * c) + 0.4 * 6 * np.pi / 9 * np.cos(
+            6 * np.pi * t / 9
+        )
+        tau_rb = 0.08 * qdd + 1.5 * np.cos(t) + 0.02 * qd
+        d = DriveTrain(drive.rotor_inertia, drive.coulomb, drive.viscous, drive.efficiency, speed=0.01)
+        tau = motor_torque(d, np.stack([tau_rb] * 3, 1), np.stack([qd] * 3, 1), np.stack([qdd] * 3, 1))[:, axis - 1]
+        parts.append((tau + noise * rng.normal(size=t.size), tau_rb, qd, qdd, np.full(t.size, c)))
+    return AxisSamples(*(np.concatenate(x) for x in zip(*parts, strict=True)))
+
+
+@pytest.mark.parametrize("drive", [DRIVE, DriveTrain()], ids=["losses", "no losses"])
+def test_identification_recovers_known_losses(drive):
+    for axis in (1, 3):
+        rows = pd.DataFrame(identify_axis(_synthetic(drive, axis, noise=0.01), axis))
+        assert rows.identifiable.all()
+        for r in rows.itertuples():
+            true = float(getattr(drive, r.parameter)[axis - 1])
+            assert r.ci_low <= true <= r.ci_high, (r.parameter, r.value, r.ci_low, r.ci_high, true)
+            assert r.ci_high - r.ci_low < 0.2 * max(abs(true), 0.01)
+
+
+def _samples(drive, qd, qdd, tau_rb, cycles=6, noise=0.01, seed=4):
+    rng = np.random.default_rng(seed)
+    d = DriveTrain(drive.rotor_inertia, drive.coulomb, drive.viscous, drive.efficiency, speed=0.01)
+    tau = motor_torque(d, np.stack([tau_rb] * 3, 1), np.stack([qd] * 3, 1), np.stack([qdd] * 3, 1))[:, 0]
+    reps = [np.tile(x, cycles) for x in (tau, tau_rb, qd, qdd)]
+    reps[0] = reps[0] + noise * rng.normal(size=reps[0].size)
+    return AxisSamples(*reps, np.repeat(np.arange(cycles), qd.size))
+
+
+def test_a_parameter_the_motion_cannot_separate_is_reported_not_identifiable():
+    t = np.linspace(0.0, 9.0, 1800, endpoint=False)
+    # one speed, both ways: Coulomb and viscous friction have the same regressor
+    qd = np.where(np.sin(2 * np.pi * t / 9.0) >= 0, 1.0, -1.0)
+    qdd = np.cos(2 * np.pi * t / 3.0)
+    rows = pd.DataFrame(identify_axis(_samples(DRIVE, qd, qdd, 0.08 * qdd + np.cos(t)), 1)).set_index("parameter")
+    lost = rows[~rows.identifiable]
+    assert {"coulomb", "viscous"} & set(lost.index) and len(lost) < 4
+    assert lost.value.isna().all() and lost.reason.str.contains("not separable").all()
+    assert rows.loc["efficiency"].ci_low <= DRIVE.efficiency[0] <= rows.loc["efficiency"].ci_high
+    # no acceleration at all: the rotor inertia is not excited
+    flat = pd.DataFrame(identify_axis(_samples(DRIVE, qd, 0.0 * t, np.cos(t)), 1)).set_index("parameter")
+    assert not flat.loc["rotor_inertia"].identifiable and "does not excite" in flat.loc["rotor_inertia"].reason
+    s = _synthetic(DRIVE, 1, noise=0.01)
+    few = pd.DataFrame(identify_axis(AxisSamples(*(x[s.cluster < 2] for x in vars(s).values())), 1))
+    assert not few.identifiable.any() and few.reason.str.contains("fewer than").all()
+
+
+def test_pooling_weights_the_sessions_by_their_intervals():
+    a = pd.DataFrame(identify_axis(_synthetic(DRIVE, 1, noise=0.01, seed=1), 1))
+    b = pd.DataFrame(identify_axis(_synthetic(DRIVE, 1, noise=0.04, seed=2), 1))
+    p = pooled([a, b]).set_index(["axis", "parameter"]).loc[1]
+    for name in ("coulomb", "efficiency"):
+        va, vb = a.set_index("parameter").loc[name], b.set_index("parameter").loc[name]
+        wa, wb = 1 / (va.ci_high - va.ci_low) ** 2, 1 / (vb.ci_high - vb.ci_low) ** 2
+        assert p.loc[name, "value"] == pytest.approx((wa * va.value + wb * vb.value) / (wa + wb))
+        assert p.loc[name, "ci_high"] - p.loc[name, "ci_low"] < va.ci_high - va.ci_low
+    assert pooled([]).value.isna().all()
+
+
+def test_energy_summary_is_the_t_interval_of_the_cycles():
+    rng = np.random.default_rng(5)
+    x = 1.0 + 0.01 * rng.normal(size=12)
+    table = pd.DataFrame(
+        {"axis": 1, "method": "resampled", "energy": x, "energy_abs": x, "gap_free": True, "cycle": range(12)}
+    )
+    s = energy_summary(table).iloc[0]
+    low, high = student_t.interval(0.95, 11, loc=x.mean(), scale=x.std(ddof=1) / np.sqrt(12))
+    assert s.cycles == 12 and s["mean"] == pytest.approx(x.mean()) and s["std"] == pytest.approx(x.std(ddof=1))
+    assert s.ci_low == pytest.approx(low) and s.ci_high == pytest.approx(high)
