@@ -139,7 +139,9 @@ def _jobs(root: Path, out: Path):
         k: [str(root / getattr(layout, k.upper()).format(trajectory=t)) for t in trajectories]
         for k in ("landscape", "de", "timing")
     }
-    per_session = {k: [src[k]] for k in ("energy", "power", "model", "validation", "synced", "offsets")}
+    per_session = {
+        k: [src[k]] for k in ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
+    }
     yield (
         "report",
         {},

@@ -48,6 +48,37 @@ def test_de_optimum_equals_the_best_point_of_an_exhaustive_half_degree_grid(setu
         pytest.fail("DE optimum outside the domain")
 
 
+@pytest.mark.parametrize("objective", ["drive", "electrical"])
+def test_de_optimum_of_a_drive_objective_equals_the_best_point_of_a_dense_grid(setup, objective):
+    """With the drive train's losses (and copper loss) the optimum moves, and DE still finds it.
+    (Energy fed back dissipated. With it recovered, the energy of a closed cycle is the losses
+    alone, and this landscape has one-grid-line ridges that DE does not land on.)"""
+    regenerative = False
+    from pipeline.model.drive import DriveTrain
+
+    cfg, robot, traj = setup
+    drive = DriveTrain(
+        [0.0022, 0.0022, 0.00026], [0.1, 0.1, 0.021], [0.01, 0.01, 0.0017], [0.92, 0.92, 0.9], copper=[0.4, 0.4, 1.5]
+    )
+    energy = ComputedEnergy(robot, traj, objective, drive=drive, regenerative=regenerative)
+    domain = ((-np.pi, 0.0), (0.0, np.pi))
+    n = int(round(np.degrees(np.pi) / 1.0)) + 1  # a 1 degree grid
+    a1, a2, ev = landscape(energy, domain[0], domain[1], (n, n))
+    # the grid's best among points whose eight neighbours are feasible too: a lone feasible point
+    # at the edge of an infeasible region (a path followed on another branch) is no optimum to build
+    ok = np.isfinite(ev.energy)
+    interior = ok.copy()
+    interior[[0, -1], :] = interior[:, [0, -1]] = False
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            interior[1:-1, 1:-1] &= ok[1 + di : n - 1 + di, 1 + dj : n - 1 + dj]
+    grid_best = np.min(ev.energy[interior])
+    de = search(energy, domain, cfg["sweep"]["de"], np.random.default_rng(5))
+    assert de.feasible and grid_best * (1 - 1e-2) <= de.energy <= grid_best * (1 + 1e-3)  # a 1 degree grid
+    mechanical = ComputedEnergy(robot, traj, "mechanical")(de.alpha1, de.alpha2)
+    assert mechanical.energy != pytest.approx(de.energy, rel=1e-2)  # the losses count
+
+
 def test_energy_is_the_best_branch_and_infeasible_is_masked(setup):
     cfg, robot, traj = setup
     energy = _energy(robot, traj)

@@ -151,7 +151,7 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
         "report": 1,
         "sweep": 2,
         "synchronise": 1,
-        "total": 10,
+        "total": 9,
         "validate": 2,
     }
     proc = snakemake(workdir)
@@ -168,26 +168,29 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
 
 
 def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workflow, tmp_path):
-    """path.max_step is read by the model of a session on a Cartesian trajectory and by every sweep
-    (not by a joint-space session's model or its signal stages)."""
+    """path.max_step is read by every sweep and by the model of a session on a Cartesian trajectory
+    (not by a joint-space session's model or its signal stages); signal.max_lag_s by the
+    synchronisation and what depends on it."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
+    sweeps = [f"data/processed/sweep/{t}/de.parquet" for t in ("table_i", "pick_and_place")]
+    _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.3))
+    counts, _ = _planned(snakemake(workdir, "-n", *sweeps, "data/processed/orthogonal/model.parquet"))
+    assert counts == {"sweep": 2, "total": 2}
+    # a signal setting: the synchronisation and what depends on it, nothing upstream (the
+    # validation predicts with the other sessions' losses: here there is none)
+    _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.25) or cfg["signal"].update(max_lag_s=0.4))
+    counts, _ = _planned(snakemake(workdir, "-n", "data/processed/orthogonal/validation.parquet"))
+    assert counts == {"identify": 1, "synchronise": 1, "total": 3, "validate": 1}
+    _edit_config(workdir, lambda cfg: cfg["signal"].update(max_lag_s=0.5))
     best = pd.read_parquet(workdir / "data/processed/sweep/pick_and_place/de.parquet").iloc[0]
     assert best.feasible
     _user_session(workdir, "pp", trajectory="pick_and_place", alpha=[float(best.alpha1), float(best.alpha2)])
     targets = ["data/processed/pp/model.parquet", "data/processed/orthogonal/model.parquet"]
-    sweeps = [f"data/processed/sweep/{t}/de.parquet" for t in ("table_i", "pick_and_place")]
-    proc = snakemake(workdir, *targets, *sweeps)
+    proc = snakemake(workdir, *targets)
     assert proc.returncode == 0, proc.stderr[-3000:]
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.3))
     counts, planned = _planned(snakemake(workdir, "-n", *targets))
     assert counts == {"model": 1, "total": 1} and "wildcards: session=pp" in planned
-    counts, _ = _planned(snakemake(workdir, "-n", *sweeps))
-    assert counts == {"sweep": 2, "total": 2}
-    # a signal setting: the synchronisation and what depends on it, nothing upstream
-    _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.25) or cfg["signal"].update(max_lag_s=0.4))
-    counts, _ = _planned(snakemake(workdir, "-n", "data/processed/orthogonal/validation.parquet"))
-    # (both sessions' synchronisation and losses: the validation predicts with the other's)
-    assert counts == {"identify": 2, "synchronise": 2, "total": 5, "validate": 1}
 
 
 def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, tmp_path):

@@ -9,6 +9,8 @@ rule report:
         validation=every_session(layout.VALIDATION),
         synced=every_session(layout.SYNCED),
         offsets=every_session(layout.OFFSETS),
+        drive=every_session(layout.DRIVE),
+        energy_summary=every_session(layout.ENERGY_SUMMARY),
         parsed=every_run(layout.PARSED),
         resampled=every_run(layout.RESAMPLED),
         cycle_tables=every_run(layout.CYCLE_TABLE),

@@ -1,8 +1,12 @@
 """The report stage: ``reports/index.html``, self-contained (figures embedded as data URIs), Jinja2.
 
-Sections: setup; per session Table V, raw and per-cycle curves (Fig. 4/5), model against
-experiment with MSE (Fig. 12/13); the two fixed architectures (Table VI, Fig. 14-16); per trajectory
-the landscape with the DE optima (Fig. 17/18) and the optimum table beside the paper's values;
+Sections: a headline box (per trajectory the least-energy architecture of each objective, its
+energy with the interval the losses' uncertainty gives it, what it saves against the sessions'
+architectures and the config's); one summary table over every session (measured |E| with its 95 %
+interval, the model's error without and with the drive train); setup; per session, folded,
+Table V, raw and per-cycle curves (Fig. 4/5), model against experiment with MSE (Fig. 12/13),
+the energy over the cycles and the identified drive train; the two fixed architectures (Table VI,
+Fig. 14-16); per trajectory the landscape with the DE optima (Fig. 17/18) and the optimum table beside the paper's values;
 accuracy against the rig's truth where a truth exists; versions and config.
 """
 
@@ -67,6 +71,60 @@ def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
     return rows
 
 
+def _summary_row(name: str, trajectory: str, alpha, summary: pd.DataFrame, validation: pd.DataFrame, drive) -> dict:
+    """One session's line of the summary table: per axis the measured |E| (mean, 95 % interval,
+    cycles) and the relative error of the model's |E| without and with the drive train."""
+    row = {"name": name, "trajectory": trajectory, "alpha": alpha, "axes": []}
+    s = summary[summary.method == "resampled"].set_index("axis")
+    v = validation[validation.quantity == "energy_abs"].set_index(["model", "axis"]).rel_error
+    for axis in (1, 2, 3):
+        row["axes"].append(
+            {
+                "mean": float(s["mean"].get(axis, np.nan)),
+                "low": float(s.ci_low.get(axis, np.nan)),
+                "high": float(s.ci_high.get(axis, np.nan)),
+                "cycles": int(s.cycles.get(axis, 0)),
+                "rigid": float(v.get(("rigid", axis), np.nan)),
+                "drive": float(v.get(("drive", axis), np.nan)),
+            }
+        )
+    row["identified"] = int(drive.identifiable.sum())
+    row["parameters"] = len(drive)
+    return row
+
+
+def _headline(trajectory: str, de: pd.DataFrame, meta: dict) -> dict:
+    """Per objective the DE optimum over the domain, its energy interval and what it saves against
+    the reference architectures the sweep evaluated (``meta["references"]``)."""
+    rows = []
+    for r in de[de.start == "domain"].itertuples():
+        saves = []
+        for ref in meta.get("references", []):
+            e = ref["energy"].get(r.objective, np.nan)
+            saves.append(
+                {
+                    "name": ref["name"],
+                    "alpha": ref["alpha"],
+                    "energy": e,
+                    "saved": e - r.energy,
+                    "percent": 100.0 * (e - r.energy) / e if e else np.nan,
+                }
+            )
+        rows.append(
+            {
+                "objective": r.objective,
+                "alpha1": r.alpha1,
+                "alpha2": r.alpha2,
+                "energy": r.energy,
+                "low": getattr(r, "energy_ci_low", np.nan),
+                "high": getattr(r, "energy_ci_high", np.nan),
+                "feasible": r.feasible,
+                "saves": saves,
+            }
+        )
+    return {"trajectory": trajectory, "optima": rows, "drive": meta.get("drive", {})}
+
+
 def plain(value):
     """A config (any nested mappings and sequences) as plain dicts and lists, for YAML and JSON."""
     if isinstance(value, Mapping):
@@ -96,12 +154,15 @@ def build_report(
         loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"])
     )
     ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
+    ctx.update(summary=[], headline=[])
     robot = Robot.from_config(config["robot"])
     for s, files in sessions.items():
         energy = pd.read_parquet(files["energy"])
         power = pd.read_parquet(files["power"])
         model = pd.read_parquet(files["model"])
         validation = pd.read_parquet(files["validation"])
+        summary = pd.read_parquet(files["energy_summary"])
+        drive = pd.read_parquet(files["drive"])
         synced = pd.read_parquet(files["synced"])
         meta = read_metadata(files["model"])["params"]
         period = float(config["trajectories"][meta["trajectory"]]["cycle"])
@@ -123,11 +184,10 @@ def build_report(
             "aligned_on": offsets.aligned_on.iloc[0],
             "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples()},
         }
-        vel_mse = {int(r.axis): r.mse for r in validation[validation.quantity == "velocity"].itertuples()}
-        en_mse = {
-            r.quantity: r.mse
-            for r in validation[(validation.axis == 2) & (validation.quantity != "velocity")].itertuples()
-        }
+        rigid = validation[validation.model == "rigid"]
+        vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
+        en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
+        ctx["summary"].append(_summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive))
         F.save(F.raw_run(parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2"), fig_dir / f"raw_{s}.png")
         F.save(F.cycles_overlay(synced, show, 2, f"{s}: {show} on the cycle clock"), fig_dir / f"cycles_{s}.png")
         F.save(F.model_vs_experiment_velocity(model, synced, vel_mse, f"{s}: Fig. 12"), fig_dir / f"fig12_{s}.png")
@@ -141,7 +201,10 @@ def build_report(
                 "shown_run": show,
                 "signal": signal_note,
                 "table_v": _table_v(energy, period),
-                "validation": validation.to_dict("records"),
+                "validation": validation.sort_values(["axis", "quantity", "model"]).to_dict("records"),
+                "validation_source": read_metadata(files["validation"])["params"].get("drive_from", ""),
+                "drive": drive.to_dict("records"),
+                "energy_summary": summary.to_dict("records"),
                 "figs": {k: _img(fig_dir / f"{k}_{s}.png") for k in ("raw", "cycles", "fig12", "fig13")},
             }
         )
@@ -175,11 +238,14 @@ def build_report(
         land = pd.read_parquet(files["landscape"])
         de = pd.read_parquet(files["de"])
         meta = read_metadata(files["de"])["params"]
-        F.save(F.landscape(land, de, f"{t}: cycle energy over the architectures"), fig_dir / f"fig17_{t}.png")
-        best = de[de.start == "domain"].iloc[0].to_dict()
+        first = de[de.objective == de.objective.iloc[0]]
+        F.save(F.landscape(land, first, f"{t}: cycle energy over the architectures"), fig_dir / f"fig17_{t}.png")
+        ctx["headline"].append(_headline(t, de, meta))
+        primary = de[de.objective == de.objective.iloc[0]]
+        best = primary[primary.start == "domain"].iloc[0].to_dict()
         timing = json.loads(Path(files["timing"]).read_text())
         best["seconds"] = timing["de_seconds"].get("domain", float("nan"))
-        cells = de[de.start != "domain"].to_dict("records")
+        cells = primary[primary.start != "domain"].to_dict("records")
         for c in cells:
             c["seconds"] = timing["de_seconds"].get(c["start"], float("nan"))
         ctx["trajectories"].append(

@@ -7,7 +7,7 @@ from pathlib import Path
 from ..io import layout
 from ._spec import File, Spec
 
-PER_SESSION = ("energy", "power", "model", "validation", "synced", "offsets")
+PER_SESSION = ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
 PER_RUN = {"parsed": "parsed", "resampled": "resampled", "cycle_tables": "cycle_table"}
 PER_TRAJECTORY = ("landscape", "de", "timing")
 

@@ -52,6 +52,9 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str])
     return train, table, source
 
 
+#: the orthogonal architecture (alpha1, alpha2) [rad], the reference the optima are set against
+ORTHOGONAL = (-1.5707963268, 3.1415926536)
+
 #: draws of the losses behind each optimum's energy interval
 DRAWS = 200
 
@@ -94,6 +97,7 @@ def run(
     from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
+    from ..io.session import read_session
     from ..model import Robot
     from ..motion.trajectory import build_trajectory
 
@@ -134,11 +138,24 @@ def run(
         low.append(lo)
         high.append(hi)
     table = table.assign(energy_ci_low=low, energy_ci_high=high)
+    # what the optima save: each objective's energy of the orthogonal arm and of the sessions'
+    # architectures on this trajectory
+    references = [{"name": "the orthogonal arm", "alpha": list(ORTHOGONAL)}]
+    for path_ in session_yamls:
+        session = read_session(path_)
+        if session.trajectory == trajectory:
+            references.append({"name": f"session {session.name}", "alpha": [float(a) for a in session.alpha]})
+    for ref in references:
+        ref["energy"] = {
+            o: float(ce(*ref["alpha"]).energy)
+            for o, ce in {sw["objective"]: computed(sw["objective"]), **others}.items()
+        }
     meta = {
         "trajectory": trajectory,
         "objective": sw["objective"],
         "objectives": list(others),
         "compare": compare,
+        "references": references,
         "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
     }
     units = {"alpha1": "rad", "alpha2": "rad", "energy": "J"}
