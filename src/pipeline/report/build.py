@@ -6,8 +6,8 @@ architectures and the config's); one summary table over every session (measured 
 interval, the model's error without and with the drive train); setup; per session, folded,
 Table V, raw and per-cycle curves (Fig. 4/5), model against experiment with MSE (Fig. 12/13),
 the energy over the cycles and the identified drive train; the two fixed architectures (Table VI,
-Fig. 14-16); per trajectory the landscape with the DE optima (Fig. 17/18) and the optimum table beside the paper's values;
-accuracy against the rig's truth where a truth exists; versions and config.
+Fig. 14-16); per trajectory the landscape with the DE optima (Fig. 17/18) and the optimum table
+beside the paper's values; accuracy against the rig's truth where a truth exists; versions and config.
 """
 
 from __future__ import annotations
