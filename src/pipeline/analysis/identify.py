@@ -10,7 +10,8 @@ linear in all but eta, whose two power directions are told apart by the sign of 
 
 * The samples: every complete cycle of every run that logs theta'_j and tau_j, on the cycle clock.
   theta''_j is the Savitzky-Golay derivative of that cycle's theta'_j (:func:`scipy.signal.savgol_filter`);
-  the other joints move as the session's mean cycle; the positions are the mean velocities
+  the other joints move as in that cycle where the run logs their velocity, else as the session's
+  mean cycle; the positions are the mean velocities
   integrated, placed where the planned motion rests (ACR-View logs no position in the paper's sets).
 * The 95 % intervals are cluster-robust (sandwich covariance, one cluster per cycle, Student t with
   clusters - 1 degrees of freedom): the friction drifts from cycle to cycle and the residuals of one
@@ -111,6 +112,12 @@ def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) 
     tau_rows = _signal(cyc, f"torque_{axis}")
     vel_rows = _signal(cyc, f"velocity_{axis}")
     step = float(np.median(np.diff(motion.phase)))
+    cycle_rows = {}
+    for j in (1, 2, 3):
+        for (run, cycle), vr in _signal(cyc, f"velocity_{j}").groupby(["run", "cycle"]):
+            v = vr.sort_values("phase").value.to_numpy(float)
+            if v.size == motion.phase.size and np.isfinite(v).all():
+                cycle_rows[(run, cycle, j)] = v
     parts = []
     for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
         vr = vel_rows[(vel_rows.run == run) & (vel_rows.cycle == cycle)]
@@ -122,6 +129,10 @@ def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) 
             continue
         qd, qdd = motion.qd.copy(), motion.qdd.copy()
         qd[:, axis - 1], qdd[:, axis - 1] = vel, derivative(vel, step)
+        for other in {1, 2, 3} - {axis}:  # a joint the run logs moves as in this cycle (its jitter)
+            o = cycle_rows.get((run, cycle, other))
+            if o is not None:
+                qd[:, other - 1], qdd[:, other - 1] = o, derivative(o, step)
         tau_rb = inverse_dynamics(robot, motion.q, qd, qdd)[:, axis - 1]
         parts.append((tau, tau_rb, vel, qdd[:, axis - 1], np.full(tau.size, len(parts))))
     if not parts:
