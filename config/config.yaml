@@ -177,3 +177,4 @@ signal:
   max_gap_ms: 100.0                # longer gaps between logged samples are flagged (NaN), not bridged
   min_quality: 0.8                 # least correlation of a cycle with the planned cycle
   max_lag_s: 0.5                   # largest clock offset between two runs that synchronise looks for
+  max_log_records: 200000          # a log with more records is refused (about 100 min at 33 records/s)

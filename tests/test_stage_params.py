@@ -142,6 +142,7 @@ def _jobs(root: Path, out: Path):
     per_session = {
         k: [src[k]] for k in ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
     }
+    yield "publish", {}, {"built": str(root / layout.REPORT_BUILD), "html": str(out / "published.html")}
     yield (
         "report",
         {},

@@ -5,10 +5,11 @@ and ``inspect``. Imports stay light until a command runs: a job starts in a frac
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from . import __version__
-from .errors import INPUT_ERRORS
+from .errors import INPUT_ERRORS, refusal
 from .io.config import DEFAULT_CONFIG
 
 
@@ -34,6 +35,8 @@ def _add_stage(sub, rule: str) -> None:
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
     for w in spec.wildcards:
         p.add_argument(_option(w), required=True, help=f"the job's {w}")
+    for name in spec.params:
+        p.add_argument(_option(name), dest=name, type=json.loads, default={}, help=f"the rule's {name} param (JSON)")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
         for name, f in files.items():
             p.add_argument(
@@ -58,7 +61,7 @@ def run_stage(rule: str, args: argparse.Namespace) -> None:
     config = load_config(args.config)
     wildcards = {w: getattr(args, w) for w in spec.wildcards}
     fields = job_fields(config, wildcards, getattr(args, "session_yaml", None))
-    files = {name: getattr(args, name) for name in (*spec.inputs, *spec.outputs)}
+    files = {name: getattr(args, name) for name in (*spec.inputs, *spec.outputs, *spec.params)}
     module.run(config_subset(config, spec.config_paths(config, fields)), **wildcards, **files)
 
 
@@ -171,8 +174,11 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         _run(args)
-    except INPUT_ERRORS as exc:
-        print(f"pipeline: {exc}", file=sys.stderr)
+    except (*INPUT_ERRORS, OSError, MemoryError) as exc:
+        reason = refusal(exc)
+        if reason is None:
+            raise
+        print(f"pipeline: {reason}", file=sys.stderr)
         return 2
     except KeyError as exc:
         print(f"pipeline: no such entry in the config: {exc.args[0]}", file=sys.stderr)

@@ -24,9 +24,36 @@ class SyncError(ValueError):
     """Runs that cannot be put on one clock (message: one line)."""
 
 
+class InfeasibleError(ValueError):
+    """An architecture that cannot follow a task's path (message: one line)."""
+
+
 class ConfigError(ValueError):
     """A configuration that does not satisfy the schema (message: one line)."""
 
 
 #: every input error a stage refuses with one line (the CLI and the rule wrapper print it, exit 2)
-INPUT_ERRORS = (ConfigError, LogFormatError, SegmentError, SyncError, FileExistsError)
+INPUT_ERRORS = (ConfigError, LogFormatError, SegmentError, SyncError, InfeasibleError, FileExistsError)
+
+
+#: the longest refusal line [characters]
+MAX_LINE = 300
+
+
+def refusal(exc: BaseException) -> str | None:
+    """The one line (at most :data:`MAX_LINE` characters) to print for an input error or a failed
+    write (a full disk, a denied folder); None for anything else (a bug: let it raise)."""
+    import errno
+
+    if isinstance(exc, INPUT_ERRORS):
+        text = str(exc)
+    elif isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        text = f"no space left on device writing {exc.filename or 'an output'}"
+    elif isinstance(exc, OSError) and exc.errno in (errno.EACCES, errno.EROFS, errno.EPERM):
+        text = f"cannot write {exc.filename or 'an output'}: {exc.strerror}"
+    elif isinstance(exc, MemoryError):
+        text = "out of memory (an input far larger than the stage expects?)"
+    else:
+        return None
+    text = " ".join(text.split())
+    return text if len(text) <= MAX_LINE else text[: MAX_LINE - 1] + "…"

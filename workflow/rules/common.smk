@@ -3,13 +3,23 @@
 
 from pathlib import Path
 
+from snakemake.logging import logger
 from snakemake.utils import validate
 
 from pipeline.io import layout
+from pipeline.errors import ConfigError
+from pipeline.io.config import check_config, validate_config
+from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import stage_hashes
 from pipeline.stages import job_fields, rule_config
 
+# a bad config stops everything before any job, in one line naming the field: the schema (the
+# same file Snakemake's validate reads, defaults filled), then the rules across fields
+try:
+    check_config(validate_config(config, "config"))
+except ConfigError as exc:
+    raise WorkflowError(str(exc)) from None
 validate(config, schema="../schemas/config.schema.yaml")
 
 # every rule's params carry the hash of the package source its stage runs: editing or upgrading
@@ -29,6 +39,13 @@ def stage_params(rule):
     }
 
 
+def scaled(base, per_input_mb):
+    """A resource that grows with the job's input: ``base`` + ``per_input_mb`` per MB of input
+    (memory in MB, runtime in minutes), so that a large log is given, and held to, what it needs.
+    """
+    return lambda wildcards, input: int(base + per_input_mb * input.size_mb)
+
+
 def program_files(wildcards):
     """Input function: the joint program file of the job's trajectory (kind joint_file), if any."""
     session = dict(wildcards).get("session")
@@ -39,22 +56,20 @@ def program_files(wildcards):
 
 
 def user_sessions():
-    """Session folders a user dropped into data/raw (a session.yaml, no simulator marker)."""
-    found = []
-    for yaml_file in sorted(Path(layout.RAW).glob("*/session.yaml")):
-        folder = yaml_file.parent
-        if not (folder / layout.SIMULATED_MARKER).exists():
-            found.append(folder.name)
-    clash = sorted(set(found) & set(SIMULATED))
+    """The session folders a user dropped into data/raw, checked before any job runs
+    (pipeline.io.discover): (accepted names, {refused folder: its one-line reason})."""
+    accepted, refused = discover(layout.RAW, config)
+    clash = sorted(set(refused) & set(SIMULATED))
     if clash:
-        raise WorkflowError(
-            f"data/raw/{clash[0]} is a user session with the name of a simulated session of "
-            f"config rig.sessions; rename the folder or the simulated session"
+        raise WorkflowError(refused[clash[0]])
+    for name, reason in refused.items():
+        logger.warning(
+            f"r3energy: session {name!r} refused (the others go on): {reason}"
         )
-    return found
+    return accepted, refused
 
 
-USER = user_sessions()
+USER, REFUSED = user_sessions()
 SESSIONS = SIMULATED + USER
 FIGURES = figures(SESSIONS, TRAJECTORIES)
 

@@ -19,7 +19,7 @@ rule report:
         timing=every_trajectory(layout.TIMING),
         truth_cycles=every_session(layout.TRUTH_CYCLES, SIMULATED),
     output:
-        html=layout.REPORT,
+        html=layout.REPORT_BUILD,
         figures=[
             report(
                 layout.FIGURE.format(name=f.name),
@@ -42,5 +42,28 @@ rule report:
         runtime=5,
     params:
         **stage_params("report"),
+        refused=REFUSED,
+    script:
+        "../scripts/stage.py"
+
+
+# The report job writes reports/.build/index.html; this copies it over reports/index.html
+# atomically. A report job that fails so leaves the previous report in place (Snakemake deletes
+# a job's outputs when it starts).
+localrules:
+    publish,
+
+
+rule publish:
+    input:
+        built=layout.REPORT_BUILD,
+    output:
+        html=layout.REPORT,
+    log:
+        "logs/publish.log",
+    conda:
+        "../envs/r3energy.yaml"
+    params:
+        **stage_params("publish"),
     script:
         "../scripts/stage.py"

@@ -18,8 +18,8 @@ rule ingest:
         "../envs/r3energy.yaml"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=scaled(500, 40),
+        runtime=scaled(2, 0.5),
     params:
         **stage_params("ingest"),
     script:
@@ -41,8 +41,8 @@ rule resample:
         "../envs/r3energy.yaml"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=scaled(500, 60),
+        runtime=scaled(2, 0.5),
     params:
         **stage_params("resample"),
     script:
@@ -67,8 +67,8 @@ rule segment:
         "../envs/r3energy.yaml"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=scaled(500, 60),
+        runtime=scaled(2, 1),
     params:
         **stage_params("segment"),
     script:

@@ -313,5 +313,6 @@ properties:
       max_gap_ms: {type: number, exclusiveMinimum: 0, default: 100.0, description: "longer gaps between logged samples are flagged (NaN), not bridged [ms]"}
       min_quality: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "least correlation of a cycle with the planned cycle"}
       max_lag_s: {type: number, exclusiveMinimum: 0, default: 0.5, description: "largest clock offset between two runs that synchronise looks for [s]"}
+      max_log_records: {type: integer, minimum: 100, default: 200000, description: "a log holding more records is refused, before any job reads it (its size is checked at parse time: about 60 bytes a record)"}
     additionalProperties: false
 required: [robot, trajectories]

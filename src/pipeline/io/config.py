@@ -12,8 +12,17 @@ from typing import Any
 import yaml
 
 from ..errors import ConfigError
+from .guard import bounded, shorten
 
-__all__ = ["ConfigError", "DEFAULT_CONFIG", "REPO_ROOT", "load_config", "load_schema", "validate_config"]
+__all__ = [
+    "ConfigError",
+    "DEFAULT_CONFIG",
+    "REPO_ROOT",
+    "check_config",
+    "load_config",
+    "load_schema",
+    "validate_config",
+]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -52,7 +61,8 @@ def validate_config(config: dict, source: str = "config", schema: dict | None = 
     if errors:
         err = errors[0]
         field = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        raise ConfigError(f"{source}: field {field}: {err.message}")
+        # the validator's message repeats the whole value: keep the line short whatever it holds
+        raise ConfigError(bounded(f"{source}: field {shorten(field, 80)}: {shorten(err.message, 160)}"))
     return config
 
 
@@ -70,7 +80,7 @@ def load_config(path: str | Path = DEFAULT_CONFIG) -> dict[str, Any]:
         raise ConfigError(f"{path}: {where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
     if not isinstance(config, dict):
         raise ConfigError(f"{path}: the config must be a mapping of sections")
-    return validate_config(config, str(path))
+    return check_config(validate_config(config, str(path)))
 
 
 def _resolve(schema: dict, node: dict) -> dict:
@@ -141,3 +151,70 @@ def config_readme(schema: dict | None = None) -> str:
     for key, kind, default, text in schema_keys(schema):
         lines.append(f"| `{key}` | {kind} | {f'`{default}`' if default else ''} | {text} |")
     return "\n".join(lines) + "\n"
+
+
+#: what a stage needs at least, and the most a job may be asked for (time and memory stay bounded)
+LIMITS = {
+    "sweep.grid": (2, 2000),  # points along each of alpha1, alpha2
+    "sweep.grid_points": (4, 1_000_000),
+    "sweep.cells": (1, 8),
+    "sweep.de.popsize": (5, 200),
+    "sweep.de.maxiter": (1, 10_000),
+    "signal.resample_hz": (20.0, 5000.0),
+    "trajectories.samples": (20, 100_000),
+    "trajectories.cycle": (0.5, 3600.0),
+    "rig.cycles_per_run": (1, 200),
+}
+
+
+def _range(path: str, value, lo, hi) -> None:
+    if not lo <= value <= hi:
+        raise ConfigError(bounded(f"config: field {path}: {shorten(value)} outside [{lo}, {hi}]"))
+
+
+def _ordered(path: str, pair, strict: bool = True) -> None:
+    lo, hi = float(pair[0]), float(pair[1])
+    if not (lo < hi if strict else lo <= hi):
+        raise ConfigError(
+            bounded(f"config: field {path}: [{lo:g}, {hi:g}] is not a range (the first must be below the second)")
+        )
+
+
+def check_config(config: dict) -> dict:
+    """The rules across fields that a schema cannot state (after :func:`validate_config`): bounds
+    ordered and the domain not empty, sizes at least what the stage needs and at most what keeps a
+    job bounded in time and memory (:data:`LIMITS`). :class:`ConfigError`, one line, if broken."""
+    sw = config.get("sweep", {})
+    for key in ("alpha1", "alpha2"):
+        if key in sw:
+            _ordered(f"sweep.{key}", sw[key])
+    if "grid" in sw:
+        for n in sw["grid"]:
+            _range("sweep.grid", n, *LIMITS["sweep.grid"])
+        _range("sweep.grid (points)", sw["grid"][0] * sw["grid"][1], *LIMITS["sweep.grid_points"])
+    if "cells" in sw:
+        _range("sweep.cells", sw["cells"], *LIMITS["sweep.cells"])
+    de = sw.get("de", {})
+    for key in ("popsize", "maxiter"):
+        if key in de:
+            _range(f"sweep.de.{key}", de[key], *LIMITS[f"sweep.de.{key}"])
+    if "mutation" in de:
+        _ordered("sweep.de.mutation", de["mutation"], strict=False)
+    sig = config.get("signal", {})
+    if "resample_hz" in sig:
+        _range("signal.resample_hz", sig["resample_hz"], *LIMITS["signal.resample_hz"])
+    for name, spec in config.get("trajectories", {}).items():
+        for key in ("samples", "cycle"):
+            if key in spec:
+                _range(f"trajectories.{name}.{key}", spec[key], *LIMITS[f"trajectories.{key}"])
+        if spec.get("kind") == "joint_scurve" and "return_at" in spec and "cycle" in spec:
+            if not 0.0 < spec["return_at"] < spec["cycle"]:
+                raise ConfigError(f"config: field trajectories.{name}.return_at: must lie inside the cycle (0, cycle)")
+    rig = config.get("rig", {})
+    if "cycles_per_run" in rig:
+        _range("rig.cycles_per_run", rig["cycles_per_run"], *LIMITS["rig.cycles_per_run"])
+    logger = rig.get("logger", {})
+    for key in ("interval_ms", "lead", "tail", "host_start_ms"):
+        if key in logger:
+            _ordered(f"rig.logger.{key}", logger[key], strict=False)
+    return config

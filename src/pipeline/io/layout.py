@@ -33,6 +33,7 @@ LANDSCAPE = "data/processed/sweep/{trajectory}/landscape.parquet"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"
 REPORT = "reports/index.html"
+REPORT_BUILD = "reports/.build/index.html"  # the report job writes here; publish replaces REPORT with it
 FIGURE = "reports/figures/{name}"
 
 

@@ -17,6 +17,7 @@ import yaml
 from ..errors import ConfigError, LogFormatError
 from .atomic import write_text_atomic
 from .config import REPO_ROOT, load_schema, validate_config
+from .guard import load_yaml
 
 SESSION_SCHEMA = REPO_ROOT / "workflow" / "schemas" / "session.schema.yaml"
 SESSION_FILE = "session.yaml"
@@ -90,18 +91,7 @@ def read_session(path: str | Path) -> Session:
     if path.name != SESSION_FILE or path.is_dir():
         path = path / SESSION_FILE
     folder = path.parent
-    try:
-        with open(path, encoding="utf-8-sig") as fh:
-            raw = yaml.safe_load(fh)
-    except OSError as exc:
-        raise LogFormatError(path, None, f"cannot read: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise LogFormatError(path, None, "not UTF-8 text") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise LogFormatError(
-            path, mark.line + 1 if mark else None, f"not valid YAML ({getattr(exc, 'problem', exc)})"
-        ) from None
+    raw = load_yaml(path)  # size-capped, no aliases
     if not isinstance(raw, dict):
         raise LogFormatError(path, None, "session.yaml must be a mapping")
     try:
@@ -144,9 +134,8 @@ def declared_trajectory(path: str | Path) -> str | None:
     """The ``trajectory`` field of a session.yaml, or None if the file cannot be read as one (the
     workflow resolves a job's config with it at parse time; the stage refuses a bad file itself)."""
     try:
-        with open(path, encoding="utf-8-sig") as fh:
-            raw = yaml.safe_load(fh)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        raw = load_yaml(path)
+    except LogFormatError:
         return None
     value = raw.get("trajectory") if isinstance(raw, dict) else None
     return value if isinstance(value, str) else None

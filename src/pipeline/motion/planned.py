@@ -12,8 +12,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ..errors import InfeasibleError
 from ..model import Robot
-from ..model.path import follow_path
+from ..model.path import Status, follow_path
 from . import JOINT_PROGRAMS
 from .trajectory import build_trajectory, joint_motion
 
@@ -28,7 +29,7 @@ def planned_motion(name: str, spec: Mapping, step: float, robot: Robot | None = 
     """(phase, q, qd, qdd) of one planned cycle every ``step`` seconds, both ends included.
 
     ``robot`` and ``path`` (``max_step``, ``min_condition``) are needed when
-    :func:`needs_robot`; ValueError if the architecture cannot follow the path."""
+    :func:`needs_robot`; InfeasibleError if the architecture cannot follow the path."""
     n = int(round(spec["cycle"] / step)) + 1
     phase = np.linspace(0.0, spec["cycle"], n)
     if not needs_robot(spec):
@@ -40,7 +41,12 @@ def planned_motion(name: str, spec: Mapping, step: float, robot: Robot | None = 
     )
     feasible = np.flatnonzero(res.feasible)
     if feasible.size == 0:
-        raise ValueError(f"trajectory {name!r} is infeasible for this architecture")
+        why = sorted({Status(int(s)).name.lower().replace("_", " ") for s in np.ravel(res.status)})
+        alpha = ", ".join(f"{a:.4g}" for a in np.ravel(robot.alpha)[:2])
+        raise InfeasibleError(
+            f"trajectory {name!r} cannot be followed at alpha = ({alpha}): no IK branch runs the whole path "
+            f"({', '.join(why)}; path.max_step, path.min_condition)"
+        )
     b = feasible[0]
     return phase, res.q[b], res.qd[b], res.qdd[b]
 

@@ -141,6 +141,7 @@ def build_report(
     out_html: Path,
     fig_dir: Path,
     accuracy: dict[str, dict] | None = None,
+    refused: dict[str, str] | None = None,
 ) -> None:
     """Write the report: ``sessions`` maps each session to its files (``energy``, ``power``,
     ``model``, ``validation``, ``synced``, ``offsets`` and ``runs``: per run ``parsed``,
@@ -154,7 +155,7 @@ def build_report(
         loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"])
     )
     ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
-    ctx.update(summary=[], headline=[])
+    ctx.update(summary=[], headline=[], refused=dict(sorted((refused or {}).items())))
     robot = Robot.from_config(config["robot"])
     for s, files in sessions.items():
         energy = pd.read_parquet(files["energy"])

@@ -15,7 +15,7 @@ import pkgutil
 import sys
 from types import ModuleType
 
-from ..errors import INPUT_ERRORS
+from ..errors import INPUT_ERRORS, refusal
 from ..io import layout
 from ._spec import File, Spec, config_subset, job_fields
 
@@ -58,13 +58,17 @@ def run_job(smk) -> None:
     spec = module.SPEC
     kwargs = {**_files(spec.inputs, smk.input), **_files(spec.outputs, smk.output)}
     kwargs.update({w: str(getattr(smk.wildcards, w)) for w in spec.wildcards})
+    kwargs.update({p: getattr(smk.params, p) for p in spec.params})
     console = sys.stderr
     with open(smk.log[0], "w") as log:
         sys.stderr = log
         try:
             module.run(smk.params.config, **kwargs)
-        except INPUT_ERRORS as exc:
-            line = f"{smk.rule}: {exc}"
+        except (*INPUT_ERRORS, OSError, MemoryError) as exc:
+            reason = refusal(exc)
+            if reason is None:
+                raise
+            line = f"{smk.rule}: {reason}"
             print(line, file=log)
             print(line, file=console)
             raise SystemExit(2) from None

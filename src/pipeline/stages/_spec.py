@@ -34,6 +34,7 @@ class Spec:
     config: tuple[str, ...] | Callable[[Mapping, dict], tuple[str, ...]] = ()
     wildcards: tuple[str, ...] = ()
     data: tuple[str, ...] = field(default=())  # package data files it reads (for the code hash)
+    params: tuple[str, ...] = field(default=())  # rule params (JSON-like values) passed by name
 
     def config_paths(self, config: Mapping, fields: dict) -> tuple[str, ...]:
         """The dotted config paths a job with these ``fields`` reads."""

@@ -12,16 +12,21 @@ SPEC = Spec(
         **SESSION_YAML,
     },
     outputs={"parsed": File("parsed.parquet: host time and the channels in rad, rad/s, N m")},
+    config=("signal.max_log_records",),
 )
 
 
 def run(config, *, log: str, session_yaml: str, parsed: str) -> None:
     """Convert one run's log (:func:`pipeline.signals.ingest.ingest`); velocity delays as field metadata."""
+    from ..errors import LogFormatError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
     from ..signals.ingest import ingest, reading_delays_ms
 
     session = read_session(session_yaml)
+    limit = int(config["signal"]["max_log_records"])
     frame, units = ingest(session, log)
+    if len(frame) > limit:
+        raise LogFormatError(log, None, f"{len(frame)} records, more than signal.max_log_records ({limit})")
     delays = {col: {"delay_ms": repr(d)} for col, d in reading_delays_ms(session, frame.columns).items()}
     write_parquet(frame, parsed, "ingest", {"session": session.name, "run": layout.run_of(log)}, units, delays)

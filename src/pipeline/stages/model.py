@@ -23,6 +23,7 @@ SPEC = Spec(
 def run(config, *, session_yaml: str, programs: list[str], model: str) -> None:
     """Analytic curves of the session's architecture on its planned cycle (:func:`model_curves`)."""
     from ..analysis.curves import column_units, model_curves
+    from ..errors import InfeasibleError, LogFormatError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
     from ..model import Robot
@@ -32,9 +33,12 @@ def run(config, *, session_yaml: str, programs: list[str], model: str) -> None:
     spec = session.check_trajectory(config)
     robot = Robot.from_config(session.robot_config(config["robot"]))
     step = 1.0 / config["signal"]["resample_hz"]
-    phase, q, qd, qdd = planned_motion(
-        session.trajectory, spec, step, robot, config["path"] if needs_robot(spec) else None
-    )
+    try:
+        phase, q, qd, qdd = planned_motion(
+            session.trajectory, spec, step, robot, config["path"] if needs_robot(spec) else None
+        )
+    except InfeasibleError as exc:
+        raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
     curves = model_curves(robot, phase, q, qd, qdd)
     write_parquet(
         curves,

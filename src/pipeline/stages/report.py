@@ -25,10 +25,13 @@ SPEC = Spec(
     },
     config=("robot", "trajectories", "sweep", "path"),  # report.build.SECTIONS
     data=("report/templates",),
+    params=("refused",),  # {session folder: the one-line reason it was refused before any job ran}
 )
 
 
-def run(config, *, html: str, figures: list[str], truth_cycles: list[str], **files: list[str]) -> None:
+def run(
+    config, *, html: str, figures: list[str], truth_cycles: list[str], refused: dict | None = None, **files: list[str]
+) -> None:
     """Build the report from the files it is given, grouped by session, run and trajectory (no globs)."""
     import pandas as pd
 
@@ -56,4 +59,4 @@ def run(config, *, html: str, figures: list[str], truth_cycles: list[str], **fil
             )
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy)
+    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, dict(refused or {}))

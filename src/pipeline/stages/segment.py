@@ -28,6 +28,7 @@ def run(config, *, resampled: str, session_yaml: str, programs: list[str], cycle
     """Find the cycles of one run against the planned cycle (:func:`pipeline.signals.segment.segment`)."""
     import pandas as pd
 
+    from ..errors import InfeasibleError, LogFormatError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
     from ..motion.planned import session_template
@@ -38,7 +39,10 @@ def run(config, *, resampled: str, session_yaml: str, programs: list[str], cycle
     min_quality = config["signal"]["min_quality"]
     frame = pd.read_parquet(resampled)
     step = float(frame["time_ms"].diff().median()) / 1000.0
-    template, period = session_template(session, config, step)
+    try:
+        template, period = session_template(session, config, step)
+    except InfeasibleError as exc:
+        raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
     samples, table = segment(frame, template, period, min_quality, source=str(resampled))
     params = {"session": session.name, "trajectory": session.trajectory, "min_quality": min_quality}
     write_parquet(table, cycle_table, "segment", params, {"start_ms": "ms", "end_ms": "ms", "period_s": "s"})

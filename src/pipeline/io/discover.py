@@ -1,0 +1,106 @@
+"""The sessions under ``data/raw``, checked before any job runs: each folder is accepted or refused
+(quarantined) with one line naming the file, the field or line, and the problem.
+
+A refused session never reaches a job: the workflow goes on with every other session and the
+report lists it with its reason. Checked here, cheaply (no log is parsed whole): the folder's name,
+its session.yaml (present, within its size, no YAML aliases, the schema, a trajectory the config
+has), the simulator's marker on a folder the config does not simulate, and per log its size and
+the session its header names. Whatever only a whole read can tell is the jobs' to refuse.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from ..errors import LogFormatError
+from .guard import bounded, session_name_problem, shorten
+from .layout import SIMULATED_MARKER
+
+#: the most bytes a log may have per record it may hold (a record is under 60 bytes)
+BYTES_PER_RECORD = 60
+#: header lines read to find the session a log names
+HEADER_LINES = 40
+
+
+def max_log_records(config: Mapping) -> int:
+    """The most records a log may hold: ``signal.max_log_records``."""
+    return int(config.get("signal", {}).get("max_log_records", 200_000))
+
+
+def _header_session(path: Path) -> tuple[str | None, int | None]:
+    """The session a log's header names and its line (reads the header only)."""
+    with open(path, encoding="utf-8-sig", errors="replace") as fh:
+        for lineno, line in enumerate(fh, 1):
+            if lineno > HEADER_LINES or not line.startswith(";"):
+                break
+            key, _, value = line[1:].partition(":")
+            if key.strip().lower() == "session":
+                return value.strip(), lineno
+    return None, None
+
+
+def check_session(folder: Path, config: Mapping) -> str | None:
+    """Why the user session in ``folder`` is refused (one line), or None."""
+    from .session import SESSION_FILE, read_session
+
+    name_problem = session_name_problem(folder.name)
+    if name_problem:
+        return f"{shorten(str(folder), 80)}: {name_problem}"
+    if (folder / SIMULATED_MARKER).exists():
+        return (
+            f"{folder / SIMULATED_MARKER}: written by the simulator for a session the config's rig.sessions "
+            "does not have; delete the folder, or delete this marker to use its logs as your own"
+        )
+    if not (folder / SESSION_FILE).is_file():
+        return f"{folder}: no {SESSION_FILE} (a session folder holds its session.yaml and run*.csv logs)"
+    try:
+        session = read_session(folder)
+        session.check_trajectory(config)
+    except LogFormatError as exc:
+        return str(exc)
+    logs = session.runs
+    if not logs:
+        return f"{folder}: no run*.csv log"
+    limit = max_log_records(config)
+    for log in logs:
+        if session_name_problem(log.stem):
+            return f"{shorten(str(log), 120)}: a log's name is run followed by letters, digits, _ . - (rename it)"
+        size = log.stat().st_size
+        if size > limit * BYTES_PER_RECORD:
+            return (
+                f"{log}: {size / 1e6:.0f} MB, more than {limit} records can take "
+                f"(signal.max_log_records; about {BYTES_PER_RECORD} bytes a record)"
+            )
+        named, line = _header_session(log)
+        if named is not None and named != folder.name:
+            return (
+                f"{log}:{line}: the header names session {shorten(repr(named), 40)}, the folder is "
+                f"{shorten(repr(folder.name), 40)}: a copied session? Set that line to "
+                f"'; session: {shorten(folder.name, 40)}' in each log, or give the folder its old name"
+            )
+    return None
+
+
+def discover(raw: str | Path, config: Mapping) -> tuple[list[str], dict[str, str]]:
+    """(the user sessions accepted, {folder name: reason} of those refused) under ``raw``; the
+    config's simulated sessions are neither (the workflow writes them)."""
+    raw = Path(raw)
+    simulated = set(config.get("rig", {}).get("sessions", {}))
+    accepted, refused = [], {}
+    if not raw.is_dir():
+        return accepted, refused
+    for folder in sorted(p for p in raw.iterdir() if p.is_dir()):
+        if folder.name in simulated:
+            if not (folder / SIMULATED_MARKER).exists() and (folder / "session.yaml").exists():
+                refused[folder.name] = (
+                    f"{folder}: a user session with the name of a simulated session of config rig.sessions; "
+                    "rename the folder or the simulated session"
+                )
+            continue
+        reason = check_session(folder, config)
+        if reason is None:
+            accepted.append(folder.name)
+        else:
+            refused[folder.name] = bounded(reason)
+    return accepted, refused

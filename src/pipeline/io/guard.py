@@ -1,0 +1,82 @@
+"""Guards on what a user can name or drop in: session folder names, YAML without aliases and within
+a size, log sizes, and refusal messages of bounded length.
+
+Everything here is a pure check: it reads at most a file's first bytes, never runs anything, and
+answers with one line (a :class:`~pipeline.errors.LogFormatError` or a reason string).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+
+from ..errors import LogFormatError
+
+#: a session's name is its folder's: letters, digits, ``_ . -``, not starting with ``.`` or ``-``
+SESSION_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+#: the longest refusal line [characters]
+MAX_MESSAGE = 300
+#: the largest session.yaml read [bytes] (a hand-written one is well under 4 KiB)
+MAX_SESSION_YAML_BYTES = 64 * 1024
+
+
+def shorten(text: str, limit: int = 60) -> str:
+    """``text`` cut to ``limit`` characters, an ellipsis marking the cut."""
+    text = str(text)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def bounded(message: str) -> str:
+    """A refusal as one line of at most :data:`MAX_MESSAGE` characters."""
+    return shorten(" ".join(str(message).split()), MAX_MESSAGE)
+
+
+def session_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be a session's name, or None."""
+    if SESSION_NAME.fullmatch(name):
+        return None
+    return (
+        f"folder name {shorten(repr(name), 40)} is not a session name (letters, digits, _ . -, "
+        "not starting with . or -, at most 100 characters): rename the folder"
+    )
+
+
+class _NoAliasLoader(yaml.SafeLoader):
+    """A safe YAML loader that refuses anchors and aliases (a few hundred bytes of nested aliases
+    expand to gigabytes): a session description has no use for them."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.constructor.ConstructorError(
+                None, None, "YAML anchors and aliases (&name, *name) are not accepted", event.start_mark
+            )
+        event = self.peek_event()
+        if getattr(event, "anchor", None):
+            raise yaml.constructor.ConstructorError(
+                None, None, "YAML anchors and aliases (&name, *name) are not accepted", event.start_mark
+            )
+        return super().compose_node(parent, index)
+
+
+def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
+    """The YAML document at ``path``: refused (:class:`LogFormatError`, one line) when larger than
+    ``max_bytes``, not UTF-8, not YAML, or using anchors or aliases."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise LogFormatError(path, None, f"{size} bytes, more than the {max_bytes} accepted")
+        with open(path, encoding="utf-8-sig") as fh:
+            return yaml.load(fh, Loader=_NoAliasLoader)  # noqa: S506 (a SafeLoader)
+    except OSError as exc:
+        raise LogFormatError(path, None, f"cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise LogFormatError(path, None, "not UTF-8 text") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise LogFormatError(
+            path, mark.line + 1 if mark else None, f"not valid YAML ({shorten(getattr(exc, 'problem', exc), 80)})"
+        ) from None

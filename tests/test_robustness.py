@@ -1,0 +1,196 @@
+"""A bad session never sinks the others, never runs code, never goes stale; every refusal is one line.
+
+A corpus of broken user sessions is dropped beside a good one into a copy of the small workflow:
+each is refused before any job runs, with its reason in one line on the console and in the report,
+while the good session and the report complete. A bad config stops everything before any job; a
+job that fails on an input error says why in one line and leaves the previous report in place.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import copy_workdir, snakemake
+
+from pipeline.errors import refusal
+from pipeline.io.discover import check_session
+from pipeline.io.guard import load_yaml, session_name_problem
+
+ALIAS_BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
+    f"{c}: &{c} [{', '.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi", strict=True)
+)
+
+
+def _copy(root: Path, name: str, rename_header: bool = True) -> Path:
+    """A user's copy of the simulated session (no marker; its logs naming it, unless not)."""
+    folder = root / "data" / "raw" / name
+    shutil.copytree(root / "data" / "raw" / "orthogonal", folder)
+    (folder / ".simulated").unlink()
+    if rename_header:
+        for log in folder.glob("run*.csv"):
+            log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))
+    return folder
+
+
+def _corpus(root: Path) -> dict[str, str]:
+    """Drop the broken sessions; returns {folder name: a phrase its refusal must contain}."""
+    expect = {}
+    _copy(root, "$(touch INJECTED)")
+    expect["$(touch INJECTED)"] = "not a session name"
+    _copy(root, "with space")
+    expect["with space"] = "not a session name"
+    _copy(root, "-dash")
+    expect["-dash"] = "not a session name"
+    bomb = _copy(root, "bomb")
+    (bomb / "session.yaml").write_text(ALIAS_BOMB)
+    expect["bomb"] = "aliases"
+    big = _copy(root, "big")
+    (big / "run01.csv").write_text((big / "run01.csv").read_text() * 40)
+    expect["big"] = "signal.max_log_records"
+    _copy(root, "copied", rename_header=False)
+    expect["copied"] = "a copied session?"
+    nofile = _copy(root, "noyaml")
+    (nofile / "session.yaml").unlink()
+    expect["noyaml"] = "no session.yaml"
+    leftover = _copy(root, "leftover")
+    (leftover / ".simulated").write_text("")
+    expect["leftover"] = "delete this marker"
+    unknown = _copy(root, "unknown_trajectory")
+    spec = yaml.safe_load((unknown / "session.yaml").read_text())
+    spec["trajectory"] = "no_such_task"
+    (unknown / "session.yaml").write_text(yaml.safe_dump(spec))
+    expect["unknown_trajectory"] = "is not a trajectory of the config"
+    bad_field = _copy(root, "bad_field")
+    spec = yaml.safe_load((bad_field / "session.yaml").read_text())
+    spec["alpha"] = ["x" * 5000, 1.0]
+    (bad_field / "session.yaml").write_text(yaml.safe_dump(spec))
+    expect["bad_field"] = "field alpha.0"
+    return expect
+
+
+def test_name_and_yaml_guards():
+    assert session_name_problem("run.1_a-b") is None
+    for bad in ("$(touch x)", "a b", "-x", ".hidden", "a/b", "", "x" * 101):
+        assert session_name_problem(bad), bad
+    assert len(ALIAS_BOMB) < 900
+
+
+def test_the_alias_bomb_is_refused_without_expanding(tmp_path):
+    path = tmp_path / "session.yaml"
+    path.write_text(ALIAS_BOMB)
+    t0 = time.perf_counter()
+    with pytest.raises(Exception, match="aliases") as info:
+        load_yaml(path)
+    assert time.perf_counter() - t0 < 1.0
+    assert len(str(info.value)) <= 300
+
+
+def test_refusals_are_one_bounded_line(tmp_path):
+    from pipeline.errors import ConfigError
+
+    assert refusal(ConfigError("x" * 1000)).endswith("…") and len(refusal(ConfigError("x" * 1000))) == 300
+    full = OSError(28, "No space left on device", str(tmp_path / "out.parquet"))
+    assert refusal(full) == f"no space left on device writing {tmp_path / 'out.parquet'}"
+    assert refusal(RuntimeError("a bug")) is None  # not an input error: it must raise
+
+
+def test_bad_sessions_are_quarantined_and_the_good_ones_and_the_report_complete(small_workflow, tmp_path):
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    cfg = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
+    cfg.setdefault("signal", {})["max_log_records"] = 2000
+    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    expect = _corpus(workdir)
+    _copy(workdir, "mine")
+    t0 = time.perf_counter()
+    proc = snakemake(workdir, "-n")
+    assert time.perf_counter() - t0 < 60.0  # the alias bomb and the oversized log cost nothing
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    console = proc.stdout + proc.stderr
+    for name, phrase in expect.items():
+        lines = [ln for ln in console.splitlines() if f"session {name!r} refused" in ln]
+        assert len(lines) == 1 and phrase in lines[0] and len(lines[0]) < 420, (name, lines)
+    assert "Traceback" not in console
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert not list(workdir.rglob("INJECTED")) and not list(Path.cwd().glob("INJECTED"))
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "Session mine" in html and "Session orthogonal" in html
+    for name, phrase in expect.items():
+        assert phrase.replace("'", "&#39;") in html or phrase in html, name
+    assert "10 session folders" in html
+    for name in expect:
+        assert not (workdir / "data" / "processed" / name).exists()
+
+
+def test_a_bad_config_stops_everything_before_any_job(small_workflow, tmp_path):
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    path = workdir / "config" / "config.yaml"
+    for edit, phrase in (
+        (lambda c: c["sweep"].update(alpha1=[1.0, 1.0]), "sweep.alpha1"),
+        (lambda c: c["signal"].update(resample_hz=0.001), "signal.resample_hz"),
+        (lambda c: c["sweep"]["de"].update(popsize=0), "sweep.de.popsize"),
+    ):
+        cfg = yaml.safe_load((small_workflow / "config" / "config.yaml").read_text())
+        edit(cfg)
+        path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+        proc = snakemake(workdir, "--forceall")
+        out = proc.stdout + proc.stderr
+        assert proc.returncode != 0 and phrase in out, out[-2000:]
+        assert "Traceback" not in out and "rule " not in out.split(phrase)[0][-2000:].lower().replace("rules", "")
+
+
+def test_a_job_refused_at_run_time_says_why_and_keeps_the_previous_report(small_workflow, tmp_path):
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    before = (workdir / "reports" / "index.html").read_bytes()
+    mine = _copy(workdir, "mine")
+    lines = (mine / "run02.csv").read_text().splitlines()
+    row = next(i for i, ln in enumerate(lines) if ln[:1].isdigit()) + 5
+    lines[row] = lines[row].split(",")[0] + ",not-a-number"
+    (mine / "run02.csv").write_text("\n".join(lines) + "\n")
+    assert check_session(mine, yaml.safe_load((workdir / "config" / "config.yaml").read_text())) is None
+    proc = snakemake(workdir, "--keep-going")
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    refusals = [ln for ln in out.splitlines() if ln.startswith("ingest: ")]
+    assert len(refusals) == 1 and "run02.csv" in refusals[0] and len(refusals[0]) <= 310, refusals
+    assert "Traceback" not in out
+    assert (workdir / "reports" / "index.html").read_bytes() == before  # the previous report stays
+    assert (workdir / "data" / "processed" / "sweep" / "table_i" / "de.parquet").exists()
+
+
+def test_after_kill_9_unlock_and_rerun_give_the_same_bytes(small_workflow, tmp_path):
+    import hashlib
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+
+    def hashes():
+        return {
+            str(p.relative_to(workdir)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(workdir.glob("data/processed/**/*.parquet"))
+        }
+
+    before = hashes()
+    shutil.rmtree(workdir / "data" / "processed")
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "workflow" / "Snakefile"),
+           "--directory", str(workdir), "--cores", "2"]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list((workdir / "data" / "processed").rglob("*.parquet")):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert list((workdir / ".snakemake" / "locks").iterdir())  # the lock a killed run leaves
+    assert snakemake(workdir, "--unlock").returncode == 0
+    done = snakemake(workdir)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert hashes() == before
