@@ -241,7 +241,10 @@ def test_ingest_records_the_delay_and_resample_applies_it(data, tmp_path):
 
     raw = data / "raw" / "orthogonal"
     ingest_stage.run(
-        {}, log=str(raw / "run01.csv"), session_yaml=str(raw / "session.yaml"), parsed=str(tmp_path / "parsed.parquet")
+        {"signal": {"max_log_records": 200_000}},
+        log=str(raw / "run01.csv"),
+        session_yaml=str(raw / "session.yaml"),
+        parsed=str(tmp_path / "parsed.parquet"),
     )
     fields = read_field_metadata(tmp_path / "parsed.parquet")
     delay = read_session(raw).axes[0].velocity_delay_ms

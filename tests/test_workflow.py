@@ -123,12 +123,13 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
         "identify": 1,
         "ingest": 6,
         "model": 1,
+        "publish": 1,
         "report": 1,
         "resample": 6,
         "segment": 6,
         "sweep": 2,
         "synchronise": 1,
-        "total": 28,
+        "total": 29,
         "validate": 2,
     }
     orthogonal = [b for b in planned.split("\n\n") if "wildcards: session=orthogonal" in b]
@@ -148,10 +149,11 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
         "all": 1,
         "energy": 1,
         "identify": 1,
+        "publish": 1,
         "report": 1,
         "sweep": 2,
         "synchronise": 1,
-        "total": 9,
+        "total": 10,
         "validate": 2,
     }
     proc = snakemake(workdir)

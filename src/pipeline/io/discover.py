@@ -94,7 +94,7 @@ def discover(raw: str | Path, config: Mapping) -> tuple[list[str], dict[str, str
         if folder.name in simulated:
             if not (folder / SIMULATED_MARKER).exists() and (folder / "session.yaml").exists():
                 refused[folder.name] = (
-                    f"{folder}: a user session with the name of a simulated session of config rig.sessions; "
+                    f"{folder} is a user session with the name of a simulated session of config rig.sessions; "
                     "rename the folder or the simulated session"
                 )
             continue
