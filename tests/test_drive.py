@@ -152,3 +152,29 @@ def test_energy_summary_is_the_t_interval_of_the_cycles():
     low, high = student_t.interval(0.95, 11, loc=x.mean(), scale=x.std(ddof=1) / np.sqrt(12))
     assert s.cycles == 12 and s["mean"] == pytest.approx(x.mean()) and s["std"] == pytest.approx(x.std(ddof=1))
     assert s.ci_low == pytest.approx(low) and s.ci_high == pytest.approx(high)
+
+
+def test_the_servos_dither_at_rest_is_measured_and_counted():
+    from pipeline.analysis.identify import holding_dither
+    from pipeline.model.drive import logged_abs_power
+
+    rng = np.random.default_rng(9)
+    phase = np.arange(0.0, 9.0, 0.005)
+    planned = np.where((phase > 1.0) & (phase < 3.0), np.sin(np.pi * (phase - 1.0) / 2.0), 0.0)
+    model = pd.DataFrame({"phase": phase, **{f"qd_{j}": planned for j in (1, 2, 3)}})
+    rows = []
+    for cycle in range(1, 6):
+        vel = planned + rng.choice([-1.0, 1.0], phase.size) * 0.002  # a reading flickering by 2 mrad/s
+        tau = 0.8 + 0.1 * rng.normal(size=phase.size)
+        for signal, value in (("velocity_3", vel), ("torque_3", tau)):
+            rows.append(
+                pd.DataFrame({"signal": signal, "run": "run03", "cycle": cycle, "phase": phase, "value": value})
+            )
+    synced = pd.concat(rows, ignore_index=True)
+    row = holding_dither(synced, model, 3)
+    assert row["identifiable"] and row["ci_low"] <= 0.002 <= row["ci_high"] and row["value"] == pytest.approx(0.002)
+    assert not holding_dither(synced[synced.cycle < 3], model, 3)["identifiable"]
+    drive = DriveTrain(dither_speed=[0.0, 0.0, 0.002])
+    qd = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    tau = np.array([[1.0, 1.0, 2.0], [1.0, 1.0, 2.0]])
+    np.testing.assert_allclose(logged_abs_power(drive, tau, qd), [[0, 0, 0.004], [0, 0, 2 * np.sqrt(1 + 4e-6)]])

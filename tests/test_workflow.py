@@ -90,7 +90,7 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     # and the optimum of the drive objective (no winding resistance: no electrical one)
     assert list(de[de.objective != "absolute"].objective) == ["drive"]
     drive = pd.read_parquet(workdir / "data/processed/orthogonal/drive.parquet")
-    assert len(drive) == 12 and drive.identifiable.any()
+    assert len(drive) == 15 and drive.identifiable.any()
     summary = pd.read_parquet(workdir / "data/processed/orthogonal/energy_summary.parquet")
     assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
     validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")

@@ -16,6 +16,9 @@ linear in all but eta, whose two power directions are told apart by the sign of 
 * The 95 % intervals are cluster-robust (sandwich covariance, one cluster per cycle, Student t with
   clusters - 1 degrees of freedom): the friction drifts from cycle to cycle and the residuals of one
   cycle are correlated, so the per-sample scatter would give intervals far too narrow.
+* The servo's dither while it holds a joint at rest (``dither_speed``): the logged |tau theta'|
+  over the plan's rests divided by |tau| (:func:`holding_dither`), what the drive model adds to
+  the absolute energy (:func:`pipeline.model.drive.logged_abs_power`).
 * A parameter whose regressor the others explain (variance inflation factor above ``max_vif`` on
   the column-scaled Jacobian) or that has no excitation is *not identifiable*: it is reported so,
   with its reason, held at its loss-free value, and the others are fitted again.
@@ -33,7 +36,7 @@ from scipy.signal import savgol_filter
 from scipy.stats import t as student_t
 
 from ..model import Robot, inverse_dynamics
-from ..model.drive import COULOMB_SPEED, NEUTRAL, PARAMETERS, UNITS, smooth_sign
+from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, UNITS, smooth_sign
 
 #: the Savitzky-Golay window of theta'' [s] and its polynomial order
 DERIVATIVE_WINDOW_S = 0.1
@@ -43,6 +46,8 @@ MIN_CYCLES = 3
 #: samples slower than this share of the axis' peak speed are left out: how friction rises from
 #: rest (breakaway, Stribeck, the smoothing of s) is no part of the model
 MIN_SPEED_SHARE = 0.15
+#: how far from any planned motion a sample counts as the servo holding the joint [s]
+REST_MARGIN_S = 0.2
 #: a variance inflation factor above this: the parameter is not separable from the others
 MAX_VIF = 200.0
 COLUMNS = ["axis", "parameter", "value", "ci_low", "ci_high", "unit", "identifiable", "reason", "condition", "cycles"]
@@ -261,15 +266,55 @@ def identify_axis(
     return rows(p, half, free, reasons, cond, cycles)
 
 
+def resting(phase: np.ndarray, model: pd.DataFrame, margin: float = REST_MARGIN_S) -> np.ndarray:
+    """Where on ``phase`` the planned motion rests (every joint), ``margin`` s away from any motion."""
+    qd = np.stack([np.interp(phase, model.phase, model[f"qd_{j}"]) for j in (1, 2, 3)], 1)
+    speed = np.abs(qd)
+    moving = np.any(speed > 1e-3 * np.maximum(speed.max(axis=0), 1e-12), axis=1)
+    step = float(np.median(np.diff(phase)))
+    reach = int(np.ceil(margin / step))
+    near = np.convolve(moving.astype(float), np.ones(2 * reach + 1), mode="same") > 0
+    return ~near
+
+
+def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict:
+    """The ``dither_speed`` row of one axis: per cycle that logs theta' and tau of the axis, the
+    mean |tau theta'| over the rests divided by the mean |tau| (the mean speed of the velocity
+    reading while the servo holds the joint); its mean over the cycles with a t-interval."""
+    cyc = synced[synced.cycle > 0]
+    tau_rows, vel_rows = _signal(cyc, f"torque_{axis}"), _signal(cyc, f"velocity_{axis}")
+    speeds = []
+    for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
+        vr = vel_rows[(vel_rows.run == run) & (vel_rows.cycle == cycle)].sort_values("phase")
+        tr = tr.sort_values("phase")
+        if len(vr) != len(tr) or not len(tr):
+            continue
+        rest = resting(tr.phase.to_numpy(float), model)
+        tau, vel = tr.value.to_numpy(float)[rest], vr.value.to_numpy(float)[rest]
+        ok = np.isfinite(tau) & np.isfinite(vel)
+        if ok.sum() >= 10 and np.mean(np.abs(tau[ok])) > 0:
+            speeds.append(np.mean(np.abs(tau[ok] * vel[ok])) / np.mean(np.abs(tau[ok])))
+    n = len(speeds)
+    row = {"axis": axis, "parameter": DITHER, "unit": UNITS[DITHER], "condition": np.nan, "cycles": n}
+    if n < MIN_CYCLES:
+        why = f"axis {axis} {DITHER}: fewer than {MIN_CYCLES} cycles log theta' and tau of the axis at rest ({n})"
+        return {**row, "value": np.nan, "ci_low": np.nan, "ci_high": np.nan, "identifiable": False, "reason": why}
+    mean = float(np.mean(speeds))
+    half = float(student_t.ppf(0.975, n - 1) * np.std(speeds, ddof=1) / np.sqrt(n))
+    return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
+
+
 def identify(
     synced: pd.DataFrame, model: pd.DataFrame, robot: Robot, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
 ) -> pd.DataFrame:
-    """The drive.parquet table of a session: four parameters per axis with 95 % intervals."""
+    """The drive.parquet table of a session: per axis the four torque-model parameters with 95 %
+    intervals (:func:`identify_axis`) and the servo's dither at rest (:func:`holding_dither`)."""
     motion = measured_motion(synced, model)
     rows = []
     for axis in (1, 2, 3):
         rows += identify_axis(axis_samples(synced, robot, motion, axis), axis, speed, max_vif)
-    return pd.DataFrame(rows, columns=COLUMNS)
+        rows.append(holding_dither(synced, model, axis))
+    return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
 
 
 def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
@@ -279,7 +324,7 @@ def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
     rows = []
     both = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
     for axis in (1, 2, 3):
-        for name in PARAMETERS:
+        for name in ALL_PARAMETERS:
             d = both[(both.axis == axis) & (both.parameter == name) & both.identifiable.astype(bool)]
             se = (d.ci_high - d.ci_low).to_numpy(float) / (2 * 1.96)
             ok = np.isfinite(se) & (se > 0)
@@ -306,7 +351,7 @@ def drive_values(table: pd.DataFrame, overrides: dict | None = None) -> dict[str
     """Per parameter the (3,) values of a drive or pooled table (NaN where not identified),
     replaced by the config's ``drive.parameters`` where it gives them."""
     out = {}
-    for name in PARAMETERS:
+    for name in ALL_PARAMETERS:
         d = table[table.parameter == name].set_index("axis")
         out[name] = np.array([float(d.value.get(axis, np.nan)) for axis in (1, 2, 3)])
         if overrides and name in overrides:

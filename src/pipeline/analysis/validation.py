@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid
 
-from ..model.drive import DriveTrain, motor_torque
+from ..model.drive import DriveTrain, logged_abs_power, motor_torque
 
 
 def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -> np.ndarray:
@@ -25,13 +25,14 @@ def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -
 
 def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFrame:
     """The model table's power and cumulative energies with the drive train between motor and link:
-    tau_i becomes the motor's joint-side torque (:func:`pipeline.model.drive.motor_torque`)."""
+    tau_i becomes the motor's joint-side torque (:func:`pipeline.model.drive.motor_torque`), and
+    the absolute energy counts the servo's dither at rest (:func:`~pipeline.model.drive.logged_abs_power`)."""
     q = {n: model[[f"{n}_{i}" for i in (1, 2, 3)]].to_numpy(float) for n in ("qd", "qdd", "tau")}
     tau = motor_torque(drive, q["tau"], q["qd"], q["qdd"])
     P = tau * q["qd"]
     phase = model.phase.to_numpy(float)
     E = cumulative_trapezoid(P, phase, axis=0, initial=0.0)
-    Ea = cumulative_trapezoid(np.abs(P), phase, axis=0, initial=0.0)
+    Ea = cumulative_trapezoid(logged_abs_power(drive, tau, q["qd"]), phase, axis=0, initial=0.0)
     out = model.copy()
     for i in range(3):
         out[f"tau_{i + 1}"], out[f"power_{i + 1}"] = tau[:, i], P[:, i]

@@ -109,8 +109,8 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
     for name, s in sessions.items():
         truth = true_values(cfg["rig"]["axes"], s["scale"])
         for r in s["drive"].itertuples():
-            t = float(truth[r.parameter][r.axis - 1])
-            inside = bool(r.ci_low <= t <= r.ci_high) if r.identifiable else None
+            t = float(truth[r.parameter][r.axis - 1]) if r.parameter in truth else np.nan  # dither: no truth
+            inside = bool(r.ci_low <= t <= r.ci_high) if r.identifiable and np.isfinite(t) else None
             rows.append(
                 {
                     "session": name,
@@ -151,9 +151,9 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dic
             r = run_case(config, case, Path(tmp) / name.replace(" ", "_"))
             results[name] = r
             p, v = r["parameters"], r["validation"]
-            ident = p[p.identifiable]
+            ident = p[p.identifiable & np.isfinite(p["true"])]
             w(
-                f"\n{name}: {len(ident)}/{len(p)} parameters identifiable, "
+                f"\n{name}: {len(ident)}/{int(np.isfinite(p['true']).sum())} parameters identifiable, "
                 f"{int(ident.inside.sum())}/{len(ident)} intervals hold the true value\n"
             )
             w(
@@ -165,7 +165,7 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dic
                 cells = "".join(
                     f"{'not identifiable':>34s}"
                     if not r.identifiable
-                    else f"{r.value:11.5g} [{r.ci_low:9.4g},{r.ci_high:9.4g}]{'' if r.inside else ' !':2s}"
+                    else f"{r.value:11.5g} [{r.ci_low:9.4g},{r.ci_high:9.4g}]{' !' if r.inside is False else '':2s}"
                     for r in d.itertuples()
                 )
                 w(f"  {param:14s} {axis:4d} {d['true'].iloc[0]:11.5g}{cells}\n")

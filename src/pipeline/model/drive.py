@@ -18,6 +18,9 @@ the link's absolute energy (the paper's), ``drive`` what the motor shaft deliver
 that plus the copper loss; with ``regenerative`` the energy fed back is counted (signed
 integral), without it it is dissipated (only the motoring part counts).
 
+A servo holding a joint at rest dithers about it: the logged |tau theta'| there is |tau| times the
+dither's mean speed (:func:`logged_abs_power`), energy no model of the planned motion has.
+
 Arrays broadcast over leading axes: parameters (3,) or (..., 3), signals (..., T, 3).
 """
 
@@ -28,11 +31,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import trapezoid
 
-#: the identified parameters, joint side, in the order of drive.parquet
+#: the parameters of the torque model, joint side, in the order of drive.parquet
 PARAMETERS = ("rotor_inertia", "coulomb", "viscous", "efficiency")
-UNITS = {"rotor_inertia": "kg m^2", "coulomb": "N m", "viscous": "N m s/rad", "efficiency": "1"}
+#: and the servo's velocity dither while it holds the joint at rest [rad/s]
+DITHER = "dither_speed"
+ALL_PARAMETERS = (*PARAMETERS, DITHER)
+UNITS = {"rotor_inertia": "kg m^2", "coulomb": "N m", "viscous": "N m s/rad", "efficiency": "1", DITHER: "rad/s"}
 #: the value of each parameter of a loss-free drive
-NEUTRAL = {"rotor_inertia": 0.0, "coulomb": 0.0, "viscous": 0.0, "efficiency": 1.0}
+NEUTRAL = {"rotor_inertia": 0.0, "coulomb": 0.0, "viscous": 0.0, "efficiency": 1.0, DITHER: 0.0}
 #: joint speed [rad/s] over which the Coulomb friction's sign is smoothed (tanh)
 COULOMB_SPEED = 0.01
 OBJECTIVES = ("mechanical", "drive", "electrical")
@@ -48,10 +54,11 @@ class DriveTrain:
     viscous: np.ndarray = field(default_factory=lambda: np.zeros(3))
     efficiency: np.ndarray = field(default_factory=lambda: np.ones(3))
     copper: np.ndarray | None = None
+    dither_speed: np.ndarray = field(default_factory=lambda: np.zeros(3))
     speed: float | np.ndarray = COULOMB_SPEED  # per axis or one for all
 
     def __post_init__(self) -> None:
-        for name in PARAMETERS:
+        for name in ALL_PARAMETERS:
             object.__setattr__(self, name, np.asarray(getattr(self, name), float))
         if self.copper is not None:
             object.__setattr__(self, "copper", np.asarray(self.copper, float))
@@ -64,7 +71,7 @@ class DriveTrain:
         estimate outside the physical range (a loss below zero, an efficiency above one: the
         scatter of a loss-free axis) is held at its bound."""
         out = {}
-        for name in PARAMETERS:
+        for name in ALL_PARAMETERS:
             v = np.asarray(values.get(name, np.full(3, NEUTRAL[name])), float)
             v = np.where(np.isfinite(v), v, NEUTRAL[name])
             out[name] = np.minimum(v, 1.0) if name == "efficiency" else np.maximum(v, 0.0)
@@ -72,7 +79,7 @@ class DriveTrain:
 
     def values(self) -> dict[str, np.ndarray]:
         """Every parameter's (3,) values, and ``copper`` when given."""
-        out = {name: getattr(self, name) for name in PARAMETERS}
+        out = {name: getattr(self, name) for name in ALL_PARAMETERS}
         if self.copper is not None:
             out["copper"] = self.copper
         return out
@@ -120,6 +127,15 @@ def power_flow(drive: DriveTrain, tau_rb, qd, qdd) -> dict[str, np.ndarray]:
     }
     flow["electrical"] = flow["motor"] + copper
     return flow
+
+
+def logged_abs_power(drive: DriveTrain, tau_m, qd) -> np.ndarray:
+    """The |P| = |tau theta'| a logger integrates: while a servo holds a joint its velocity reading
+    dithers about zero (mean speed ``dither_speed``: encoder quantisation, the loop hunting), so
+    |P| ~ |tau| E|theta' + dither| ~ |tau| sqrt(theta'^2 + dither^2); the motion's |tau theta'|
+    wherever the joint moves faster than the dither."""
+    tau_m, qd = np.asarray(tau_m, float), np.asarray(qd, float)
+    return np.abs(tau_m) * np.sqrt(qd**2 + drive.dither_speed**2)
 
 
 def cycle_energy(power, t, regenerative: bool) -> np.ndarray:
