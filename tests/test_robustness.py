@@ -143,23 +143,41 @@ def test_a_bad_config_stops_everything_before_any_job(small_workflow, tmp_path):
         assert "Traceback" not in out and "rule " not in out.split(phrase)[0][-2000:].lower().replace("rules", "")
 
 
-def test_a_job_refused_at_run_time_says_why_and_keeps_the_previous_report(small_workflow, tmp_path):
+def test_a_session_refused_by_one_of_its_jobs_is_quarantined_too(small_workflow, tmp_path):
+    """A bad row only a whole read finds: ingest refuses it in one line, the session's later jobs
+    pass the refusal on, the other sessions, the sweeps and the report complete, and the report
+    lists the session with the reason."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
-    before = (workdir / "reports" / "index.html").read_bytes()
     mine = _copy(workdir, "mine")
     lines = (mine / "run02.csv").read_text().splitlines()
     row = next(i for i, ln in enumerate(lines) if ln[:1].isdigit()) + 5
     lines[row] = lines[row].split(",")[0] + ",not-a-number"
     (mine / "run02.csv").write_text("\n".join(lines) + "\n")
     assert check_session(mine, yaml.safe_load((workdir / "config" / "config.yaml").read_text())) is None
-    proc = snakemake(workdir, "--keep-going")
+    proc = snakemake(workdir)
     out = proc.stdout + proc.stderr
-    assert proc.returncode != 0
+    assert proc.returncode == 0, out[-3000:]
     refusals = [ln for ln in out.splitlines() if ln.startswith("ingest: ")]
-    assert len(refusals) == 1 and "run02.csv" in refusals[0] and len(refusals[0]) <= 310, refusals
-    assert "Traceback" not in out
-    assert (workdir / "reports" / "index.html").read_bytes() == before  # the previous report stays
-    assert (workdir / "data" / "processed" / "sweep" / "table_i" / "de.parquet").exists()
+    assert len(refusals) == 1 and "run02.csv" in refusals[0] and len(refusals[0]) <= 300, refusals
+    assert "(session mine refused, the others go on)" in refusals[0] and "Traceback" not in out
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "Session orthogonal" in html and "Session mine" not in html
+    assert "run02.csv" in html and "<code>mine</code>" in html
+    # the fix reruns the session
+    (mine / "run02.csv").write_text((small_workflow / "data/raw/orthogonal/run02.csv").read_text().replace(
+        "; session: orthogonal", "; session: mine"))  # fmt: skip
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Session mine" in (workdir / "reports" / "index.html").read_text()
+
+
+def test_a_failed_report_job_keeps_the_previous_report(small_workflow, tmp_path):
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    before = (workdir / "reports" / "index.html").read_bytes()
+    (workdir / "data/processed/orthogonal/energy.parquet").write_bytes(b"not parquet")  # newer: the report reruns
+    proc = snakemake(workdir, "--keep-going")
+    assert proc.returncode != 0
+    assert (workdir / "reports" / "index.html").read_bytes() == before
 
 
 def test_after_kill_9_unlock_and_rerun_give_the_same_bytes(small_workflow, tmp_path):

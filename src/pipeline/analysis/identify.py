@@ -322,6 +322,7 @@ def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
     weighted mean of the sessions that identified it (half-width / 1.96 as the standard error),
     its 95 % interval and the number of sessions; no session identified it: NaN, 0 sessions."""
     rows = []
+    tables = [t for t in tables if len(t)]  # a refused session's table has no rows
     both = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
     for axis in (1, 2, 3):
         for name in ALL_PARAMETERS:

@@ -58,3 +58,19 @@ def read_metadata(path: str | Path) -> dict:
 def read_field_metadata(path: str | Path) -> dict[str, dict[str, str]]:
     """Field metadata per column (``{column: {key: value}}``), e.g. ``unit`` and ``delay_ms``."""
     return {f.name: {k.decode(): v.decode() for k, v in (f.metadata or {}).items()} for f in pq.read_schema(path)}
+
+
+def write_refusal(path: str | Path, stage: str, reason: str) -> None:
+    """A session's output that stands for its refusal: no rows, and in the metadata the stage that
+    refused and the one-line reason (downstream jobs of the session pass it on, the report lists it)."""
+    write_parquet(pd.DataFrame(), path, stage, {"refused": reason})
+
+
+def refusal_of(path: str | Path) -> str | None:
+    """The reason if ``path`` is a refusal (:func:`write_refusal`), else None (reads the schema only)."""
+    try:
+        params = read_metadata(path).get("params", {})
+    except (OSError, pa.ArrowInvalid):
+        return None
+    reason = params.get("refused") if isinstance(params, dict) else None
+    return str(reason) if reason else None

@@ -29,6 +29,16 @@ def save(fig, path) -> None:
     plt.close(fig)
 
 
+def refused(name: str, reason: str):
+    """The figure of a session that one of its jobs refused: its name and the reason, no data."""
+    import textwrap
+
+    fig, ax = plt.subplots(figsize=(8, 1.6))
+    ax.axis("off")
+    ax.text(0.0, 0.5, textwrap.fill(f"session {name} refused: {reason}", 110), va="center", fontsize=8)
+    return fig
+
+
 def raw_run(parsed: pd.DataFrame, cycles: pd.DataFrame, axis: int, title: str):
     """Fig. 4(b)/5: the raw logged velocity and torque of one axis over a run, cycles shaded."""
     fig, (a, b) = plt.subplots(2, 1, figsize=(8, 4.2), sharex=True)

@@ -13,9 +13,10 @@ from __future__ import annotations
 import importlib
 import pkgutil
 import sys
+from pathlib import Path
 from types import ModuleType
 
-from ..errors import INPUT_ERRORS, refusal
+from ..errors import INPUT_ERRORS, MAX_LINE, refusal
 from ..io import layout
 from ._spec import File, Spec, config_subset, job_fields
 
@@ -50,27 +51,69 @@ def _files(names: dict[str, File], values) -> dict:
     return out
 
 
+#: rules whose jobs belong to one session: an input error refuses the session, not the workflow
+SESSION_RULES = ("ingest", "resample", "segment", "synchronise", "energy", "model", "identify", "validate")
+
+
+def _own_refusal(session: str, inputs: dict) -> str | None:
+    """The refusal among the job's inputs of its own session (data/*/{session}/...), if any."""
+    from ..io.parquet import refusal_of
+
+    for value in inputs.values():
+        for path in [value] if isinstance(value, str) else value:
+            if path.endswith(".parquet") and session in Path(path).parts[1:3] and (reason := refusal_of(path)):
+                return reason
+    return None
+
+
+def _refuse(rule: str, outputs: dict, reason: str) -> None:
+    from ..io.parquet import write_refusal
+
+    for value in outputs.values():
+        for path in [value] if isinstance(value, str) else value:
+            write_refusal(path, rule, reason)
+
+
 def run_job(smk) -> None:
     """Run the stage of a Snakemake job (``script:`` object ``snakemake``): its named files, its
-    wildcards and its ``config`` param in, stderr to the job's log; an input error is one line on
-    the console and in the log, exit status 2."""
+    wildcards and its ``config`` param in, stderr to the job's log.
+
+    An input error is one line on the console and in the log. In a job of one session
+    (:data:`SESSION_RULES`) it *quarantines the session*: the job writes refusals
+    (:func:`pipeline.io.parquet.write_refusal`) for its outputs and succeeds, the session's later
+    jobs pass the refusal on without running, the sweep pools only the other sessions and the
+    report lists the session with its reason. Elsewhere it fails the job, exit status 2."""
     module = stage(smk.rule)
     spec = module.SPEC
-    kwargs = {**_files(spec.inputs, smk.input), **_files(spec.outputs, smk.output)}
+    inputs, outputs = _files(spec.inputs, smk.input), _files(spec.outputs, smk.output)
+    kwargs = {**inputs, **outputs}
     kwargs.update({w: str(getattr(smk.wildcards, w)) for w in spec.wildcards})
     kwargs.update({p: getattr(smk.params, p) for p in spec.params})
+    session = dict(smk.wildcards).get("session") if smk.rule in SESSION_RULES else None
     console = sys.stderr
     with open(smk.log[0], "w") as log:
         sys.stderr = log
         try:
+            upstream = _own_refusal(session, inputs) if session else None
+            if upstream:
+                print(f"{smk.rule}: session {session} refused upstream: {upstream}", file=log)
+                _refuse(smk.rule, outputs, upstream)
+                return
             module.run(smk.params.config, **kwargs)
         except (*INPUT_ERRORS, OSError, MemoryError) as exc:
             reason = refusal(exc)
             if reason is None:
                 raise
+            quarantine = bool(session) and isinstance(exc, INPUT_ERRORS)
+            tail = f" (session {session} refused, the others go on)" if quarantine else ""
             line = f"{smk.rule}: {reason}"
-            print(line, file=log)
-            print(line, file=console)
+            if len(line) + len(tail) > MAX_LINE:
+                line = line[: MAX_LINE - len(tail) - 1] + "…"
+            print(line + tail, file=log)
+            print(line + tail, file=console)
+            if quarantine:
+                _refuse(smk.rule, outputs, line)
+                return
             raise SystemExit(2) from None
         finally:
             sys.stderr = console

@@ -35,9 +35,11 @@ def run(
     """Build the report from the files it is given, grouped by session, run and trajectory (no globs)."""
     import pandas as pd
 
+    from ..io.parquet import refusal_of
     from ..report.build import build_report
     from ..signals.accuracy import accuracy_from_outputs
 
+    refused = dict(refused or {})
     sessions = {layout.session_of(p): {} for p in files["energy"]}
     for kind in PER_SESSION:
         for p in files[kind]:
@@ -45,6 +47,11 @@ def run(
     for kind, name in PER_RUN.items():
         for p in files[kind]:
             sessions[layout.session_of_run(p)].setdefault("runs", {}).setdefault(layout.run_of(p), {})[name] = p
+    for s in list(sessions):  # a session refused by one of its jobs: listed with its reason, not shown
+        reason = next((r for k in PER_SESSION if (r := refusal_of(sessions[s][k]))), None)
+        if reason:
+            refused[s] = reason
+            del sessions[s]
     sweeps = {layout.trajectory_of(p): {} for p in files["landscape"]}
     for kind in PER_TRAJECTORY:
         for p in files[kind]:
@@ -59,4 +66,10 @@ def run(
             )
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, dict(refused or {}))
+    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused)
+    from ..report import figures as F
+
+    for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why
+        if not path.exists():
+            session = next((s for s in refused if path.stem.endswith(f"_{s}")), path.stem)
+            F.save(F.refused(session, refused.get(session, "no data")), path)
