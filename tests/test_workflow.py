@@ -94,7 +94,7 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     summary = pd.read_parquet(workdir / "data/processed/orthogonal/energy_summary.parquet")
     assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
     validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")
-    assert set(validation.model) == {"rigid", "drive"}
+    assert set(validation.model) == {"rigid", "drive", "drive_measured"}
     assert "generation 1, best energy" in (workdir / "logs/sweep/table_i.log").read_text()
     for bench in (workdir / "benchmarks").rglob("*.tsv"):
         assert float(bench.read_text().splitlines()[1].split("\t")[2]) < 1024.0, bench  # max_rss [MiB]

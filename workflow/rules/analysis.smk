@@ -52,6 +52,7 @@ rule validate:
         synced=layout.SYNCED,
         power=layout.POWER,
         drives=every_session(layout.DRIVE),
+        session_yaml=layout.SESSION_YAML,
     output:
         validation=layout.VALIDATION,
     log:

@@ -41,15 +41,27 @@ def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFr
 
 
 def validate(
-    model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame, drive: DriveTrain | None = None
+    model: pd.DataFrame,
+    synced: pd.DataFrame,
+    power: pd.DataFrame,
+    drive: DriveTrain | None = None,
+    measured: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
-    """The validation table (Sec. 8.2): per axis and model (``rigid``: Eq. 13 alone; ``drive``:
-    with the drive-train losses, when ``drive`` is given) the MSE of theta' and of the signed and
-    absolute energy, and the cycle totals."""
+    """The validation table (Sec. 8.2): per axis and model the MSE of theta' and of the signed and
+    absolute energy, and the cycle totals. Models: ``rigid`` (Eq. 13 alone, on the planned motion),
+    ``drive`` (with the drive-train losses, when ``drive`` is given) and ``drive_measured`` (the
+    same on the measured motion, when ``measured`` curves are given: what the dynamics and the
+    losses explain once the servo's tracking error is out; energy rows only)."""
     models = {"rigid": model}
     if drive is not None:
         models["drive"] = model_curves_with_drive(model, drive)
-    return pd.concat([_validate(m, synced, power).assign(model=name) for name, m in models.items()], ignore_index=True)[
+        if measured is not None:
+            models["drive_measured"] = model_curves_with_drive(measured, drive)
+    tables = []
+    for name, m in models.items():
+        t = _validate(m, synced, power).assign(model=name)
+        tables.append(t[t.quantity != "velocity"] if name == "drive_measured" else t)
+    return pd.concat(tables, ignore_index=True)[
         ["axis", "quantity", "model", "mse", "unit", "experiment_total", "model_total", "rel_error"]
     ]
 

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.curves import model_curves
-from ..analysis.identify import drive_values, identify, pooled
+from ..analysis.identify import drive_values, identify, measured_motion, pooled
 from ..analysis.validation import validate
 from ..io.config import load_config
 from ..io.session import read_session
@@ -94,7 +94,7 @@ def session_result(config: dict, raw: Path, truth: Path) -> dict:
     d = config.get("drive", {})
     drive = identify(result["synced"], model, robot, d.get("coulomb_speed", 0.01), d.get("max_vif", 200.0))
     scale = friction_scale(result["synced"], pd.read_parquet(truth / "cycles.parquet"))
-    return {"result": result, "model": model, "drive": drive, "scale": scale}
+    return {"result": result, "model": model, "drive": drive, "scale": scale, "robot": robot}
 
 
 def run_case(config: dict, case: dict, root: Path) -> dict:
@@ -126,10 +126,14 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
             )
         others = [o["drive"] for other, o in sessions.items() if other != name]
         train = DriveTrain.from_values(drive_values(pooled(others)), speed=cfg["drive"]["coulomb_speed"])
-        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train)
-        v = v[(v.model == "drive") & v.quantity.isin(["energy", "energy_abs"])]
+        motion = measured_motion(s["result"]["synced"], s["model"])
+        measured = model_curves(s["robot"], motion.phase, motion.q, motion.qd, motion.qdd)
+        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+        v = v[v.model.isin(["drive", "drive_measured"]) & v.quantity.isin(["energy", "energy_abs"])]
         for r in v.itertuples():
-            checks.append({"session": name, "axis": r.axis, "quantity": r.quantity, "rel_error": r.rel_error})
+            checks.append(
+                {"session": name, "axis": r.axis, "quantity": r.quantity, "model": r.model, "rel_error": r.rel_error}
+            )
     return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks)}
 
 
@@ -169,7 +173,14 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dic
                     for r in d.itertuples()
                 )
                 w(f"  {param:14s} {axis:4d} {d['true'].iloc[0]:11.5g}{cells}\n")
-            w("  drive model vs measured, leave one session out (relative error of the cycle total, %):\n")
-            for (session, quantity), d in v.groupby(["session", "quantity"]):
-                w(f"    {session:12s} {quantity:10s} " + " ".join(f"{100 * x:+7.2f}" for x in d.rel_error) + "\n")
+            w(
+                "  drive model vs measured, leave one session out (relative error of the cycle total, %, axes 1-3;"
+                " drive: on the plan, drive_measured: on the measured motion):\n"
+            )
+            for (session, model, quantity), d in v.groupby(["session", "model", "quantity"]):
+                w(
+                    f"    {session:12s} {model:15s} {quantity:10s} "
+                    + " ".join(f"{100 * x:+7.2f}" for x in d.rel_error)
+                    + "\n"
+                )
     return results

@@ -86,6 +86,7 @@ def _summary_row(name: str, trajectory: str, alpha, summary: pd.DataFrame, valid
                 "cycles": int(s.cycles.get(axis, 0)),
                 "rigid": float(v.get(("rigid", axis), np.nan)),
                 "drive": float(v.get(("drive", axis), np.nan)),
+                "measured": float(v.get(("drive_measured", axis), np.nan)),
             }
         )
     row["identified"] = int(drive.identifiable.sum())

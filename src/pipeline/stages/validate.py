@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from ._spec import File, Spec
+from ._spec import SESSION_YAML, File, Spec
 
 SPEC = Spec(
     help="MSE between model and experiment, rigid and with the drive train (validation.parquet)",
@@ -12,14 +12,25 @@ SPEC = Spec(
         "synced": File("the session's synced.parquet"),
         "power": File("the session's power.parquet"),
         "drives": File("every session's drive.parquet (the others' losses predict this one's)", many=True),
+        **SESSION_YAML,
     },
     outputs={"validation": File("validation.parquet: MSE and totals per axis, quantity and model")},
-    config=("drive",),
+    config=("drive", "robot"),
     wildcards=("session",),
 )
 
 
-def run(config, *, session: str, model: str, synced: str, power: str, drives: list[str], validation: str) -> None:
+def run(
+    config,
+    *,
+    session: str,
+    model: str,
+    synced: str,
+    power: str,
+    drives: list[str],
+    session_yaml: str,
+    validation: str,
+) -> None:
     """Compare model and experiment on the cycle clock (:func:`pipeline.analysis.validation.validate`).
 
     The drive model's losses are a prediction, not a fit: those identified on the *other* sessions,
@@ -28,10 +39,13 @@ def run(config, *, session: str, model: str, synced: str, power: str, drives: li
 
     import pandas as pd
 
-    from ..analysis.identify import drive_values, pooled
+    from ..analysis.curves import model_curves
+    from ..analysis.identify import drive_values, measured_motion, pooled
     from ..analysis.validation import validate
     from ..io import layout
     from ..io.parquet import write_parquet
+    from ..io.session import read_session
+    from ..model import Robot
     from ..model.drive import DriveTrain
 
     d = config["drive"]
@@ -44,5 +58,9 @@ def run(config, *, session: str, model: str, synced: str, power: str, drives: li
         f"{session}: drive losses from {source}: { ({k: v.round(6).tolist() for k, v in values.items()}) }",
         file=sys.stderr,
     )
-    table = validate(pd.read_parquet(model), pd.read_parquet(synced), pd.read_parquet(power), train)
+    planned, synced_table = pd.read_parquet(model), pd.read_parquet(synced)
+    robot = Robot.from_config(read_session(session_yaml).robot_config(config["robot"]))
+    motion = measured_motion(synced_table, planned)
+    measured = model_curves(robot, motion.phase, motion.q, motion.qd, motion.qdd)
+    table = validate(planned, synced_table, pd.read_parquet(power), train, measured)
     write_parquet(table, validation, "validate", {"session": session, "drive_from": source}, {})
