@@ -66,6 +66,7 @@ def test_sweep_kernel_drive_energies_match_the_drive_model():
             expected = cycle_energy(power, tr.t, regen)
             np.testing.assert_allclose(fused.measures[f"{name}_{suffix}"][ok], expected[ok], rtol=1e-10, atol=1e-12)
     # a loss-free drive delivers exactly the link's power
-    free = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
+    free = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=DriveTrain())
+    assert set(sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).measures) == {"signed", "absolute", "motoring"}
     np.testing.assert_allclose(free.measures["drive_signed"][ok], free.energy.signed[ok], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(free.measures["drive_motoring"][ok], free.energy.motoring[ok], rtol=1e-12, atol=1e-12)

@@ -84,7 +84,7 @@ class ComputedEnergy:
             self.traj.a,
             self.max_step,
             self.min_condition,
-            self.drive,
+            self.drive if self.measure.startswith(("drive", "electrical")) else None,  # the link's: no drive pass
         )
         self.evaluations += a1.size
         per_branch = res.measures[self.measure].sum(-1)  # (..., 4)

@@ -36,7 +36,7 @@ MEASURES = (
 def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, status):
     n_arch = P.shape[0]
     n_t = t.shape[0]
-    n_m = E.shape[2]
+    n_m = E.shape[2]  # 3: the link's energies only; 7: also through the drive train D
     for k in prange(n_arch):
         i = order[k]  # a fixed shuffle spreads the feasible (costly) architectures over threads
         CALL = np.empty((n_t, 4, 6))
@@ -45,7 +45,8 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
         qd = np.empty((n_t, 3))
         qdd = np.empty((n_t, 3))
         tau = np.empty((n_t, 3))
-        pw = np.empty((n_t, n_m, 3))  # the power of every measure per sample
+        prev = np.empty((n_m, 3))  # every measure's power at the previous sample
+        cur = np.empty((n_m, 3))
         ik_along(P[i], p, CALL, T)
         for b in range(4):
             st = K.follow_path(P[i], CALL, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
@@ -55,27 +56,40 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
                     E[i, b, m, j] = 0.0 if st == K.STATUS_OK else np.nan
             if st != K.STATUS_OK:
                 continue
+            if n_m == 3:  # the link's energies only: the lean loop
+                for n in range(1, n_t):
+                    h = 0.5 * (t[n] - t[n - 1])
+                    for j in range(3):
+                        p1 = tau[n, j] * qd[n, j]
+                        p0 = tau[n - 1, j] * qd[n - 1, j]
+                        E[i, b, 0, j] += h * (p1 + p0)
+                        E[i, b, 1, j] += h * (abs(p1) + abs(p0))
+                        E[i, b, 2, j] += h * (max(p1, 0.0) + max(p0, 0.0))
+                continue
             for n in range(n_t):
                 for j in range(3):
-                    # the drive train (pipeline.model.drive.motor_torque), joint side
                     link = tau[n, j] * qd[n, j]
+                    cur[0, j] = link
+                    cur[1, j] = abs(link)
+                    cur[2, j] = max(link, 0.0)
+                    # the drive train (pipeline.model.drive.motor_torque), joint side
                     load = tau[n, j] + D[0, j] * qdd[n, j]
                     ratio = 1.0 / D[3, j] if load * qd[n, j] >= 0.0 else D[3, j]
                     tm = ratio * load + D[1, j] * np.tanh(qd[n, j] / speed[j]) + D[2, j] * qd[n, j]
                     motor = tm * qd[n, j]
                     elec = motor + D[4, j] * tm * tm
-                    pw[n, 0, j] = link
-                    pw[n, 1, j] = abs(link)
-                    pw[n, 2, j] = max(link, 0.0)
-                    pw[n, 3, j] = max(motor, 0.0)
-                    pw[n, 4, j] = motor
-                    pw[n, 5, j] = max(elec, 0.0)
-                    pw[n, 6, j] = elec
-            for n in range(1, n_t):
-                h = 0.5 * (t[n] - t[n - 1])
+                    cur[3, j] = max(motor, 0.0)
+                    cur[4, j] = motor
+                    cur[5, j] = max(elec, 0.0)
+                    cur[6, j] = elec
+                if n > 0:
+                    h = 0.5 * (t[n] - t[n - 1])
+                    for m in range(n_m):
+                        for j in range(3):
+                            E[i, b, m, j] += h * (cur[m, j] + prev[m, j])
                 for m in range(n_m):
                     for j in range(3):
-                        E[i, b, m, j] += h * (pw[n, m, j] + pw[n - 1, m, j])
+                        prev[m, j] = cur[m, j]
 
 
 @dataclass(frozen=True)
@@ -102,20 +116,22 @@ def sweep_energy(
     min_condition: float = DEFAULT_MIN_CONDITION,
     drive: DriveTrain | None = None,
 ) -> SweepResult:
-    """Cycle energy of the path (t (T,), p, v, a (T, 3)) for every architecture of ``robot``, the
-    link's and, through ``drive`` (default: loss-free), the motors' and the electrical energy."""
+    """Cycle energy of the path (t (T,), p, v, a (T, 3)) for every architecture of ``robot``: the
+    link's (signed, absolute, motoring) and, with a ``drive``, the motors' and the electrical
+    energy too (every one of :data:`MEASURES`; without a drive only the first three)."""
+    measures_out = MEASURES if drive is not None else MEASURES[:3]
     drive = DriveTrain() if drive is None else drive
     P = np.ascontiguousarray(robot.packed().reshape(-1, robot.packed().shape[-1]))
     t, p, v, a = (np.ascontiguousarray(x, dtype=float) for x in (t, p, v, a))
     n = P.shape[0]
-    E = np.empty((n, 4, len(MEASURES), 3))
+    E = np.empty((n, 4, len(measures_out), 3))
     status = np.empty((n, 4), dtype=np.int64)
     order = np.random.default_rng(0).permutation(n)
     speed = np.ascontiguousarray(np.broadcast_to(np.asarray(drive.speed, float), (3,)))
     _sweep_loop(P, order, t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
     shape = robot.shape
-    E = E.reshape(shape + (4, len(MEASURES), 3))
-    measures = {m: E[..., k, :] for k, m in enumerate(MEASURES)}
+    E = E.reshape(shape + (4, len(measures_out), 3))
+    measures = {m: E[..., k, :] for k, m in enumerate(measures_out)}
     return SweepResult(
         energy=Energy(signed=measures["signed"], absolute=measures["absolute"], motoring=measures["motoring"]),
         status=status.reshape(shape + (4,)),
