@@ -33,7 +33,7 @@ import pandas as pd
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 from scipy.signal import savgol_filter
-from scipy.stats import t as student_t
+from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
 
 from ..model import Robot, inverse_dynamics
 from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, UNITS, smooth_sign
@@ -207,7 +207,7 @@ def _intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray) -> np
         meat += np.outer(score, score)
     G = groups.size
     cov = bread @ meat @ bread * G / (G - 1)
-    return student_t.ppf(0.975, G - 1) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return stdtrit(G - 1, 0.975) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
 def identify_axis(
@@ -300,7 +300,7 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
         why = f"axis {axis} {DITHER}: fewer than {MIN_CYCLES} cycles log theta' and tau of the axis at rest ({n})"
         return {**row, "value": np.nan, "ci_low": np.nan, "ci_high": np.nan, "identifiable": False, "reason": why}
     mean = float(np.mean(speeds))
-    half = float(student_t.ppf(0.975, n - 1) * np.std(speeds, ddof=1) / np.sqrt(n))
+    half = float(stdtrit(n - 1, 0.975) * np.std(speeds, ddof=1) / np.sqrt(n))
     return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
 
 

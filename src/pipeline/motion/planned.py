@@ -9,14 +9,16 @@ the first feasible IK branch taken. Only the plan is used, never the start time 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InfeasibleError
-from ..model import Robot
-from ..model.path import Status, follow_path
 from . import JOINT_PROGRAMS
 from .trajectory import build_trajectory, joint_motion
+
+if TYPE_CHECKING:  # the model (and its compiled kernels) loads only for a path to follow
+    from ..model import Robot
 
 
 def needs_robot(spec: Mapping) -> bool:
@@ -35,6 +37,8 @@ def planned_motion(name: str, spec: Mapping, step: float, robot: Robot | None = 
     if not needs_robot(spec):
         q, qd, qdd = joint_motion(spec).evaluate(phase)
         return phase, q, qd, qdd
+    from ..model.path import Status, follow_path
+
     traj = build_trajectory(name, spec, robot, samples=n)
     res = follow_path(
         robot, traj.p, traj.v, traj.a, max_step=path["max_step"], min_condition=path["min_condition"], t=traj.t
@@ -66,5 +70,7 @@ def session_template(session, config: Mapping, step: float) -> tuple[dict[int, n
     spec = session.check_trajectory(config)
     robot = path = None
     if needs_robot(spec):
+        from ..model import Robot
+
         robot, path = Robot.from_config(session.robot_config(config["robot"])), config["path"]
     return velocity_template(session.trajectory, spec, step, robot, path)

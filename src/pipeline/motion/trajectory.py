@@ -13,11 +13,14 @@ Two kinds, both one repeated cycle (config ``trajectories``):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model import Robot, forward_kinematics, jacobian, jacobian_dot
 from .scurve import Limits, MoveProgram, move_segments
+
+if TYPE_CHECKING:  # the model (and its compiled kernels) loads only where a path is built
+    from ..model import Robot
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,8 @@ def joint_motion(spec: dict):
 def joint_scurve(name: str, spec: dict, robot: Robot, t: np.ndarray) -> TaskTrajectory:
     """Table I (or a joint program file): joint motion of the reference architecture mapped to the
     Cartesian path."""
+    from ..model import forward_kinematics, jacobian, jacobian_dot
+
     ref = robot.with_alpha(*spec["reference_alpha"])
     q, qd, qdd = joint_motion(spec).evaluate(t)
     p = forward_kinematics(ref, q)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid, trapezoid
-from scipy.stats import t as student_t
+from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
 
 METHODS = ("eq17_raw", "resampled")
 
@@ -100,7 +100,7 @@ def energy_summary(energy: pd.DataFrame) -> pd.DataFrame:
         n = x.size
         mean = float(x.mean()) if n else np.nan
         std = float(x.std(ddof=1)) if n > 1 else np.nan
-        half = float(student_t.ppf(0.975, n - 1) * std / np.sqrt(n)) if n > 1 else np.nan
+        half = float(stdtrit(n - 1, 0.975) * std / np.sqrt(n)) if n > 1 else np.nan
         rows.append(
             {
                 "axis": int(axis),
