@@ -53,9 +53,9 @@ def config() -> dict:
 REPO = Path(__file__).resolve().parents[1]
 
 
-def snakemake(workdir: Path, *args: str, cores: int = 2) -> subprocess.CompletedProcess:
-    """Run the repository's workflow (workflow/Snakefile) in ``workdir``."""
-    cmd = [
+def snakemake_command(workdir: Path, *args: str, cores: int = 2) -> list[str]:
+    """The command line that runs the repository's workflow (workflow/Snakefile) in ``workdir``."""
+    return [
         sys.executable,
         "-m",
         "snakemake",
@@ -67,7 +67,40 @@ def snakemake(workdir: Path, *args: str, cores: int = 2) -> subprocess.Completed
         str(cores),
         *args,
     ]
-    return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def snakemake(workdir: Path, *args: str, cores: int = 2) -> subprocess.CompletedProcess:
+    """Run the repository's workflow (workflow/Snakefile) in ``workdir``."""
+    return subprocess.run(snakemake_command(workdir, *args, cores=cores), capture_output=True, text=True)
+
+
+def user_session(
+    root: Path, name: str, trajectory: str | None = None, alpha: list[float] | None = None, rename_header: bool = True
+) -> Path:
+    """A user's copy of the simulated session ``orthogonal``: no simulator marker, its logs naming
+    it (unless not ``rename_header``), optionally another trajectory and alpha."""
+    import yaml
+
+    folder = root / "data" / "raw" / name
+    shutil.copytree(root / "data" / "raw" / "orthogonal", folder)
+    (folder / ".simulated").unlink()
+    if rename_header:
+        for log in folder.glob("run*.csv"):
+            log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))
+    if trajectory is not None:
+        yaml_file = folder / "session.yaml"
+        session = yaml.safe_load(yaml_file.read_text())
+        session["trajectory"] = trajectory
+        session["alpha"] = alpha if alpha is not None else session["alpha"]
+        yaml_file.write_text(yaml.safe_dump(session, sort_keys=False))
+    return folder
+
+
+def parquet_hashes(root: Path, pattern: str = "data/**/*.parquet") -> dict[str, str]:
+    """SHA-256 of every Parquet file under ``root`` matching ``pattern``, by relative path."""
+    import hashlib
+
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.glob(pattern))}
 
 
 def new_workdir(root: Path, config: Path = REPO / ".test" / "config" / "config.yaml") -> Path:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import copy_workdir, snakemake
+from conftest import copy_workdir, parquet_hashes, snakemake, snakemake_command, user_session
 
 from pipeline.errors import refusal
 from pipeline.io.discover import check_session
@@ -25,46 +25,35 @@ ALIAS_BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
 )
 
 
-def _copy(root: Path, name: str, rename_header: bool = True) -> Path:
-    """A user's copy of the simulated session (no marker; its logs naming it, unless not)."""
-    folder = root / "data" / "raw" / name
-    shutil.copytree(root / "data" / "raw" / "orthogonal", folder)
-    (folder / ".simulated").unlink()
-    if rename_header:
-        for log in folder.glob("run*.csv"):
-            log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))
-    return folder
-
-
 def _corpus(root: Path) -> dict[str, str]:
     """Drop the broken sessions; returns {folder name: a phrase its refusal must contain}."""
     expect = {}
-    _copy(root, "$(touch INJECTED)")
+    user_session(root, "$(touch INJECTED)")
     expect["$(touch INJECTED)"] = "not a session name"
-    _copy(root, "with space")
+    user_session(root, "with space")
     expect["with space"] = "not a session name"
-    _copy(root, "-dash")
+    user_session(root, "-dash")
     expect["-dash"] = "not a session name"
-    bomb = _copy(root, "bomb")
+    bomb = user_session(root, "bomb")
     (bomb / "session.yaml").write_text(ALIAS_BOMB)
     expect["bomb"] = "aliases"
-    big = _copy(root, "big")
+    big = user_session(root, "big")
     (big / "run01.csv").write_text((big / "run01.csv").read_text() * 40)
     expect["big"] = "signal.max_log_records"
-    _copy(root, "copied", rename_header=False)
+    user_session(root, "copied", rename_header=False)
     expect["copied"] = "a copied session?"
-    nofile = _copy(root, "noyaml")
+    nofile = user_session(root, "noyaml")
     (nofile / "session.yaml").unlink()
     expect["noyaml"] = "no session.yaml"
-    leftover = _copy(root, "leftover")
+    leftover = user_session(root, "leftover")
     (leftover / ".simulated").write_text("")
     expect["leftover"] = "delete this marker"
-    unknown = _copy(root, "unknown_trajectory")
+    unknown = user_session(root, "unknown_trajectory")
     spec = yaml.safe_load((unknown / "session.yaml").read_text())
     spec["trajectory"] = "no_such_task"
     (unknown / "session.yaml").write_text(yaml.safe_dump(spec))
     expect["unknown_trajectory"] = "is not a trajectory of the config"
-    bad_field = _copy(root, "bad_field")
+    bad_field = user_session(root, "bad_field")
     spec = yaml.safe_load((bad_field / "session.yaml").read_text())
     spec["alpha"] = ["x" * 5000, 1.0]
     (bad_field / "session.yaml").write_text(yaml.safe_dump(spec))
@@ -104,7 +93,7 @@ def test_bad_sessions_are_quarantined_and_the_good_ones_and_the_report_complete(
     cfg.setdefault("signal", {})["max_log_records"] = 2000
     (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     expect = _corpus(workdir)
-    _copy(workdir, "mine")
+    user_session(workdir, "mine")
     t0 = time.perf_counter()
     proc = snakemake(workdir, "-n")
     assert time.perf_counter() - t0 < 60.0  # the alias bomb and the oversized log cost nothing
@@ -148,7 +137,7 @@ def test_a_session_refused_by_one_of_its_jobs_is_quarantined_too(small_workflow,
     pass the refusal on, the other sessions, the sweeps and the report complete, and the report
     lists the session with the reason."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
-    mine = _copy(workdir, "mine")
+    mine = user_session(workdir, "mine")
     lines = (mine / "run02.csv").read_text().splitlines()
     row = next(i for i, ln in enumerate(lines) if ln[:1].isdigit()) + 5
     lines[row] = lines[row].split(",")[0] + ",not-a-number"
@@ -181,27 +170,16 @@ def test_a_failed_report_job_keeps_the_previous_report(small_workflow, tmp_path)
 
 
 def test_after_kill_9_unlock_and_rerun_give_the_same_bytes(small_workflow, tmp_path):
-    import hashlib
     import os
     import signal
     import subprocess
-    import sys
-
-    from conftest import REPO
 
     workdir = copy_workdir(small_workflow, tmp_path / "w")
-
-    def hashes():
-        return {
-            str(p.relative_to(workdir)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(workdir.glob("data/processed/**/*.parquet"))
-        }
-
-    before = hashes()
+    before = parquet_hashes(workdir, "data/processed/**/*.parquet")
     shutil.rmtree(workdir / "data" / "processed")
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "workflow" / "Snakefile"),
-           "--directory", str(workdir), "--cores", "2"]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        snakemake_command(workdir), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not list((workdir / "data" / "processed").rglob("*.parquet")):
         time.sleep(0.2)
@@ -211,4 +189,4 @@ def test_after_kill_9_unlock_and_rerun_give_the_same_bytes(small_workflow, tmp_p
     assert snakemake(workdir, "--unlock").returncode == 0
     done = snakemake(workdir)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert hashes() == before
+    assert parquet_hashes(workdir, "data/processed/**/*.parquet") == before

@@ -4,15 +4,13 @@ Snakemake report and the SLURM profile's plan."""
 
 from __future__ import annotations
 
-import hashlib
 import re
-import shutil
 import zipfile
 from pathlib import Path
 
 import pandas as pd
 import yaml
-from conftest import copy_workdir, snakemake
+from conftest import copy_workdir, parquet_hashes, snakemake, user_session
 
 from pipeline.io.parquet import read_metadata
 
@@ -28,29 +26,6 @@ def _job_counts(output: str) -> dict[str, int]:
             break
         counts[m.group(1)] = int(m.group(2))
     return counts
-
-
-def _hashes(root: Path) -> dict[str, str]:
-    return {
-        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
-        for p in sorted(root.glob("data/**/*.parquet"))
-    }
-
-
-def _user_session(root: Path, name: str, trajectory: str | None = None, alpha: list[float] | None = None) -> Path:
-    """A user's copy of the simulated session: no simulator marker, its logs naming it."""
-    mine = root / "data" / "raw" / name
-    shutil.copytree(root / "data" / "raw" / "orthogonal", mine)
-    (mine / ".simulated").unlink()
-    for log in mine.glob("run*.csv"):
-        log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))
-    if trajectory is not None:
-        yaml_file = mine / "session.yaml"
-        session = yaml.safe_load(yaml_file.read_text())
-        session["trajectory"] = trajectory
-        session["alpha"] = alpha if alpha is not None else session["alpha"]
-        yaml_file.write_text(yaml.safe_dump(session, sort_keys=False))
-    return mine
 
 
 def _edit_config(root: Path, edit) -> None:
@@ -104,16 +79,16 @@ def test_a_no_op_rerun_does_nothing_and_a_rerun_gives_the_same_bytes(small_workf
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     proc = snakemake(workdir, "-n")
     assert "Nothing to be done" in proc.stdout + proc.stderr
-    before = _hashes(workdir)
+    before = parquet_hashes(workdir)
     assert len(before) > 30
     proc = snakemake(workdir, "--forceall")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert _hashes(workdir) == before
+    assert parquet_hashes(workdir) == before
 
 
 def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_path):
     workdir = copy_workdir(small_workflow, tmp_path / "w")
-    _user_session(workdir, "mine")
+    user_session(workdir, "mine")
     counts, planned = _planned(snakemake(workdir, "-n"))
     # its own jobs; and, as its losses join the pool: the other session's validation (leave one
     # session out) and the sweeps (pooled losses)
@@ -140,7 +115,7 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
     """Removing a run's log drops that run from every per-session table: synchronise, energy and
     their dependants rerun on the runs that are left; the stale interim files are not read."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
-    mine = _user_session(workdir, "mine")
+    mine = user_session(workdir, "mine")
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
     (mine / "run06.csv").unlink()
@@ -186,7 +161,7 @@ def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workf
     _edit_config(workdir, lambda cfg: cfg["signal"].update(max_lag_s=0.5))
     best = pd.read_parquet(workdir / "data/processed/sweep/pick_and_place/de.parquet").iloc[0]
     assert best.feasible
-    _user_session(workdir, "pp", trajectory="pick_and_place", alpha=[float(best.alpha1), float(best.alpha2)])
+    user_session(workdir, "pp", trajectory="pick_and_place", alpha=[float(best.alpha1), float(best.alpha2)])
     targets = ["data/processed/pp/model.parquet", "data/processed/orthogonal/model.parquet"]
     proc = snakemake(workdir, *targets)
     assert proc.returncode == 0, proc.stderr[-3000:]

@@ -40,6 +40,17 @@ INPUT_ERRORS = (ConfigError, LogFormatError, SegmentError, SyncError, Infeasible
 MAX_LINE = 300
 
 
+def shorten(text, limit: int = 60) -> str:
+    """``text`` cut to ``limit`` characters, an ellipsis marking the cut."""
+    text = str(text)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def bounded(message, limit: int = MAX_LINE) -> str:
+    """A refusal as one line of at most ``limit`` characters."""
+    return shorten(" ".join(str(message).split()), limit)
+
+
 def refusal(exc: BaseException) -> str | None:
     """The one line (at most :data:`MAX_LINE` characters) to print for an input error or a failed
     write (a full disk, a denied folder); None for anything else (a bug: let it raise)."""
@@ -55,5 +66,4 @@ def refusal(exc: BaseException) -> str | None:
         text = "out of memory (an input far larger than the stage expects?)"
     else:
         return None
-    text = " ".join(text.split())
-    return text if len(text) <= MAX_LINE else text[: MAX_LINE - 1] + "…"
+    return bounded(text)

@@ -73,6 +73,17 @@ def _signal(frame: pd.DataFrame, signal: str) -> pd.DataFrame:
     return frame[frame.signal == signal]
 
 
+def resting(phase: np.ndarray, model: pd.DataFrame, margin: float = REST_MARGIN_S) -> np.ndarray:
+    """Where on ``phase`` the planned motion rests (every joint), ``margin`` s away from any motion."""
+    qd = np.stack([np.interp(phase, model.phase, model[f"qd_{j}"]) for j in (1, 2, 3)], 1)
+    speed = np.abs(qd)
+    moving = np.any(speed > 1e-3 * np.maximum(speed.max(axis=0), 1e-12), axis=1)
+    step = float(np.median(np.diff(phase)))
+    reach = int(np.ceil(margin / step))
+    near = np.convolve(moving.astype(float), np.ones(2 * reach + 1), mode="same") > 0
+    return ~near
+
+
 def measured_motion(synced: pd.DataFrame, model: pd.DataFrame) -> Motion:
     """The mean cycle's q, q', q'' per joint; a joint no run logs moves as planned (``model``)."""
     mean = synced[synced.cycle == 0]
@@ -83,8 +94,7 @@ def measured_motion(synced: pd.DataFrame, model: pd.DataFrame) -> Motion:
         for n in ("q", "qd", "qdd")
     }
     q, qd, qdd = (planned[n].copy() for n in ("q", "qd", "qdd"))
-    speed = np.abs(planned["qd"])
-    resting = np.all(speed <= 1e-3 * np.maximum(speed.max(axis=0), 1e-12), axis=1)
+    rest = resting(phase, model, margin=0.0)
     for j in (1, 2, 3):
         v = _signal(mean, f"velocity_{j}").sort_values("phase")
         if len(v) != phase.size or not np.isfinite(v.value).all():
@@ -94,9 +104,18 @@ def measured_motion(synced: pd.DataFrame, model: pd.DataFrame) -> Motion:
         qdd[:, j - 1] = derivative(vel, step)
         # a cycle returns home: integrate the velocity without its mean, place it where the plan rests
         pos = cumulative_trapezoid(vel - vel.mean(), phase, initial=0.0)
-        at = resting if resting.any() else np.ones(phase.size, bool)
+        at = rest if rest.any() else np.ones(phase.size, bool)
         q[:, j - 1] = pos + np.mean(planned["q"][at, j - 1] - pos[at])
     return Motion(phase, q, qd, qdd)
+
+
+def measured_curves(synced: pd.DataFrame, model: pd.DataFrame, robot: Robot) -> pd.DataFrame:
+    """The model stage's curves (:func:`pipeline.analysis.curves.model_curves`) of the measured
+    mean cycle (:func:`measured_motion`) instead of the plan."""
+    from .curves import model_curves
+
+    m = measured_motion(synced, model)
+    return model_curves(robot, m.phase, m.q, m.qd, m.qdd)
 
 
 @dataclass(frozen=True)
@@ -266,17 +285,6 @@ def identify_axis(
     return rows(p, half, free, reasons, cond, cycles)
 
 
-def resting(phase: np.ndarray, model: pd.DataFrame, margin: float = REST_MARGIN_S) -> np.ndarray:
-    """Where on ``phase`` the planned motion rests (every joint), ``margin`` s away from any motion."""
-    qd = np.stack([np.interp(phase, model.phase, model[f"qd_{j}"]) for j in (1, 2, 3)], 1)
-    speed = np.abs(qd)
-    moving = np.any(speed > 1e-3 * np.maximum(speed.max(axis=0), 1e-12), axis=1)
-    step = float(np.median(np.diff(phase)))
-    reach = int(np.ceil(margin / step))
-    near = np.convolve(moving.astype(float), np.ones(2 * reach + 1), mode="same") > 0
-    return ~near
-
-
 def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict:
     """The ``dither_speed`` row of one axis: per cycle that logs theta' and tau of the axis, the
     mean |tau theta'| over the rests divided by the mean |tau| (the mean speed of the velocity
@@ -284,12 +292,13 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
     cyc = synced[synced.cycle > 0]
     tau_rows, vel_rows = _signal(cyc, f"torque_{axis}"), _signal(cyc, f"velocity_{axis}")
     speeds = []
+    grid = np.sort(cyc.phase.unique())  # every cycle's phase grid
+    rest = resting(grid, model) if grid.size > 1 else np.zeros(grid.size, bool)
     for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
         vr = vel_rows[(vel_rows.run == run) & (vel_rows.cycle == cycle)].sort_values("phase")
         tr = tr.sort_values("phase")
-        if len(vr) != len(tr) or not len(tr):
+        if len(vr) != len(tr) or len(tr) != grid.size:
             continue
-        rest = resting(tr.phase.to_numpy(float), model)
         tau, vel = tr.value.to_numpy(float)[rest], vr.value.to_numpy(float)[rest]
         ok = np.isfinite(tau) & np.isfinite(vel)
         if ok.sum() >= 10 and np.mean(np.abs(tau[ok])) > 0:

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.curves import model_curves
-from ..analysis.identify import drive_values, identify, measured_motion, pooled
+from ..analysis.identify import drive_values, identify, measured_curves, pooled
 from ..analysis.validation import validate
 from ..io.config import load_config
 from ..io.session import read_session
@@ -126,8 +126,7 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
             )
         others = [o["drive"] for other, o in sessions.items() if other != name]
         train = DriveTrain.from_values(drive_values(pooled(others)), speed=cfg["drive"]["coulomb_speed"])
-        motion = measured_motion(s["result"]["synced"], s["model"])
-        measured = model_curves(s["robot"], motion.phase, motion.q, motion.qd, motion.qdd)
+        measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
         v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
         v = v[v.model.isin(["drive", "drive_measured"]) & v.quantity.isin(["energy", "energy_abs"])]
         for r in v.itertuples():

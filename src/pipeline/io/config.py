@@ -11,8 +11,7 @@ from typing import Any
 
 import yaml
 
-from ..errors import ConfigError
-from .guard import bounded, shorten
+from ..errors import ConfigError, bounded, shorten
 
 __all__ = [
     "ConfigError",

@@ -13,8 +13,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..errors import LogFormatError
-from .guard import bounded, session_name_problem, shorten
+from ..errors import LogFormatError, bounded, shorten
+from .guard import session_name_problem
 from .layout import SIMULATED_MARKER
 
 #: the most bytes a log may have per record it may hold (a record is under 60 bytes)

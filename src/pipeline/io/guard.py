@@ -1,5 +1,5 @@
 """Guards on what a user can name or drop in: session folder names, YAML without aliases and within
-a size, log sizes, and refusal messages of bounded length.
+a size (refusal lines are bounded by :func:`pipeline.errors.bounded`).
 
 Everything here is a pure check: it reads at most a file's first bytes, never runs anything, and
 answers with one line (a :class:`~pipeline.errors.LogFormatError` or a reason string).
@@ -12,25 +12,12 @@ from pathlib import Path
 
 import yaml
 
-from ..errors import LogFormatError
+from ..errors import LogFormatError, shorten
 
 #: a session's name is its folder's: letters, digits, ``_ . -``, not starting with ``.`` or ``-``
 SESSION_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
-#: the longest refusal line [characters]
-MAX_MESSAGE = 300
 #: the largest session.yaml read [bytes] (a hand-written one is well under 4 KiB)
 MAX_SESSION_YAML_BYTES = 64 * 1024
-
-
-def shorten(text: str, limit: int = 60) -> str:
-    """``text`` cut to ``limit`` characters, an ellipsis marking the cut."""
-    text = str(text)
-    return text if len(text) <= limit else text[: limit - 1] + "…"
-
-
-def bounded(message: str) -> str:
-    """A refusal as one line of at most :data:`MAX_MESSAGE` characters."""
-    return shorten(" ".join(str(message).split()), MAX_MESSAGE)
 
 
 def session_name_problem(name: str) -> str | None:

@@ -102,20 +102,23 @@ def drive_ratio(drive: DriveTrain, load, qd) -> np.ndarray:
     return np.where(np.asarray(load) * np.asarray(qd) >= 0.0, 1.0 / drive.efficiency, drive.efficiency)
 
 
+def _torque(drive: DriveTrain, tau_rb, qd, qdd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(load tau_rb + N^2 Jm theta'', its ratio k, the motor torque tau_m)."""
+    load = tau_rb + drive.rotor_inertia * qdd
+    k = drive_ratio(drive, load, qd)
+    return load, k, k * load + drive.coulomb * smooth_sign(qd, drive.speed) + drive.viscous * qd
+
+
 def motor_torque(drive: DriveTrain, tau_rb, qd, qdd) -> np.ndarray:
     """Joint-side motor torque tau_m (..., T, 3) for the link's rigid-body torque ``tau_rb``."""
-    tau_rb, qd, qdd = (np.asarray(x, float) for x in (tau_rb, qd, qdd))
-    load = tau_rb + drive.rotor_inertia * qdd
-    return drive_ratio(drive, load, qd) * load + drive.coulomb * smooth_sign(qd, drive.speed) + drive.viscous * qd
+    return _torque(drive, *(np.asarray(x, float) for x in (tau_rb, qd, qdd)))[2]
 
 
 def power_flow(drive: DriveTrain, tau_rb, qd, qdd) -> dict[str, np.ndarray]:
     """Per sample and axis [W]: ``link`` (tau_rb theta'), ``rotor``, ``gear``, ``friction``,
     ``motor`` (their sum, tau_m theta'), ``copper`` (zero without a resistance) and ``electrical``."""
     tau_rb, qd, qdd = (np.asarray(x, float) for x in (tau_rb, qd, qdd))
-    load = tau_rb + drive.rotor_inertia * qdd
-    k = drive_ratio(drive, load, qd)
-    tau_m = k * load + drive.coulomb * smooth_sign(qd, drive.speed) + drive.viscous * qd
+    load, k, tau_m = _torque(drive, tau_rb, qd, qdd)
     copper = (drive.copper if drive.copper is not None else 0.0) * tau_m**2
     flow = {
         "link": tau_rb * qd,

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-from ..errors import INPUT_ERRORS, MAX_LINE, refusal
+from ..errors import INPUT_ERRORS, MAX_LINE, bounded, refusal
 from ..io import layout
 from ._spec import File, Spec, config_subset, job_fields
 
@@ -55,23 +55,26 @@ def _files(names: dict[str, File], values) -> dict:
 SESSION_RULES = ("ingest", "resample", "segment", "synchronise", "energy", "model", "identify", "validate")
 
 
+def _paths(files: dict) -> list[str]:
+    """Every path of a job's named files (a name holds one path or a list)."""
+    return [p for value in files.values() for p in ([value] if isinstance(value, str) else value)]
+
+
 def _own_refusal(session: str, inputs: dict) -> str | None:
     """The refusal among the job's inputs of its own session (data/*/{session}/...), if any."""
     from ..io.parquet import refusal_of
 
-    for value in inputs.values():
-        for path in [value] if isinstance(value, str) else value:
-            if path.endswith(".parquet") and session in Path(path).parts[1:3] and (reason := refusal_of(path)):
-                return reason
+    for path in _paths(inputs):
+        if path.endswith(".parquet") and session in Path(path).parts[1:3] and (reason := refusal_of(path)):
+            return reason
     return None
 
 
 def _refuse(rule: str, outputs: dict, reason: str) -> None:
     from ..io.parquet import write_refusal
 
-    for value in outputs.values():
-        for path in [value] if isinstance(value, str) else value:
-            write_refusal(path, rule, reason)
+    for path in _paths(outputs):
+        write_refusal(path, rule, reason)
 
 
 def run_job(smk) -> None:
@@ -106,9 +109,7 @@ def run_job(smk) -> None:
                 raise
             quarantine = bool(session) and isinstance(exc, INPUT_ERRORS)
             tail = f" (session {session} refused, the others go on)" if quarantine else ""
-            line = f"{smk.rule}: {reason}"
-            if len(line) + len(tail) > MAX_LINE:
-                line = line[: MAX_LINE - len(tail) - 1] + "…"
+            line = bounded(f"{smk.rule}: {reason}", MAX_LINE - len(tail))
             print(line + tail, file=log)
             print(line + tail, file=console)
             if quarantine:

@@ -39,8 +39,7 @@ def run(
 
     import pandas as pd
 
-    from ..analysis.curves import model_curves
-    from ..analysis.identify import drive_values, measured_motion, pooled
+    from ..analysis.identify import drive_values, measured_curves, pooled
     from ..analysis.validation import validate
     from ..io import layout
     from ..io.parquet import write_parquet
@@ -60,7 +59,6 @@ def run(
     )
     planned, synced_table = pd.read_parquet(model), pd.read_parquet(synced)
     robot = Robot.from_config(read_session(session_yaml).robot_config(config["robot"]))
-    motion = measured_motion(synced_table, planned)
-    measured = model_curves(robot, motion.phase, motion.q, motion.qd, motion.qdd)
+    measured = measured_curves(synced_table, planned, robot)
     table = validate(planned, synced_table, pd.read_parquet(power), train, measured)
     write_parquet(table, validation, "validate", {"session": session, "drive_from": source}, {})
