@@ -39,7 +39,8 @@ def test_a_departing_program_is_measured_as_the_plan_is(config, tmp_path, kind):
     assert (worst <= 0.005).all(), worst.to_dict()
     assert e.groupby("axis").rel_error_abs.mean().abs().max() <= 0.003
     assert cmp["sync_error_ms"].abs().max() <= 2.0
-    assert cmp["starts"].start_error_ms.abs().quantile(0.9) <= 15.0
+    assert cmp["starts"].start_error_ms.abs().max() <= 10.0
+    assert runs.period_rel_error.abs().max() <= 5e-4  # the bias over many runs is within 1e-4
 
 
 @pytest.mark.parametrize("scale", [0.8, 1.2])
@@ -59,3 +60,6 @@ def test_a_cartesian_program_at_another_speed_than_its_plan_is_found(config, tmp
     e = cmp["energy"][cmp["energy"].method == "resampled"]
     assert e.rel_error_abs.abs().max() <= 0.01 and e.groupby("axis").rel_error_abs.mean().abs().max() <= 0.003
     assert cmp["sync_error_ms"].abs().max() <= 2.0
+    # 13.7 ms at 0.8 on the elbow when it is logged alone: its small first swing sticks and slips,
+    # another shape from cycle to cycle (issue 10's note)
+    assert cmp["starts"].start_error_ms.abs().max() <= 15.0

@@ -42,13 +42,9 @@ def results(config, data):
 
 
 def _starts_hold(starts: pd.DataFrame) -> bool:
-    """Starts of motion against the logged joints' physical starts: 90 % within 15 ms, all within
-    50 ms. Issue 10 asks 10 ms for every start; beyond it are the Cartesian task's sharp first move
-    (a 33 records/s log resampled by a cubic spline rises 10-17 ms early) and a single logged
-    shoulder breaking away from static friction, which has no sharp start (the truth's zero-speed
-    estimate sits about 40 ms early: its true velocity leaves rest when the measured start says)."""
-    err = starts.start_error_ms.abs()
-    return bool(err.quantile(0.90) <= 15.0 and err.max() <= 50.0)
+    """Every start of motion within 10 ms of the logged joints' physical start (issue 10): each is
+    placed on the samples of all the run's cycles (pipeline.signals.motion_events.align_events)."""
+    return bool(starts.start_error_ms.abs().max() <= 10.0)
 
 
 def test_cycles_are_found_whole_and_placed_on_the_motion(results):
@@ -276,11 +272,14 @@ def test_segment_and_synchronise_commands_refuse_with_one_line(config, data, tmp
     for col in [c for c in still.columns if c.startswith("velocity")]:
         still[col] = 0.01 * np.sin(np.arange(len(still)))
     write_parquet(resample(still, 200.0, "cubic", 100.0), tmp_path / "still.parquet", "resample", {})
+    write_parquet(still, tmp_path / "still_parsed.parquet", "ingest", {})
     out, table = tmp_path / "cycles.parquet", tmp_path / "cycle_table.parquet"
     proc = _cli(
         "segment",
         "--session-yaml",
         dst / "session.yaml",
+        "--parsed",
+        tmp_path / "still_parsed.parquet",
         "--resampled",
         tmp_path / "still.parquet",
         "--cycles",

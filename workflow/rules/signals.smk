@@ -51,6 +51,7 @@ rule resample:
 
 rule segment:
     input:
+        parsed=layout.PARSED,
         programs=program_files,
         resampled=layout.RESAMPLED,
         session_yaml=layout.SESSION_YAML,

@@ -21,6 +21,7 @@ from ..model import Robot
 from ..motion.blends import moves
 from ..motion.planned import planned_motion
 from ..motion.scurve import Limits
+from ..signals.motion_events import zero_speed_time
 
 #: ``rig.program`` when the config says nothing: the robot runs the plan
 PLAN = {
@@ -132,10 +133,10 @@ def cycle_edges(motion: np.ndarray, period: float) -> np.ndarray:
 
 def joint_starts(t: np.ndarray, qd: np.ndarray, windows: np.ndarray) -> np.ndarray:
     """Each joint's physical start of motion in each cycle (cycles, 3) [rig s], NaN for a joint
-    that does not move: from its true velocity at the servo rate, the zero-speed time extrapolated
-    from the samples between 1 and 15 % of its peak speed (a square-root law or a straight line,
-    whichever fits better). A joint held by friction starts later than its reference (tens of ms
-    for the shoulder and the elbow on Table I); ``windows`` (cycles, 2) bound the search."""
+    that does not move: its true velocity at the servo rate, its start placed as the signal stages
+    place one (:func:`pipeline.signals.motion_events.zero_speed_time`). A joint held by friction
+    starts later than its reference (tens of ms for the shoulder and the elbow on Table I);
+    ``windows`` (cycles, 2) bound the search."""
     speed = np.abs(qd)
     peak = np.percentile(speed, 99.9, axis=0)
     out = np.full((windows.shape[0], 3), np.nan)
@@ -148,30 +149,5 @@ def joint_starts(t: np.ndarray, qd: np.ndarray, windows: np.ndarray) -> np.ndarr
             moving = np.flatnonzero(rel > 0.02)
             if moving.size == 0:
                 continue
-            out[c, j] = _zero_speed_time(t[inside], rel, moving[0], +1)
+            out[c, j] = zero_speed_time(1000.0 * t[inside], rel, int(moving[0]), +1) / 1000.0
     return out
-
-
-def _zero_speed_time(t: np.ndarray, rel: np.ndarray, i: int, direction: int) -> float:
-    """Zero-speed time near sample ``i`` (+1: a start, -1: an end), kept between ``i`` and the last
-    sample at rest (under 0.5 % of the peak) on the other side."""
-    k = i
-    while 0 <= k - direction < rel.size and rel[k - direction] > 0.005:
-        k -= direction
-    bound = float(t[k - direction]) if 0 <= k - direction < rel.size else float(t[k])
-    j = i
-    while 0 <= j + direction < rel.size and rel[j + direction] < 0.15:
-        j += direction
-    lo, hi = sorted((i, j))
-    sel = np.arange(lo, hi + 1)
-    sel = sel[rel[sel] >= 0.01]
-    if sel.size < 3:
-        return float(t[i])
-    fits = []
-    for power in (2.0, 1.0):
-        z = rel[sel] ** (1.0 / power)
-        slope, icpt = np.polyfit(t[sel], z, 1)
-        if slope != 0 and np.sign(slope) == direction:
-            fits.append((float(np.mean((slope * t[sel] + icpt - z) ** 2) / max(np.var(z), 1e-300)), -icpt / slope))
-    lo, hi = sorted((bound, float(t[i])))
-    return float(np.clip(min(fits)[1], lo, hi)) if fits else float(t[i])

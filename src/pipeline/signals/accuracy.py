@@ -29,10 +29,9 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
     runs, energies, powers = {}, [], []
     for log in session.runs:
         parsed, _ = ingest(session, log)
-        res = resample(
-            parsed, sig["resample_hz"], method, sig["max_gap_ms"], reading_delays_ms(session, parsed.columns)
-        )
-        samples, cycles = segment(res, template, period, sig["min_quality"], source=str(log))
+        delays = reading_delays_ms(session, parsed.columns)
+        res = resample(parsed, sig["resample_hz"], method, sig["max_gap_ms"], delays)
+        samples, cycles = segment(res, template, period, sig["min_quality"], str(log), parsed, delays)
         runs[run_of(log)] = (samples, cycles)
         energy, power = run_energy(run_of(log), parsed, res, cycles)
         energies.append(energy)

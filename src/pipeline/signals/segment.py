@@ -26,6 +26,7 @@ import pandas as pd
 from scipy.signal import correlate, find_peaks
 
 from ..errors import SegmentError
+from .motion_events import MIN_REST, REST_FRACTION, activity, align_events, motion_intervals
 
 __all__ = ["SegmentError", "normalised_correlation", "parabolic_peak", "segment"]
 
@@ -59,111 +60,19 @@ def normalised_correlation(signal: np.ndarray, template: np.ndarray) -> np.ndarr
     return np.divide(num, den, out=np.zeros_like(num), where=den > 1e-12 * max(den.max(), 1e-300))
 
 
-#: a joint rests while its speed is below this fraction of its peak speed in the run
-REST_FRACTION = 0.02
-#: the least rest [s] between two motions for a boundary to lie in it
-MIN_REST = 0.1
-
-
-def _runs(mask: np.ndarray) -> np.ndarray:
-    """(start, stop) index pairs of the runs of True in ``mask`` (stop exclusive)."""
-    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return np.stack([np.flatnonzero(d == 1), np.flatnonzero(d == -1)], 1)
-
-
-def activity(speeds: np.ndarray) -> np.ndarray:
-    """Each joint's speed relative to its peak speed in the run: ``speeds`` (n, k) absolute joint
-    speeds -> (n, k'); a joint that does not move in the run (peak 0) is left out."""
-    peak = np.percentile(speeds, 99.5, axis=0)
-    use = peak > 0
-    return speeds[:, use] / peak[use]
-
-
-def motion_intervals(t_ms: np.ndarray, act: np.ndarray, min_rest_ms: float) -> np.ndarray:
-    """(start, end) [ms] of each motion (some joint faster than :data:`REST_FRACTION` of its peak),
-    the rests between them at least ``min_rest_ms`` long; a start (end) that the log cuts is NaN.
-    ``act``: :func:`activity` (n, k). Each start (end) is the earliest (latest) over the joints
-    that move there of the joint's own zero-speed time, extrapolated from its samples between 1
-    and 15 % of its peak: a square-root law (the jerk-limited start of an S-curve) or a straight
-    line (a cosine or trapezoidal start), whichever fits better."""
-    if act.ndim == 1:
-        act = act[:, None]
-    known = np.isfinite(act).all(axis=1)
-    moving = np.nan_to_num(act).max(axis=1) > REST_FRACTION if act.shape[1] else np.zeros(t_ms.size, bool)
-    for a, b in _runs(~known):  # a polling gap is a motion if the log moves on either side of it
-        moving[a:b] = (a > 0 and moving[a - 1]) or (b < moving.size and moving[b])
-    act = np.nan_to_num(act)
-    rest = _runs(~moving)
-    step = float(np.median(np.diff(t_ms)))
-    short = (rest[:, 1] - rest[:, 0]) * step < min_rest_ms
-    inner = (rest[:, 0] > 0) & (rest[:, 1] < moving.size)
-    for a, b in rest[short & inner]:
-        moving[a:b] = True  # a short pause inside a motion
-    spans = _runs(moving)
-    out = np.full((len(spans), 2), np.nan)
-    reach = max(1, int(round(300.0 / step)))  # a joint starting up to 0.3 s after the first
-    for i, (a, b) in enumerate(spans):
-        if a > 0:
-            out[i, 0] = min(
-                _zero_speed(t_ms, act[:, c], j, +1) for c, j in _first_above(act, a, min(b - 1, a + reach), +1)
-            )
-        if b < moving.size:
-            out[i, 1] = max(
-                _zero_speed(t_ms, act[:, c], j, -1) for c, j in _first_above(act, b - 1, max(a, b - 1 - reach), -1)
-            )
-    return out
-
-
-def _first_above(act: np.ndarray, i: int, stop: int, direction: int) -> list[tuple[int, int]]:
-    """(joint, first index from ``i`` towards ``stop`` where that joint moves) of each joint that does."""
-    found = []
-    idx = np.arange(i, stop + direction, direction) if stop != i else np.array([i])
-    for c in range(act.shape[1]):
-        above = np.flatnonzero(act[idx, c] > REST_FRACTION)
-        if above.size:
-            found.append((c, int(idx[above[0]])))
-    return found or [(int(np.argmax(act[i])), i)]
-
-
-def _zero_speed(t_ms: np.ndarray, act: np.ndarray, i: int, direction: int) -> float:
-    """The time the speed is zero, extrapolated from the samples after (+1) or before (-1) ``i``,
-    kept between ``i`` and the last sample at rest (under 0.5 % of the peak) on the other side."""
-    k = i
-    while 0 <= k - direction < act.size and act[k - direction] > 0.005:
-        k -= direction
-    rest_ms = float(t_ms[k - direction]) if 0 <= k - direction < act.size else float(t_ms[k])
-    lo, hi = sorted((rest_ms, float(t_ms[i])))
-    idx = [i]
-    j = i
-    while 0 <= j < act.size and act[j] < 0.15 and len(idx) < 60:
-        j += direction
-        if 0 <= j < act.size:
-            idx.append(j)
-    idx = np.array(sorted(set(k for k in idx if act[k] >= 0.01)))
-    if idx.size < 3:
-        return float(t_ms[i])
-    t, y = t_ms[idx], act[idx]
-    best, t0 = np.inf, float(t_ms[i])
-    for power in (2.0, 1.0):  # v ~ (t - t0)^power near a rest: fit y^(1/power) linear in t
-        z = y ** (1.0 / power)
-        slope, icpt = np.polyfit(t, z, 1)
-        if slope == 0 or np.sign(slope) != direction:
-            continue
-        resid = float(np.mean((slope * t + icpt - z) ** 2) / max(np.var(z), 1e-300))
-        if resid < best:
-            best, t0 = resid, -icpt / slope
-    return float(np.clip(t0, lo, hi))
-
-
 def segment(
     resampled: pd.DataFrame,
     template: dict[int, np.ndarray],
     period: float,
     min_quality: float = 0.8,
     source: str = "run",
+    parsed: pd.DataFrame | None = None,
+    delays_ms: dict[str, float] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Cycles of one run. ``template`` maps joint (1-3) to the planned velocity over one cycle,
-    sampled at the run's grid step; ``period`` is the planned cycle time [s]."""
+    sampled at the run's grid step; ``period`` is the planned cycle time [s]. ``parsed``: the
+    run's raw samples (their velocity channels read ``delays_ms`` late), on which the starts and
+    ends of motion are placed; without it, on the resampled grid."""
     cols = [f"velocity_{j}" for j in sorted(template) if f"velocity_{j}" in resampled]
     if not cols:
         raise SegmentError(f"{source}: no velocity channel to find the cycles on")
@@ -199,6 +108,7 @@ def segment(
     act = activity(np.abs(sig))
     act[~np.isfinite(raw).all(axis=1)] = np.nan  # polling gaps: neither rest nor motion
     motions = motion_intervals(t_ms, act, 1000.0 * MIN_REST)
+    motions = placed_on_all_cycles(motions, joint_samples(resampled, parsed, cols, delays_ms), intercept, slope)
     # cycles: those the template found, and an incomplete one before or after where the log
     # holds part of its motion
     rows = []
@@ -239,19 +149,62 @@ def segment(
     return samples, cycles
 
 
-def transition_period(motions: np.ndarray, clocks: np.ndarray, period_ms: float) -> float:
-    """The period [ms] through every start and end of motion the log holds: each is the same
-    event of its cycle (the same phase, within 0.1 s), repeated every period; least squares over
-    one slope and one phase per event (move starts jitter on their own: all of them average)."""
-    times = motions[np.isfinite(motions)]
-    if times.size < 2 or not np.isfinite(clocks).any():
-        return period_ms
-    ref = float(clocks[np.isfinite(clocks)][0])
+def event_labels(times: np.ndarray, ref: float, period_ms: float) -> tuple[np.ndarray, np.ndarray]:
+    """(cycle index, event label) of each of ``times`` [ms] (finite): the same event of its cycle
+    is at the same phase from ``ref``, within 0.1 s, every ``period_ms``."""
     k = np.floor((times - ref) / period_ms + 0.02)
     ph = times - ref - k * period_ms
     order = np.argsort(ph)
     event = np.zeros(times.size, dtype=int)
-    event[order] = np.concatenate([[0], np.cumsum(np.diff(ph[order]) > 100.0)])
+    event[order] = np.concatenate([[0], np.cumsum(np.diff(ph[order]) > 100.0)]) if times.size else []
+    return k, event
+
+
+def placed_on_all_cycles(motions: np.ndarray, samples: list, ref: float, period_ms: float) -> np.ndarray:
+    """``motions`` (m, 2) with every start and end that recurs in three cycles or more placed on
+    the samples of all its occurrences (:func:`pipeline.signals.motion_events.align_events`, per
+    joint; a start is the earliest joint's, an end the latest's). ``samples``: per logged joint
+    (instants [ms], activity)."""
+    out = motions.copy()
+    for col, direction in ((0, +1), (1, -1)):
+        idx = np.flatnonzero(np.isfinite(motions[:, col]))
+        k, event = event_labels(motions[idx, col], ref, period_ms)
+        for label in np.unique(event):
+            sel = idx[event == label]
+            if sel.size < 3 or np.unique(k[event == label]).size < sel.size:
+                continue
+            joints = np.array([align_events(t, a, motions[sel, col], direction) for t, a in samples])
+            found = np.isfinite(joints).any(axis=0)
+            pick = np.nanmin if direction > 0 else np.nanmax
+            out[sel[found], col] = pick(joints[:, found], axis=0)
+    return out
+
+
+def joint_samples(
+    resampled: pd.DataFrame, parsed: pd.DataFrame | None, cols: list[str], delays_ms: dict[str, float] | None
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per velocity channel that moves: (instants [ms], speed relative to its peak) of the raw
+    samples (each channel's reading delay taken off its stamps), or of the resampled grid."""
+    frame = parsed if parsed is not None else resampled
+    delays = (delays_ms or {}) if parsed is not None else {}
+    out = []
+    for c in cols:
+        v = np.abs(frame[c].to_numpy(float))
+        keep = np.isfinite(v)
+        peak = np.percentile(v[keep], 99.5) if keep.any() else 0.0
+        if peak > 0:
+            out.append((frame["time_ms"].to_numpy(float)[keep] - delays.get(c, 0.0), v[keep] / peak))
+    return out
+
+
+def transition_period(motions: np.ndarray, clocks: np.ndarray, period_ms: float) -> float:
+    """The period [ms] through every start and end of motion the log holds: each is the same
+    event of its cycle (:func:`event_labels`), repeated every period; least squares over one
+    slope and one phase per event (move starts jitter on their own: all of them average)."""
+    times = motions[np.isfinite(motions)]
+    if times.size < 2 or not np.isfinite(clocks).any():
+        return period_ms
+    k, event = event_labels(times, float(clocks[np.isfinite(clocks)][0]), period_ms)
     counts = np.bincount(event)
     keep = counts[event] >= 2
     if keep.sum() < 2 or np.unique(k[keep]).size < 2:

@@ -15,7 +15,12 @@ def _config(config, fields) -> tuple[str, ...]:
 
 SPEC = Spec(
     help="resampled run -> cycles (cycles.parquet + cycle_table.parquet)",
-    inputs={"resampled": File("the run's resampled.parquet"), **SESSION_YAML, **PROGRAMS},
+    inputs={
+        "parsed": File("the run's parsed.parquet (the raw samples place the starts and ends of motion)"),
+        "resampled": File("the run's resampled.parquet"),
+        **SESSION_YAML,
+        **PROGRAMS,
+    },
     outputs={
         "cycles": File("cycles.parquet: cycle and phase of every sample"),
         "cycle_table": File("cycle_table.parquet: start, end, completeness and quality per cycle"),
@@ -24,7 +29,9 @@ SPEC = Spec(
 )
 
 
-def run(config, *, resampled: str, session_yaml: str, programs: list[str], cycles: str, cycle_table: str) -> None:
+def run(
+    config, *, parsed: str, resampled: str, session_yaml: str, programs: list[str], cycles: str, cycle_table: str
+) -> None:
     """Find the cycles of one run against the planned cycle (:func:`pipeline.signals.segment.segment`)."""
     import pandas as pd
 
@@ -32,7 +39,7 @@ def run(config, *, resampled: str, session_yaml: str, programs: list[str], cycle
     from ..io.parquet import write_parquet
     from ..io.session import read_session
     from ..motion.planned import session_template
-    from ..signals.ingest import column_units
+    from ..signals.ingest import column_units, reading_delays_ms
     from ..signals.segment import segment
 
     session = read_session(session_yaml)
@@ -43,7 +50,9 @@ def run(config, *, resampled: str, session_yaml: str, programs: list[str], cycle
         template, period = session_template(session, config, step)
     except InfeasibleError as exc:
         raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
-    samples, table = segment(frame, template, period, min_quality, source=str(resampled))
+    raw = pd.read_parquet(parsed)
+    delays = reading_delays_ms(session, raw.columns)
+    samples, table = segment(frame, template, period, min_quality, str(resampled), raw, delays)
     params = {"session": session.name, "trajectory": session.trajectory, "min_quality": min_quality}
     write_parquet(table, cycle_table, "segment", params, {"start_ms": "ms", "end_ms": "ms", "period_s": "s"})
     write_parquet(samples, cycles, "segment", params, column_units(samples))

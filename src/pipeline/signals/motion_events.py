@@ -1,0 +1,201 @@
+"""Where a run moves and rests: motions, their starts and ends, and a repeated event placed by
+equivalent-time alignment over the cycles.
+
+A joint rests while its speed is under :data:`REST_FRACTION` of its peak. A motion's start (end) is
+the zero-speed time extrapolated from the samples just after (before) it. One cycle's samples are
+~30 ms apart, too few near a start to see its shape; but every cycle repeats the same start at
+another sampling phase, so the samples of all cycles around one event, each cycle shifted by its
+own offset, trace the event's shape densely (equivalent-time sampling). :func:`align_events` finds
+those offsets (each cycle against the others, least squares) and the zero-speed time of the pooled
+shape, so that each occurrence's time rests on all its samples, a polling gap at one of them
+included.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: a joint rests while its speed is below this fraction of its peak speed in the run
+REST_FRACTION = 0.02
+#: a joint has left rest once its speed exceeds this fraction of its peak (a start is never before)
+REST_LEFT = 0.005
+#: the least rest [s] between two motions for a boundary to lie in it
+MIN_REST = 0.1
+#: the samples around an event that place it [ms]: (before, after) a start; mirrored for an end
+EVENT_WINDOW_MS = (100.0, 500.0)
+#: the pooled shape's smoothing bandwidth [ms] at the least (else the span of two pooled samples)
+SMOOTH_MIN_MS = 2.0
+#: how often every occurrence is fitted again to the others (their shape sharpens each time)
+ALIGN_PASSES = 2
+#: the largest shift [ms] of one occurrence against the others' pooled shape
+MAX_SHIFT_MS = 60.0
+
+
+def runs_of(mask: np.ndarray) -> np.ndarray:
+    """(start, stop) index pairs of the runs of True in ``mask`` (stop exclusive)."""
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return np.stack([np.flatnonzero(d == 1), np.flatnonzero(d == -1)], 1)
+
+
+def activity(speeds: np.ndarray) -> np.ndarray:
+    """Each joint's speed relative to its peak speed in the run: ``speeds`` (n, k) absolute joint
+    speeds -> (n, k'); a joint that does not move in the run (peak 0) is left out."""
+    peak = np.percentile(speeds, 99.5, axis=0)
+    use = peak > 0
+    return speeds[:, use] / peak[use]
+
+
+def motion_intervals(t_ms: np.ndarray, act: np.ndarray, min_rest_ms: float) -> np.ndarray:
+    """(start, end) [ms] of each motion (some joint faster than :data:`REST_FRACTION` of its peak),
+    the rests between them at least ``min_rest_ms`` long; a start (end) that the log cuts is NaN.
+    ``act``: :func:`activity` (n, k). Each start (end) is the earliest (latest) over the joints
+    that move there of the joint's own zero-speed time (:func:`zero_speed_time`)."""
+    if act.ndim == 1:
+        act = act[:, None]
+    known = np.isfinite(act).all(axis=1)
+    moving = np.nan_to_num(act).max(axis=1) > REST_FRACTION if act.shape[1] else np.zeros(t_ms.size, bool)
+    for a, b in runs_of(~known):  # a polling gap is a motion if the log moves on either side of it
+        moving[a:b] = (a > 0 and moving[a - 1]) or (b < moving.size and moving[b])
+    act = np.nan_to_num(act)
+    rest = runs_of(~moving)
+    step = float(np.median(np.diff(t_ms)))
+    short = (rest[:, 1] - rest[:, 0]) * step < min_rest_ms
+    inner = (rest[:, 0] > 0) & (rest[:, 1] < moving.size)
+    for a, b in rest[short & inner]:
+        moving[a:b] = True  # a short pause inside a motion
+    spans = runs_of(moving)
+    out = np.full((len(spans), 2), np.nan)
+    reach = max(1, int(round(300.0 / step)))  # a joint starting up to 0.3 s after the first
+    for i, (a, b) in enumerate(spans):
+        if a > 0:
+            out[i, 0] = min(
+                zero_speed_time(t_ms, act[:, c], j, +1) for c, j in _first_above(act, a, min(b - 1, a + reach), +1)
+            )
+        if b < moving.size:
+            out[i, 1] = max(
+                zero_speed_time(t_ms, act[:, c], j, -1) for c, j in _first_above(act, b - 1, max(a, b - 1 - reach), -1)
+            )
+    return out
+
+
+def _first_above(act: np.ndarray, i: int, stop: int, direction: int) -> list[tuple[int, int]]:
+    """(joint, first index from ``i`` towards ``stop`` where that joint moves) of each joint that does."""
+    found = []
+    idx = np.arange(i, stop + direction, direction) if stop != i else np.array([i])
+    for c in range(act.shape[1]):
+        above = np.flatnonzero(act[idx, c] > REST_FRACTION)
+        if above.size:
+            found.append((c, int(idx[above[0]])))
+    return found or [(int(np.argmax(act[i])), i)]
+
+
+def zero_speed_time(t_ms: np.ndarray, act: np.ndarray, i: int, direction: int) -> float:
+    """The time the speed is zero next to the moving sample ``i``, extrapolated from the samples
+    after (+1, a start) or before (-1, an end) it between 1 and 15 % of the peak: a square-root
+    law (the jerk-limited start of an S-curve or a cosine) or a straight line (a trapezoid's),
+    whichever fits better; kept between ``i`` and the instant the speed leaves rest (crosses 0.5 %
+    of the peak, interpolated between the samples on either side)."""
+    k = i
+    while 0 <= k - direction < act.size and act[k - direction] > REST_LEFT:
+        k -= direction
+    rest_ms = float(t_ms[k])
+    if 0 <= k - direction < act.size and act[k] > act[k - direction]:
+        r = k - direction
+        rest_ms = float(t_ms[r] + (REST_LEFT - act[r]) / (act[k] - act[r]) * (t_ms[k] - t_ms[r]))
+    lo, hi = sorted((rest_ms, float(t_ms[i])))
+    j = i  # the samples up to 15 % of the peak, at most 0.3 s on
+    while 0 <= j + direction < act.size and act[j] < 0.15 and abs(t_ms[j + direction] - t_ms[i]) <= 300.0:
+        j += direction
+    idx = np.arange(min(i, j), max(i, j) + 1)
+    idx = idx[act[idx] >= 0.01]
+    if idx.size < 3:
+        return float(t_ms[i])
+    t, y = t_ms[idx], act[idx]
+    best, t0 = np.inf, float(t_ms[i])
+    for power in (2.0, 1.0):  # v ~ (t - t0)^power near a rest: fit y^(1/power) linear in t
+        z = y ** (1.0 / power)
+        slope, icpt = np.polyfit(t, z, 1)
+        if slope == 0 or np.sign(slope) != direction:
+            continue
+        resid = float(np.mean((slope * t + icpt - z) ** 2) / max(np.var(z), 1e-300))
+        if resid < best:
+            best, t0 = resid, -icpt / slope
+    return float(np.clip(t0, lo, hi))
+
+
+def _best_shift(tw: np.ndarray, aw: np.ndarray, x: np.ndarray, y: np.ndarray, lo: float, hi: float) -> float:
+    """The shift [ms] (within :data:`MAX_SHIFT_MS`, to 0.1 ms) that best fits the samples (tw, aw),
+    times taken from the occurrence's estimate, to the shape (x, y) over [lo, hi]: least squares,
+    the samples' own scale free (a cycle moves a little more or less); every shift is tried (the
+    misfit has local minima), then a parabola through the best three."""
+    shifts = np.arange(-MAX_SHIFT_MS, MAX_SHIFT_MS + 0.25, 0.5)
+    u = tw[None, :] - shifts[:, None]
+    inside = (u >= lo) & (u <= hi)
+    f = np.where(inside, np.interp(u, x, y), 0.0)
+    a = np.where(inside, aw[None, :], 0.0)
+    ff, af, aa = (f * f).sum(1), (a * f).sum(1), (a * a).sum(1)
+    n = inside.sum(1)
+    misfit = np.where((n > 0) & (ff > 0), (aa - af**2 / np.where(ff > 0, ff, 1.0)) / np.maximum(n, 1), np.inf)
+    i = int(np.argmin(misfit))
+    if 0 < i < shifts.size - 1 and np.isfinite(misfit[i - 1 : i + 2]).all():
+        m0, m1, m2 = misfit[i - 1 : i + 2]
+        den = m0 - 2.0 * m1 + m2
+        if den > 0:
+            return float(shifts[i] + 0.25 * (m0 - m2) / den)
+    return float(shifts[i])
+
+
+def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction: int) -> np.ndarray:
+    """One event repeated once a cycle (the start of a move: ``direction`` +1; its end: -1), placed
+    on the samples of all its occurrences: ``times`` (k,) first estimates [ms] (NaN: not in the
+    log), ``t_ms`` (n,) the sample instants, ``act`` (n,) one joint's activity (:func:`activity`).
+    Each occurrence with two moving samples near it is shifted to fit the pooled samples of the
+    others (:func:`_best_shift`; three passes); the zero-speed time of all of them pooled, a dense
+    equivalent-time picture of the event (:func:`zero_speed_time`), then places it. With fewer than
+    three such occurrences the first estimates are returned; NaN everywhere when no sample near
+    them moves (the joint has no such event)."""
+    from scipy.interpolate import make_smoothing_spline  # (the rig's truth needs only zero_speed_time)
+
+    times = np.asarray(times, float).copy()
+    before, after = EVENT_WINDOW_MS if direction > 0 else EVENT_WINDOW_MS[::-1]
+    near = {}
+    for e in np.flatnonzero(np.isfinite(times)):
+        w = (t_ms >= times[e] - before - MAX_SHIFT_MS) & (t_ms <= times[e] + after + MAX_SHIFT_MS)
+        near[e] = (t_ms[w], act[w])
+    if not any(np.any(a > REST_FRACTION) for _, a in near.values()):
+        return np.full_like(times, np.nan)
+    use = [e for e, (_, a) in near.items() if np.count_nonzero(a > REST_FRACTION) >= 2]
+    if len(use) < 3:
+        return times
+
+    def samples(skip: int | None) -> tuple[np.ndarray, np.ndarray]:
+        """The samples of every occurrence but ``skip`` around it, in time order."""
+        x = np.concatenate([near[e][0] - times[e] for e in use if e != skip])
+        y = np.concatenate([near[e][1] for e in use if e != skip])
+        x, inverse = np.unique(np.round(x, 1), return_inverse=True)
+        return x, np.bincount(inverse, y) / np.bincount(inverse)
+
+    for _ in range(ALIGN_PASSES):
+        for e in use:
+            # the others' samples as one smooth shape on a 1 ms grid: a smoothing spline whose
+            # equivalent kernel spans two of them (lam = density * bandwidth^4), which averages the
+            # cycles' differences out
+            x, y = samples(e)
+            grid = np.arange(np.ceil(x[0]), np.floor(x[-1]) + 1.0)
+            density = x.size / max(x[-1] - x[0], 1.0)
+            lam = density * max(SMOOTH_MIN_MS, 2.0 / density) ** 4
+            y = make_smoothing_spline(x, y, lam=lam)(grid) if x.size >= 5 else np.interp(grid, x, y)
+            # fitted up to where the others' motion first peaks: how the event begins, not what follows
+            side = (direction * grid >= 0) & (direction * grid <= (after if direction > 0 else before))
+            top = grid[side][np.argmax(y[side])] if side.any() else (after if direction > 0 else -before)
+            lo, hi = (-before, top) if direction > 0 else (top, after)
+            times[e] += _best_shift(near[e][0] - times[e], near[e][1], grid, y, lo, hi)
+    x, y = samples(None)  # the event's start on the samples themselves: smoothing would round its foot
+    inside = (x >= -before) & (x <= after)
+    x, y = x[inside], y[inside]
+    # the first moving sample on the motion's side of the event
+    moving = np.flatnonzero((y > REST_FRACTION) & (direction * x >= -MAX_SHIFT_MS / 2))
+    if moving.size == 0:
+        return times
+    times[use] += zero_speed_time(x, y, int(moving[0] if direction > 0 else moving[-1]), direction)
+    return times

@@ -1,0 +1,80 @@
+"""Starts of motion placed on the samples of every cycle (equivalent-time alignment) against the
+start the same definition gives on the densely sampled motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.signals.motion_events import align_events, zero_speed_time
+
+PERIOD_MS = 9000.0
+
+
+def _log(rng, shape, starts, gap_at=None):
+    """A 16-42 ms polled log (integer ms) of a motion that starts at each of ``starts`` with
+    ``shape(t - start)``, 5 % of the cycles' amplitude varying; optionally a 200 ms polling gap
+    from 60 ms before the start of occurrence ``gap_at``."""
+    t = np.cumsum(rng.integers(16, 43, size=int((starts[-1] + 2000.0) / 16)))
+    t = t[t < starts[-1] + 1500.0].astype(float)
+    scale = 1.0 + 0.05 * rng.standard_normal(starts.size)
+    act = np.zeros_like(t)
+    for s, k in zip(starts, scale):
+        act = np.maximum(act, k * shape(t - s))
+    if gap_at is not None:
+        keep = ~((t > starts[gap_at] - 60.0) & (t < starts[gap_at] + 140.0))
+        t, act = t[keep], act[keep]
+    return t, act
+
+
+def _dense_start(shape, start):
+    """The start the definition gives on the motion sampled every millisecond."""
+    t = start + np.arange(-300.0, 600.0)
+    act = shape(t - start)
+    return zero_speed_time(t, act, int(np.flatnonzero(act > 0.02)[0]), +1)
+
+
+def _rise_s(u):
+    """A jerk-limited start (an S-curve's or a cosine's): speed ~ t^2, then linear."""
+    u = np.maximum(u, 0.0)
+    return np.clip(np.where(u < 150.0, 0.3 * (u / 150.0) ** 2, 0.3 + (u - 150.0) / 500.0), 0.0, 1.0)
+
+
+def _rise_linear(u):
+    """A trapezoid's start: speed linear from rest."""
+    return np.clip(np.maximum(u, 0.0) / 400.0, 0.0, 1.0)
+
+
+#: one move of 2.5 s: rises from rest, cruises, falls back to rest the same way
+SHAPES = {
+    "s-curve": lambda u: np.minimum(_rise_s(u), _rise_s(2500.0 - u)),
+    "trapezoid": lambda u: np.minimum(_rise_linear(u), _rise_linear(2500.0 - u)),
+}
+
+
+@pytest.mark.parametrize("name", list(SHAPES))
+@pytest.mark.parametrize("gap", [None, 2])
+def test_aligned_starts_stand_where_the_dense_motion_starts(name, gap):
+    rng = np.random.default_rng(7)
+    shape = SHAPES[name]
+    starts = 1000.0 + PERIOD_MS * np.arange(6) + rng.normal(0.0, 4.0, 6)  # each cycle's own jitter
+    t, act = _log(rng, shape, starts, gap)
+    first = starts + rng.uniform(-25.0, 25.0, starts.size)  # a rough first estimate of each
+    placed = align_events(t, act, first, +1)
+    truth = np.array([_dense_start(shape, s) for s in starts])
+    assert np.abs(placed - truth).max() <= 3.0, placed - truth  # the issue asks 10 ms
+    # one cycle's own samples alone place its start far less well (the log's 16-42 ms steps)
+    alone = np.array(
+        [zero_speed_time(t, act, int(np.flatnonzero((t > s - 100.0) & (act > 0.02))[0]), +1) for s in starts]
+    )
+    assert np.abs(alone - truth).max() > 2.0 * np.abs(placed - truth).max()
+
+
+def test_a_joint_that_does_not_move_there_has_no_such_event_and_too_few_cycles_keep_their_estimates():
+    rng = np.random.default_rng(3)
+    starts = 1000.0 + PERIOD_MS * np.arange(4)
+    t, act = _log(rng, SHAPES["s-curve"], starts)
+    elsewhere = starts + 4000.0  # the joint rests there
+    assert np.isnan(align_events(t, act, elsewhere, +1)).all()
+    two = np.array([starts[0] + 7.0, starts[1] - 5.0])
+    np.testing.assert_array_equal(align_events(t, act, two, +1), two)
