@@ -47,10 +47,12 @@ rule report:
         "../scripts/stage.py"
 
 
-# The report job writes reports/.build/index.html; this copies it over reports/index.html
+# The report job writes reports/.build/index.html; publish copies it over reports/index.html
 # atomically. A report job that fails so leaves the previous report in place (Snakemake deletes
-# a job's outputs when it starts).
+# a job's outputs when it starts). On a cluster both run where snakemake runs: a few seconds,
+# not worth a queue slot.
 localrules:
+    report,
     publish,
 
 
