@@ -177,6 +177,19 @@ def test_segment_refuses_a_run_with_no_cycle(config, data, tmp_path):
         segment(res, {j + 1: qd[:, j] for j in range(3)}, 9.0, source="run01")
 
 
+def test_a_slower_logger_is_told_to_raise_max_gap_ms_and_then_segments(config, data):
+    """A log of every fourth record (about 8 records/s): with the default 100 ms gap limit most of
+    its grid is gaps, and the refusal says which setting to change; with 400 ms the cycles are found."""
+    parsed, _ = ingest(read_session(data / "raw" / "orthogonal"), data / "raw" / "orthogonal" / "run01.csv")
+    slow = parsed.iloc[::4].reset_index(drop=True)
+    qd = joint_program(config["trajectories"]["table_i"]).evaluate(np.arange(1800) * 0.005)[1]
+    template = {j + 1: qd[:, j] for j in range(3)}
+    with pytest.raises(SegmentError, match=r"% of the log lies in polling gaps longer than signal.max_gap_ms"):
+        segment(resample(slow, 200.0, "cubic", 100.0), template, 9.0, source="run01")
+    _, cycles = segment(resample(slow, 200.0, "cubic", 400.0), template, 9.0, source="run01", parsed=slow)
+    assert cycles.complete.sum() >= 3
+
+
 def test_synchronise_refuses_runs_that_share_no_signal(config, data, tmp_path):
     dst = _copy_session(data, tmp_path)
     session = read_session(dst)

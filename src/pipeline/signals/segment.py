@@ -94,8 +94,15 @@ def segment(
         corr = normalised_correlation(sig, tmpl)
     peaks, props = find_peaks(corr, height=min_quality, distance=max(1, int(0.8 * m)))
     if peaks.size == 0:
+        gaps = float(np.mean(~np.isfinite(raw).all(axis=1)))
+        hint = (
+            f"; {100 * gaps:.0f} % of the log lies in polling gaps longer than signal.max_gap_ms: a slower logger "
+            "needs a larger max_gap_ms"
+            if gaps > 0.1
+            else ""
+        )
         raise SegmentError(
-            f"{source}: no cycle found (best correlation with the planned cycle {corr.max():.2f} < {min_quality})"
+            f"{source}: no cycle found (best correlation with the planned cycle {corr.max():.2f} < {min_quality}){hint}"
         )
     starts = np.array([t_ms[0] + parabolic_peak(corr, int(p)) * step_ms for p in peaks])
     quality = props["peak_heights"]
