@@ -1,9 +1,12 @@
 """``pipeline bench workflow``: the workflow's wall-clock and memory figures, measured in one run.
 
-In a fresh copy of the workflow (Snakefile, workflow/, config/ and the default profile) in a
-temporary folder: a cold ``snakemake`` (every job, the compiled kernels already cached by the
-install), a no-op rerun, the DE time per trajectory (whole domain, and all its cells), and every
-job's peak memory from the ``benchmark:`` files.
+In fresh copies of the workflow (Snakefile, workflow/, config/ and the default profile) in a
+temporary folder, with a fresh ``NUMBA_CACHE_DIR`` (issue 13's figures): a cold ``snakemake`` whose
+jobs compile the kernels (the first report after ``pip install`` without ``pipeline compile``), a
+cold run in a second copy with the kernels compiled, a no-op rerun, one new session dropped into
+``data/raw/`` (a user's copy of ``orthogonal``) and the updated report; the DE time per trajectory
+(whole domain, and all its cells), every job's peak memory and the job time per rule from the
+``benchmark:`` files.
 """
 
 from __future__ import annotations
@@ -20,24 +23,25 @@ from pathlib import Path
 from ..io.config import REPO_ROOT
 
 
-def _run(workdir: Path, *args: str) -> float:
+def _run(workdir: Path, env: dict, *args: str) -> float:
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=workdir, capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", *args], cwd=workdir, capture_output=True, text=True, env=env
+    )
     if proc.returncode != 0:
         raise SystemExit(f"pipeline bench workflow: snakemake failed:\n{proc.stderr[-2000:]}")
     return time.perf_counter() - t0
 
 
 def run(out=sys.stdout) -> dict:
-    """Time a cold and a no-op workflow run in a fresh copy, with DE times and job memory; print and return."""
+    """Time the first report (kernels compiled in the jobs), a cold, a no-op and a new-session run in fresh
+    copies, with DE times, job memory and job time per rule; print and return."""
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-") as tmp:
-        work = Path(tmp)
-        for item in ("Snakefile", "workflow", "config"):
-            src = REPO_ROOT / item
-            (shutil.copytree if src.is_dir() else shutil.copy)(src, work / item)
-        os.symlink("workflow/profiles", work / "profiles")
-        cold = _run(work)
-        noop = _run(work)
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
+        first = _run(_copy(Path(tmp) / "first"), env)  # the kernels compile in the jobs
+        work = _copy(Path(tmp) / "work")
+        cold = _run(work, env)
+        noop = _run(work, env)
         memory, seconds = {}, {}
         for bench in sorted((work / "benchmarks").rglob("*.tsv")):
             header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
@@ -52,10 +56,14 @@ def run(out=sys.stdout) -> dict:
                 "all_starts_s": sum(t["de_seconds"].values()),
                 "landscape_s": t["grid_seconds"],
             }
+        _new_session(work, "bench_new")  # after the cold run's benchmark files are read
+        added = _run(work, env)
     worst = max(memory, key=memory.get)
     w = out.write
-    w(f"cold `snakemake` (all {len(memory)} jobs, --cores 2): {cold:.1f} s   (target <= 60 s)\n")
-    w(f"no-op rerun: {noop:.2f} s   (target <= 3 s)\n")
+    w(f"first report, the kernels compiled in the jobs (fresh NUMBA_CACHE_DIR): {first:.1f} s   (target <= 30 s)\n")
+    w(f"cold `snakemake`, kernels compiled (all {len(memory)} jobs, --cores 2): {cold:.1f} s   (target <= 20 s)\n")
+    w(f"no-op rerun: {noop:.2f} s   (target <= 1.5 s)\n")
+    w(f"one new session dropped into data/raw -> updated report: {added:.1f} s   (target <= 10 s)\n")
     for name, t in de.items():
         w(
             f"DE {name}: {t['domain_s']:.3f} s over the whole domain (target <= 1 s; the paper: 7741.8 s / 14134.1 s), "
@@ -68,4 +76,43 @@ def run(out=sys.stdout) -> dict:
         + ", ".join(f"{name} {seconds[name]:.1f} s" for name in slowest)
         + "\n"
     )
-    return {"cold_s": cold, "noop_s": noop, "de": de, "max_rss_mib": memory, "job_s": seconds}
+    per_rule: dict[str, list[float]] = {}
+    for name, value in seconds.items():
+        per_rule.setdefault(name.split("/")[0].removesuffix(".tsv"), []).append(value)
+    w(
+        "job time per rule (jobs x mean s): "
+        + ", ".join(
+            f"{rule} {len(v)} x {sum(v) / len(v):.2f}"
+            for rule, v in sorted(per_rule.items(), key=lambda kv: -sum(kv[1]))
+        )
+        + "\n"
+    )
+    return {
+        "first_s": first,
+        "cold_s": cold,
+        "noop_s": noop,
+        "new_session_s": added,
+        "de": de,
+        "max_rss_mib": memory,
+        "job_s": seconds,
+    }
+
+
+def _copy(work: Path) -> Path:
+    """A fresh copy of the workflow (Snakefile, workflow/, config/, the profiles link) in ``work``."""
+    work.mkdir(parents=True)
+    for item in ("Snakefile", "workflow", "config"):
+        src = REPO_ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, work / item)
+    os.symlink("workflow/profiles", work / "profiles")
+    return work
+
+
+def _new_session(work: Path, name: str) -> None:
+    """A user's session ``name``: a copy of the simulated ``orthogonal`` without the simulator's
+    marker, its logs naming it."""
+    folder = work / "data" / "raw" / name
+    shutil.copytree(work / "data" / "raw" / "orthogonal", folder)
+    (folder / ".simulated").unlink(missing_ok=True)
+    for log in folder.glob("run*.csv"):
+        log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))
