@@ -63,3 +63,20 @@ def test_a_cartesian_program_at_another_speed_than_its_plan_is_found(config, tmp
     # 13.7 ms at 0.8 on the elbow when it is logged alone: its small first swing sticks and slips,
     # another shape from cycle to cycle (issue 10's note)
     assert cmp["starts"].start_error_ms.abs().max() <= 15.0
+
+
+def test_another_logger_at_100_records_a_second_is_measured_as_well(config, tmp_path):
+    """A host polling every 5-15 ms instead of 16-42: the stages hold no constant of the default
+    logger (starts within 10 ms, |E| per cycle within 0.5 %, every cycle counted right)."""
+    cfg = copy.deepcopy(config)
+    cfg["rig"]["logger"].update(interval_ms=[5, 15], mean_interval_ms=10.0)
+    cfg["rig"]["sessions"] = {"arbitrary": cfg["rig"]["sessions"]["arbitrary"]}
+    simulate_session(cfg, "arbitrary", tmp_path / "raw" / "arbitrary", tmp_path / "truth" / "arbitrary")
+    res = process_session(cfg, tmp_path / "raw" / "arbitrary", cfg["signal"]["interpolation"])
+    cmp = compare_with_truth(res, tmp_path / "truth" / "arbitrary")
+    runs = cmp["runs"]
+    assert runs.incomplete_counted.sum() == 0 and runs.complete_dropped.sum() == 0 and runs.counted.sum() >= 20
+    e = cmp["energy"][cmp["energy"].method == "resampled"]
+    assert e.rel_error_abs.abs().max() <= 0.005
+    assert cmp["starts"].start_error_ms.abs().max() <= 10.0
+    assert cmp["sync_error_ms"].abs().max() <= 2.0
