@@ -23,14 +23,19 @@ KINDS = {
 }
 
 
+def _measured(cfg: dict, session: str, root) -> dict:
+    """The rig's ``session`` alone under ``cfg``, simulated into ``root``, its signal stages against the truth."""
+    cfg["rig"]["sessions"] = {session: cfg["rig"]["sessions"][session]}
+    simulate_session(cfg, session, root / "raw" / session, root / "truth" / session)
+    res = process_session(cfg, root / "raw" / session, cfg["signal"]["interpolation"])
+    return compare_with_truth(res, root / "truth" / session)
+
+
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_a_departing_program_is_measured_as_the_plan_is(config, tmp_path, kind):
     cfg = copy.deepcopy(config)
     cfg["rig"]["program"].update(KINDS[kind])
-    cfg["rig"]["sessions"] = {"orthogonal": cfg["rig"]["sessions"]["orthogonal"]}
-    simulate_session(cfg, "orthogonal", tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal")
-    res = process_session(cfg, tmp_path / "raw" / "orthogonal", cfg["signal"]["interpolation"])
-    cmp = compare_with_truth(res, tmp_path / "truth" / "orthogonal")
+    cmp = _measured(cfg, "orthogonal", tmp_path)
     runs = cmp["runs"]
     assert runs.incomplete_counted.sum() == 0 and runs.complete_dropped.sum() == 0, runs.to_string()
     assert runs.counted.sum() >= 6
@@ -51,10 +56,7 @@ def test_a_cartesian_program_at_another_speed_than_its_plan_is_found(config, tmp
     and the elbow at 0.8, both well under 1 J a cycle), mean within 0.3 %."""
     cfg = copy.deepcopy(config)
     cfg["rig"]["program"]["limits_scale"] = scale
-    cfg["rig"]["sessions"] = {"cartesian": cfg["rig"]["sessions"]["cartesian"]}
-    simulate_session(cfg, "cartesian", tmp_path / "raw" / "cartesian", tmp_path / "truth" / "cartesian")
-    res = process_session(cfg, tmp_path / "raw" / "cartesian", cfg["signal"]["interpolation"])
-    cmp = compare_with_truth(res, tmp_path / "truth" / "cartesian")
+    cmp = _measured(cfg, "cartesian", tmp_path)
     runs = cmp["runs"]
     assert runs.incomplete_counted.sum() == 0 and runs.complete_dropped.sum() == 0 and runs.counted.sum() >= 20
     e = cmp["energy"][cmp["energy"].method == "resampled"]
@@ -70,10 +72,7 @@ def test_another_logger_at_100_records_a_second_is_measured_as_well(config, tmp_
     logger (starts within 10 ms, |E| per cycle within 0.5 %, every cycle counted right)."""
     cfg = copy.deepcopy(config)
     cfg["rig"]["logger"].update(interval_ms=[5, 15], mean_interval_ms=10.0)
-    cfg["rig"]["sessions"] = {"arbitrary": cfg["rig"]["sessions"]["arbitrary"]}
-    simulate_session(cfg, "arbitrary", tmp_path / "raw" / "arbitrary", tmp_path / "truth" / "arbitrary")
-    res = process_session(cfg, tmp_path / "raw" / "arbitrary", cfg["signal"]["interpolation"])
-    cmp = compare_with_truth(res, tmp_path / "truth" / "arbitrary")
+    cmp = _measured(cfg, "arbitrary", tmp_path)
     runs = cmp["runs"]
     assert runs.incomplete_counted.sum() == 0 and runs.complete_dropped.sum() == 0 and runs.counted.sum() >= 20
     e = cmp["energy"][cmp["energy"].method == "resampled"]
