@@ -12,7 +12,7 @@ from numba import njit
 from .vector import NAN, ZERO3, add, cross, dot, scale, sub
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _dh_step(P, j, c, s, x, y, z, o):
     """Frame j+1 from frame j: Rz(theta) Tz(d) Tx(a) Rx(alpha) of Eq. 1 (c, s of theta)."""
     lam = P[6 + j]
@@ -24,7 +24,7 @@ def _dh_step(P, j, c, s, x, y, z, o):
     return xn, yn, zn, on
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def frames_cs(P, c1, s1, c2, s2, c3, s3):
     """Frame set (X, Z, O) of DH frames 0..3 from the cosines and sines of the joint angles."""
     x0 = (1.0, 0.0, 0.0)
@@ -36,20 +36,20 @@ def frames_cs(P, c1, s1, c2, s2, c3, s3):
     return (x0, x1, x2, x3), (z0, z1, z2, z3), (ZERO3, o1, o2, o3)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def frames(P, q):
     """Frame set (X, Z, O) of DH frames 0..3 at joint angles q (the product of Eq. 3)."""
     return frames_cs(P, math.cos(q[0]), math.sin(q[0]), math.cos(q[1]), math.sin(q[1]), math.cos(q[2]), math.sin(q[2]))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def jacobian(Z, O):
     """Columns of the end-point Jacobian (Eq. 8): J_i = z_{i-1} x (p - o_{i-1})."""
     p = O[3]
     return cross(Z[0], sub(p, O[0])), cross(Z[1], sub(p, O[1])), cross(Z[2], sub(p, O[2]))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def solve3(J, b):
     """(x, det) with J x = b, J given by columns (Cramer's rule); x is NaN when det = 0."""
     j12 = cross(J[1], J[2])
@@ -60,7 +60,7 @@ def solve3(J, b):
     return (dot(b, j12) * inv, dot(J[0], cross(b, J[2])) * inv, dot(J[0], cross(J[1], b)) * inv), det
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def inverse_condition(J, det):
     """3 |det J| / (|J|_F |adj J|_F) = 3 / (|J|_F |J^-1|_F): the Frobenius inverse condition
     number, scaled to 1 for an orthogonal J and 0 at a singularity (scale-free; also small when

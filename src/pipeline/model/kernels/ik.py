@@ -210,12 +210,12 @@ def _ik_degenerate(P, px, py, D, H, R, deg_mu, C):
                 _arm_angles(P, px, py, c3, s3, o, known, C, 2 * i + sign)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _g(G, c, s):
     return G[0] + G[1] * c + G[2] * s + G[3] * c * c + G[4] * c * s + G[5] * s * s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _dg(G, c, s):
     return -s * (G[1] + 2.0 * G[3] * c + G[4] * s) + c * (G[2] + G[4] * c + 2.0 * G[5] * s)
 

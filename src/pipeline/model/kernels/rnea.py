@@ -11,7 +11,7 @@ from .frames import frames
 from .vector import ZERO3, add, cross, dot, scale, sub
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _motion_step(w, wd, vo, ao, z, o, on, qd, qdd):
     """Frame j+1's motion from frame j's, joint j+1 turning about z_j."""
     wn = add(w, scale(qd, z))
@@ -23,7 +23,7 @@ def _motion_step(w, wd, vo, ao, z, o, on, qd, qdd):
     return wn, wdn, von, aon
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def motion(Z, O, qd, qdd, base_acc_z):
     """Forward recursion (W, WD, VO, AO) over frames 0..3, the base accelerating by
     ``base_acc_z`` along z0 (``= g`` puts gravity into every acceleration, the RNEA device).
@@ -35,7 +35,7 @@ def motion(Z, O, qd, qdd, base_acc_z):
     return (ZERO3, w1, w2, w3), (ZERO3, wd1, wd2, wd3), (ZERO3, v1, v2, v3), (a0, a1, a2, a3)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def jacobian_dot(Z, O, W, VO):
     """Columns of dJ/dt (Eq. 8 differentiated): (w_i x z_i) x (p - o_i) + z_i x (p' - o_i')."""
     p = O[3]
@@ -46,7 +46,7 @@ def jacobian_dot(Z, O, W, VO):
     return c0, c1, c2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _body_wrench(P, j, x, o, w, wd, ao):
     """Force F and moment N about the base origin that the point masses of body j need:
     the link mass at o - a_j/2 x and the origin mass at o, each f = m (x'' + g z0)."""
@@ -57,7 +57,7 @@ def _body_wrench(P, j, x, o, w, wd, ao):
     return add(f_o, f_c), add(cross(o, f_o), cross(add(o, c), f_c))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def rnea_from(P, X, Z, O, W, WD, AO, qdd0):
     """Joint torques (Eq. 13) from a frame set and a motion set that includes gravity.
 
