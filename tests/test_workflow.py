@@ -8,6 +8,7 @@ import re
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import yaml
 from conftest import copy_workdir, parquet_hashes, snakemake, user_session
@@ -70,6 +71,12 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
     validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")
     assert set(validation.model) == {"rigid", "drive", "drive_measured"}
+    # the error as a share of the axis' |E|: for |E| itself, one minus model over experiment
+    v = validation[validation.quantity == "energy_abs"]
+    assert np.allclose(v.error_share_abs, 1.0 - v.model_total / v.experiment_total)
+    signed = validation[validation.quantity == "energy"].merge(v, on=["axis", "model"], suffixes=("", "_abs"))
+    share = (signed.experiment_total - signed.model_total) / signed.experiment_total_abs
+    assert np.allclose(signed.error_share_abs, share)
     assert "generation 1, best energy" in (workdir / "logs/sweep/table_i.log").read_text()
     for bench in (workdir / "benchmarks").rglob("*.tsv"):
         assert float(bench.read_text().splitlines()[1].split("\t")[2]) < 1024.0, bench  # max_rss [MiB]

@@ -3,7 +3,10 @@
 On the session's cycle clock: the mean-squared error between the analytic and the experimental
 (mean-cycle) joint velocity of every axis [rad^2/s^2] (the paper: 0.34 for theta'2, 0.1 for
 theta'3), and between the cumulative signed and absolute axis energies [J^2] (the paper: 1e-5 for
-axis 2), with the relative error of the cycle's absolute energy.
+axis 2), with the cycle totals' relative error and their error as a share of the energy that flows
+(``error_share_abs``: experiment minus model over the experiment's |E| total). A closed cycle's
+signed energy is what the drive loses, near zero for a rigid model or a lossless drive, so its
+relative error can be any size; the share stays a measure of how well the model explains the axis.
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ def validate(
         t = _validate(m, synced, power).assign(model=name)
         tables.append(t[t.quantity != "velocity"] if name == "drive_measured" else t)
     return pd.concat(tables, ignore_index=True)[
-        ["axis", "quantity", "model", "mse", "unit", "experiment_total", "model_total", "rel_error"]
+        ["axis", "quantity", "model", "mse", "unit", "experiment_total", "model_total", "rel_error", "error_share_abs"]
     ]
 
 
@@ -83,11 +86,13 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                     "experiment_total": np.nan,
                     "model_total": np.nan,
                     "rel_error": np.nan,
+                    "error_share_abs": np.nan,
                 }
             )
         if (power.axis == axis).any():
             ph = model.phase.to_numpy()
             ph = ph[ph <= power[power.axis == axis].groupby(["run", "cycle"]).phase.max().min()]
+            flow = float(power[power.axis == axis].groupby(["run", "cycle"]).energy_abs.max().mean())
             for value, col in (("energy", f"energy_{axis}"), ("energy_abs", f"energy_abs_{axis}")):
                 exp = mean_cycle(power, value, ph, axis)
                 mod = model[col].to_numpy()[: ph.size]
@@ -107,8 +112,10 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                         "experiment_total": exp_total,
                         "model_total": mod_total,
                         "rel_error": (exp_total - mod_total) / mod_total if mod_total else np.nan,
+                        "error_share_abs": (exp_total - mod_total) / flow if flow else np.nan,
                     }
                 )
     return pd.DataFrame(
-        rows, columns=["axis", "quantity", "mse", "unit", "experiment_total", "model_total", "rel_error"]
+        rows,
+        columns=["axis", "quantity", "mse", "unit", "experiment_total", "model_total", "rel_error", "error_share_abs"],
     )

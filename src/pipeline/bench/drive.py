@@ -131,7 +131,14 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
         v = v[v.model.isin(["drive", "drive_measured"]) & v.quantity.isin(["energy", "energy_abs"])]
         for r in v.itertuples():
             checks.append(
-                {"session": name, "axis": r.axis, "quantity": r.quantity, "model": r.model, "rel_error": r.rel_error}
+                {
+                    "session": name,
+                    "axis": r.axis,
+                    "quantity": r.quantity,
+                    "model": r.model,
+                    "rel_error": r.rel_error,
+                    "error_share_abs": r.error_share_abs,
+                }
             )
     return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks)}
 
@@ -174,12 +181,15 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dic
                 w(f"  {param:14s} {axis:4d} {d['true'].iloc[0]:11.5g}{cells}\n")
             w(
                 "  drive model vs measured, leave one session out (relative error of the cycle total, %, axes 1-3;"
-                " drive: on the plan, drive_measured: on the measured motion):\n"
+                " then the error as a share of the axis' |E|; drive: on the plan, drive_measured: on the measured"
+                " motion):\n"
             )
             for (session, model, quantity), d in v.groupby(["session", "model", "quantity"]):
                 w(
                     f"    {session:12s} {model:15s} {quantity:10s} "
-                    + " ".join(f"{100 * x:+7.2f}" for x in d.rel_error)
+                    + " ".join(f"{100 * x:+9.2f}" for x in d.rel_error)
+                    + "   of |E|: "
+                    + " ".join(f"{100 * x:+6.2f}" for x in d.error_share_abs)
                     + "\n"
                 )
     return results
