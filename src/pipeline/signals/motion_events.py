@@ -193,9 +193,13 @@ def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction
     x, y = samples(None)  # the event's start on the samples themselves: smoothing would round its foot
     inside = (x >= -before) & (x <= after)
     x, y = x[inside], y[inside]
-    # the first moving sample on the motion's side of the event
-    moving = np.flatnonzero((y > REST_FRACTION) & (direction * x >= -MAX_SHIFT_MS / 2))
+    # the first moving sample of the motion the event begins (ends), wherever the first estimates
+    # put the origin: from the first moving sample on the motion's side, back while it moves
+    moving = np.flatnonzero((y > REST_FRACTION) & (direction * x >= 0))
     if moving.size == 0:
         return times
-    times[use] += zero_speed_time(x, y, int(moving[0] if direction > 0 else moving[-1]), direction)
+    k = int(moving[0] if direction > 0 else moving[-1])
+    while 0 <= k - direction < y.size and y[k - direction] > REST_FRACTION:
+        k -= direction
+    times[use] += zero_speed_time(x, y, k, direction)
     return times
