@@ -46,7 +46,9 @@ def _install() -> None:
 
 @pytest.fixture
 def cluster():
-    """A running single-node cluster: the environment that points SLURM's tools at it."""
+    """A running single-node cluster: the environment that points SLURM's tools at it, and when
+    its setup began (the install included)."""
+    began = time.monotonic()
     assert os.geteuid() == 0, "the local cluster needs root"
     _install()
     # munged runs as user munge: its folder's parents must be open to it (pytest's tmp_path is not)
@@ -61,7 +63,7 @@ def cluster():
         for line in start.stdout.splitlines():  # export SLURM_CONF=...; export PATH=DIR/bin:$PATH
             key, _, value = line.removeprefix("export ").partition("=")
             env[key] = value.replace("$PATH", os.environ["PATH"])
-        yield env
+        yield env, began
     finally:
         stop = _run(["bash", str(SCRIPT), "stop", str(state)], 60)
         assert stop.returncode == 0, stop.stderr[-2000:]
@@ -71,7 +73,7 @@ def cluster():
 
 
 def test_the_slurm_profile_runs_the_workflow_through_sbatch_as_a_local_run_does(cluster, tmp_path, small_workflow):
-    began = time.monotonic()
+    env, began = cluster
     work = new_workdir(tmp_path / "work")
     cmd = snakemake_command(
         work,
@@ -85,7 +87,7 @@ def test_the_slurm_profile_runs_the_workflow_through_sbatch_as_a_local_run_does(
         "5",
         "--slurm-keep-successful-logs",
     )
-    proc = _run(cmd, RUN_S, env=cluster, cwd=work)
+    proc = _run(cmd, RUN_S, env=env, cwd=work)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
     # every job went through sbatch: the executor keeps one SLURM log per cluster job
@@ -99,5 +101,5 @@ def test_the_slurm_profile_runs_the_workflow_through_sbatch_as_a_local_run_does(
     # the same tables as the local run, byte for byte
     assert parquet_hashes(work) == parquet_hashes(small_workflow)
     assert (work / "reports" / "index.html").exists()
-    print(f"SLURM run: {len(logs)} cluster jobs, {time.monotonic() - began:.1f} s")
-    assert time.monotonic() - began <= BUDGET_S
+    print(f"SLURM: {len(logs)} cluster jobs, {time.monotonic() - began:.1f} s from the install on")
+    assert time.monotonic() - began <= BUDGET_S  # the install, the cluster's start and the run
