@@ -204,6 +204,34 @@ def test_synchronise_refuses_runs_that_share_no_signal(config, data, tmp_path):
         synchronise(runs, 9.0, 0.005, 0.5)
 
 
+def test_a_run_without_a_complete_cycle_is_left_out_of_the_synchronisation(config, data):
+    """An aborted run (no complete cycle) no longer refuses its session: it is left out, its offset
+    NaN with the reason; only when no run has a complete cycle is the session refused."""
+    session = read_session(data / "raw" / "orthogonal")
+    qd = joint_program(config["trajectories"]["table_i"]).evaluate(np.arange(1800) * 0.005)[1]
+    runs = {}
+    for name in ("run01", "run02", "run03"):
+        parsed, _ = ingest(session, data / "raw" / "orthogonal" / f"{name}.csv")
+        res = resample(parsed, 200.0, "cubic", 100.0)
+        runs[name] = segment(res, {j + 1: qd[:, j] for j in range(3)}, 9.0, parsed=parsed)
+    whole, whole_offsets = synchronise(runs, 9.0, 0.005, 0.5)
+    samples, cycles = runs["run02"]
+    runs["run02"] = (samples, cycles.assign(complete=False))
+    synced, offsets = synchronise(runs, 9.0, 0.005, 0.5)
+    assert "run02" not in set(synced.run) and {"run01", "run03"} <= set(synced.run)
+    row = offsets.set_index("run").loc["run02"]
+    assert np.isnan(row.offset_s) and "no complete cycle" in row.aligned_on
+    # the others keep their offsets relative to each other
+    before = whole_offsets.set_index("run").offset_s
+    after = offsets.set_index("run").offset_s
+    assert abs((after["run03"] - after["run01"]) - (before["run03"] - before["run01"])) < 1e-3
+    for name in runs:
+        samples, cycles = runs[name]
+        runs[name] = (samples, cycles.assign(complete=False))
+    with pytest.raises(SyncError, match="no run has a complete cycle"):
+        synchronise(runs, 9.0, 0.005, 0.5)
+
+
 def test_velocity_delay_compensation_puts_the_channels_on_one_instant():
     """A channel whose reading lags its stamp by d is read at grid + d: the resampled value is the
     signal at the grid time; without the compensation it is the signal d earlier."""

@@ -184,7 +184,8 @@ def build_report(
             "max_gap_ms": resampling["max_gap_ms"],
             "delays_ms": resampling["delays_ms"],
             "aligned_on": offsets.aligned_on.iloc[0],
-            "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples()},
+            "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples() if np.isfinite(r.offset_s)},
+            "left_out": [r.run for r in offsets.itertuples() if not np.isfinite(r.offset_s)],
         }
         rigid = validation[validation.model == "rigid"]
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}

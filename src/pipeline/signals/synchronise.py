@@ -68,6 +68,10 @@ def circular_lag(a: np.ndarray, b: np.ndarray, step: float, max_lag: float) -> t
     return (lags[k] + frac) * step, float(c[k] / norm) if norm > 0 else 0.0
 
 
+#: ``aligned_on`` of a run left out of the synchronisation
+NO_COMPLETE_CYCLE = "left out: no complete cycle"
+
+
 def synchronise(
     runs: dict[str, tuple[pd.DataFrame, pd.DataFrame]],
     period: float,
@@ -75,15 +79,18 @@ def synchronise(
     max_lag: float,
     source: str = "session",
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Runs ``{name: (samples, cycles)}`` -> (synced long table, per-run offsets table)."""
-    names = sorted(runs)
+    """Runs ``{name: (samples, cycles)}`` -> (synced long table, per-run offsets table). A run
+    without a complete cycle (a log shorter than a cycle and its rests, an aborted run) is left
+    out: its offset is NaN, ``aligned_on`` says why; with no run left the session is refused."""
+    names = sorted(name for name, (_, cycles) in runs.items() if cycles["complete"].any())
+    left_out = sorted(set(runs) - set(names))
+    if not names:
+        raise SyncError(f"{source}: no run has a complete cycle to synchronise ({', '.join(left_out)})")
     phase = np.arange(int(round(period / step))) * step
     means: dict[str, dict[str, np.ndarray]] = {}
     per_cycle: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
     for name in names:
         samples, cycles = runs[name]
-        if not cycles["complete"].any():
-            raise SyncError(f"{source}: {name} has no complete cycle to synchronise")
         per_cycle[name] = {col: cycle_matrix(samples, cycles, col, phase) for col in signal_columns(samples)}
         means[name] = {col: np.nanmean(m, axis=0) for col, (_, m) in per_cycle[name].items()}
     # pairwise lags on shared signals -> least squares offsets; the motion's own signals first
@@ -131,7 +138,13 @@ def synchronise(
         }
     )
     synced = pd.concat([synced, mean_rows], ignore_index=True)
-    offsets_table = pd.DataFrame({"run": names, "offset_s": offsets, "aligned_on": aligned_on})
+    offsets_table = pd.DataFrame(
+        {
+            "run": names + left_out,
+            "offset_s": np.concatenate([offsets, np.full(len(left_out), np.nan)]),
+            "aligned_on": [aligned_on] * len(names) + [NO_COMPLETE_CYCLE] * len(left_out),
+        }
+    )
     return synced, offsets_table
 
 

@@ -18,11 +18,13 @@ SPEC = Spec(
 
 def run(config, *, cycles: list[str], cycle_tables: list[str], session_yaml: str, synced: str, offsets: str) -> None:
     """Align the runs on their shared signals (:func:`pipeline.signals.synchronise.synchronise`)."""
+    import sys
+
     import pandas as pd
 
     from ..io.parquet import write_parquet
     from ..io.session import read_session
-    from ..signals.synchronise import synchronise
+    from ..signals.synchronise import NO_COMPLETE_CYCLE, synchronise
 
     session = read_session(session_yaml)
     period = float(session.check_trajectory(config)["cycle"])
@@ -33,6 +35,8 @@ def run(config, *, cycles: list[str], cycle_tables: list[str], session_yaml: str
         for p in sorted(cycles, key=layout.run_of)
     }
     frame, offsets_table = synchronise(runs, period, step, max_lag, source=str(session.folder))
+    for r in offsets_table[offsets_table.aligned_on == NO_COMPLETE_CYCLE].itertuples():
+        print(f"synchronise: {session.name}/{r.run}: no complete cycle, left out", file=sys.stderr)  # the job log
     params = {"session": session.name, "step_s": step, "max_lag_s": max_lag}
     write_parquet(offsets_table, offsets, "synchronise", params, {"offset_s": "s"})
     write_parquet(frame, synced, "synchronise", params, {"phase": "s"})
