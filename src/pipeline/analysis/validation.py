@@ -90,18 +90,16 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                 }
             )
         if (power.axis == axis).any():
+            cycles = power[power.axis == axis].groupby(["run", "cycle"])
             ph = model.phase.to_numpy()
-            ph = ph[ph <= power[power.axis == axis].groupby(["run", "cycle"]).phase.max().min()]
-            flow = float(power[power.axis == axis].groupby(["run", "cycle"]).energy_abs.max().mean())
+            ph = ph[ph <= cycles.phase.max().min()]
+            # the experiment's cycle totals, mean over the cycles: signed at the cycle's end, |E| its peak
+            totals = {"energy": float(cycles.energy.last().mean()), "energy_abs": float(cycles.energy_abs.max().mean())}
+            flow = totals["energy_abs"]
             for value, col in (("energy", f"energy_{axis}"), ("energy_abs", f"energy_abs_{axis}")):
                 exp = mean_cycle(power, value, ph, axis)
                 mod = model[col].to_numpy()[: ph.size]
-                totals = (
-                    power[power.axis == axis].groupby(["run", "cycle"])[value].max()
-                    if value == "energy_abs"
-                    else power[power.axis == axis].groupby(["run", "cycle"])[value].last()
-                )
-                exp_total = float(totals.mean())
+                exp_total = totals[value]
                 mod_total = float(model[col].iloc[-1])
                 rows.append(
                     {

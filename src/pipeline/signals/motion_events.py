@@ -150,7 +150,7 @@ def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction
     on the samples of all its occurrences: ``times`` (k,) first estimates [ms] (NaN: not in the
     log), ``t_ms`` (n,) the sample instants, ``act`` (n,) one joint's activity (:func:`activity`).
     Each occurrence with two moving samples near it is shifted to fit the pooled samples of the
-    others (:func:`_best_shift`; three passes); the zero-speed time of all of them pooled, a dense
+    others (:func:`_best_shift`; :data:`ALIGN_PASSES` passes); the zero-speed time of all of them pooled, a dense
     equivalent-time picture of the event (:func:`zero_speed_time`), then places it. With fewer than
     three such occurrences the first estimates are returned; NaN everywhere when no sample near
     them moves (the joint has no such event)."""
