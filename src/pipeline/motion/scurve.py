@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 @dataclass(frozen=True)
@@ -59,6 +58,8 @@ def move_segments(distance: float, limits: Limits) -> tuple[np.ndarray, np.ndarr
         v = L.velocity
         cruise = (dist - travelled(v)) / v
     else:
+        from scipy.optimize import brentq  # only a short move needs it: a job without one skips the import
+
         v = brentq(lambda s: travelled(s) - dist, 1e-12 * L.velocity, L.velocity, xtol=1e-15, rtol=1e-15)
         cruise = 0.0
     tja, tca = _ramp(v, L.acceleration, L.jerk)

@@ -2,9 +2,9 @@
 
 The session's trajectory gives the *planned* joint velocities of one cycle (a template, not the
 start time, nor the program the robot really ran). The run's velocity channels are
-cross-correlated with that template (:func:`scipy.signal.correlate`); each complete cycle is a
-peak of the normalised correlation (:func:`scipy.signal.find_peaks`). The template finds the
-cycles; the data place their edges: in each cycle the measured start of motion (the first
+cross-correlated with that template (:mod:`pipeline.signals.correlation`); each complete cycle is
+a peak of the normalised correlation, at least 0.8 of a cycle from a higher one. The template finds
+the cycles; the data place their edges: in each cycle the measured start of motion (the first
 rest-to-motion transition near where the template puts it, extrapolated back to zero speed) and
 the end of its motion (the last motion-to-rest transition before the next cycle's start). A
 cycle's edges lie at rest, halfway between one cycle's end of motion and the next one's start, so
@@ -23,9 +23,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.signal import correlate, find_peaks
 
 from ..errors import SegmentError
+from .correlation import correlate_valid, separated_peaks
 from .motion_events import MIN_REST, REST_FRACTION, activity, align_events, motion_intervals
 
 __all__ = ["SegmentError", "normalised_correlation", "parabolic_peak", "segment"]
@@ -51,9 +51,9 @@ def normalised_correlation(signal: np.ndarray, template: np.ndarray) -> np.ndarr
     ones = np.ones(m)
     for k in range(signal.shape[1]):
         s = signal[:, k]
-        num += correlate(s, tz[:, k], mode="valid", method="fft")
-        win_sum = correlate(s, ones, mode="valid", method="fft")
-        win_sq = correlate(s * s, ones, mode="valid", method="fft")
+        num += correlate_valid(s, tz[:, k])
+        win_sum = correlate_valid(s, ones)
+        win_sq = correlate_valid(s * s, ones)
         den_s += np.maximum(win_sq - win_sum**2 / m, 0.0)
         den_t += float(tz[:, k] @ tz[:, k])
     den = np.sqrt(den_s * den_t)
@@ -92,7 +92,7 @@ def segment(
         stretch = max(STRETCHES, key=lambda f: normalised_correlation(sig, stretched(tmpl, f)).max())
         tmpl, every = stretched(tmpl, stretch), stretched(every, stretch)
         corr = normalised_correlation(sig, tmpl)
-    peaks, props = find_peaks(corr, height=min_quality, distance=max(1, int(0.8 * m)))
+    peaks, quality = separated_peaks(corr, height=min_quality, distance=max(1, int(0.8 * m)))
     if peaks.size == 0:
         gaps = float(np.mean(~np.isfinite(raw).all(axis=1)))
         hint = (
@@ -105,7 +105,6 @@ def segment(
             f"{source}: no cycle found (best correlation with the planned cycle {corr.max():.2f} < {min_quality}){hint}"
         )
     starts = np.array([t_ms[0] + parabolic_peak(corr, int(p)) * step_ms for p in peaks])
-    quality = props["peak_heights"]
     k = np.rint((starts - starts[0]) / (period * 1000.0)) if starts.size >= 2 else np.zeros(1)
     slope, intercept = np.polyfit(k, starts, 1) if starts.size >= 2 else (period * 1000.0, starts[0])
     # the plan's motion inside its cycle, and the run's own motions

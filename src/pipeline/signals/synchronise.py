@@ -2,8 +2,8 @@
 
 Segmentation puts every run on its own cycle clock. Here each run's mean cycle (the average of its
 complete cycles on a common phase grid) is cross-correlated with every other run's on each signal
-the two share (:func:`scipy.signal.correlate`, circular over the cycle, a parabola through the
-peak for sub-sample lags); the per-run clock offsets then follow by least squares over all pairs
+the two share (:mod:`pipeline.signals.correlation`, circular over the cycle, a parabola through
+the peak for sub-sample lags); the per-run clock offsets then follow by least squares over all pairs
 (:func:`numpy.linalg.lstsq`, the first run fixed at 0). Only the kinematic signals (velocity,
 position) are aligned on when they connect every run: the torque's shape changes with the
 friction's drift between runs, which biased the offsets by up to 2.3 ms on the simulated rig
@@ -20,9 +20,9 @@ from itertools import combinations
 
 import numpy as np
 import pandas as pd
-from scipy.signal import correlate
 
 from ..errors import SyncError
+from .correlation import correlate_valid
 from .segment import parabolic_peak
 
 __all__ = ["SyncError", "circular_lag", "cycle_matrix", "signal_columns", "synchronise"]
@@ -55,7 +55,7 @@ def circular_lag(a: np.ndarray, b: np.ndarray, step: float, max_lag: float) -> t
     a = a - a.mean()
     b = b - b.mean()
     n = a.size
-    c = correlate(np.concatenate([b, b]), a, mode="valid", method="fft")[:n]  # c[k] = sum a[j] b[j + k]
+    c = correlate_valid(np.concatenate([b, b]), a)[:n]  # c[k] = sum a[j] b[j + k]
     lags = np.arange(n)
     lags = np.where(lags > n // 2, lags - n, lags)
     allowed = np.abs(lags) * step <= max_lag
