@@ -32,7 +32,6 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
-from scipy.signal import savgol_filter
 from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
 
 from ..model import Robot, inverse_dynamics
@@ -65,6 +64,8 @@ class Motion:
 
 def derivative(values: np.ndarray, step: float) -> np.ndarray:
     """d/dt of a periodic signal on a uniform grid (Savitzky-Golay, wrapped at the cycle's ends)."""
+    from scipy.signal import savgol_filter  # 0.4 s to import: the sweep, which reads only the pooled losses, skips it
+
     window = max(DERIVATIVE_ORDER + 2, int(round(DERIVATIVE_WINDOW_S / step)) | 1)
     return savgol_filter(values, window, DERIVATIVE_ORDER, deriv=1, delta=step, mode="wrap", axis=0)
 
