@@ -2,11 +2,12 @@
 
 In fresh copies of the workflow (Snakefile, workflow/, config/ and the default profile) in a
 temporary folder, with a fresh ``NUMBA_CACHE_DIR`` (issue 13's figures): a cold ``snakemake`` whose
-jobs compile the kernels (the first report after ``pip install`` without ``pipeline compile``), a
-cold run in a second copy with the kernels compiled, a no-op rerun, one new session dropped into
-``data/raw/`` (a user's copy of ``orthogonal``) and the updated report; the DE time per trajectory
-(whole domain, and all its cells), every job's peak memory and the job time per rule from the
-``benchmark:`` files.
+jobs compile the kernels (the first report after ``pip install`` without ``pipeline compile``);
+``pipeline compile`` into a second fresh cache and a cold run in a second copy on it, a no-op rerun,
+one new session dropped into ``data/raw/`` (a user's copy of ``orthogonal``) and the updated
+report; the DE time per trajectory (whole domain, and all its cells), every job's peak memory and
+the job time per rule from the ``benchmark:`` files; and, as the baseline measured in the same
+run, the job floor: the time of a process that imports what every job imports (:func:`job_floor`).
 """
 
 from __future__ import annotations
@@ -21,6 +22,21 @@ import time
 from pathlib import Path
 
 from ..io.config import REPO_ROOT
+
+#: what every job's process imports before its stage runs: the baseline a job's time is read against
+JOB_FLOOR = "import snakemake.script, pandas, pyarrow.parquet, pipeline.stages"
+
+
+def job_floor(env: dict, repeats: int = 5) -> float:
+    """The least wall-clock time [s] over ``repeats`` of a Python process that imports what every
+    job imports (:data:`JOB_FLOOR`) and nothing else: measured in the same run as the workflow, the
+    share of the job time no stage can save."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", JOB_FLOOR], env=env, check=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def _run(workdir: Path, env: dict, *args: str) -> float:
@@ -39,8 +55,12 @@ def run(out=sys.stdout) -> dict:
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-") as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
         first = _run(_copy(Path(tmp) / "first"), env)  # the kernels compile in the jobs
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-compiled")}
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "pipeline.cli", "compile"], env=env, check=True, capture_output=True)
+        compiled = time.perf_counter() - t0
         work = _copy(Path(tmp) / "work")
-        cold = _run(work, env)
+        cold = _run(work, env)  # on the kernels `pipeline compile` cached
         noop = _run(work, env)
         memory, seconds = {}, {}
         for bench in sorted((work / "benchmarks").rglob("*.tsv")):
@@ -58,10 +78,16 @@ def run(out=sys.stdout) -> dict:
             }
         _new_session(work, "bench_new")  # after the cold run's benchmark files are read
         added = _run(work, env)
+        floor = job_floor(env)
     worst = max(memory, key=memory.get)
     w = out.write
     w(f"first report, the kernels compiled in the jobs (fresh NUMBA_CACHE_DIR): {first:.1f} s   (target <= 30 s)\n")
-    w(f"cold `snakemake`, kernels compiled (all {len(memory)} jobs, --cores 2): {cold:.1f} s   (target <= 20 s)\n")
+    w(f"`pipeline compile` (fresh NUMBA_CACHE_DIR): {compiled:.1f} s\n")
+    w(
+        f"cold `snakemake`, after `pipeline compile` (all {len(memory)} jobs, --cores 2): {cold:.1f} s   "
+        f"(target <= 20 s); with the compile {compiled + cold:.1f} s, "
+        f"{(compiled + cold) / first:.2f}x the first report's\n"
+    )
     w(f"no-op rerun: {noop:.2f} s   (target <= 1.5 s)\n")
     w(f"one new session dropped into data/raw -> updated report: {added:.1f} s   (target <= 10 s)\n")
     for name, t in de.items():
@@ -76,6 +102,11 @@ def run(out=sys.stdout) -> dict:
         + ", ".join(f"{name} {seconds[name]:.1f} s" for name in slowest)
         + "\n"
     )
+    w(
+        f"job floor (a process importing what every job imports, same run): {floor:.2f} s; x {len(seconds)} jobs = "
+        f"{floor * len(seconds):.1f} s, {100 * floor * len(seconds) / sum(seconds.values()):.0f} % of the job time; "
+        f"the cold run is {cold / (floor * len(seconds) / 2):.1f}x the floors on 2 cores\n"
+    )
     per_rule: dict[str, list[float]] = {}
     for name, value in seconds.items():
         per_rule.setdefault(name.split("/")[0].removesuffix(".tsv"), []).append(value)
@@ -89,12 +120,14 @@ def run(out=sys.stdout) -> dict:
     )
     return {
         "first_s": first,
+        "compile_s": compiled,
         "cold_s": cold,
         "noop_s": noop,
         "new_session_s": added,
         "de": de,
         "max_rss_mib": memory,
         "job_s": seconds,
+        "job_floor_s": floor,
     }
 
 

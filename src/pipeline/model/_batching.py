@@ -31,13 +31,23 @@ def flatten(robot: Robot, arrays, core_ndims):
     batch = lead + rest
     n_p = int(np.prod(lead, dtype=np.int64))
     n_q = int(np.prod(rest, dtype=np.int64))
-    P = np.ascontiguousarray(np.broadcast_to(robot.packed(), lead + (N_PARAMS,)).reshape(n_p, N_PARAMS))
+    P = _kernel_argument(np.broadcast_to(robot.packed(), lead + (N_PARAMS,)).reshape(n_p, N_PARAMS))
     flat = []
     for x, nc in zip(arrays, core_ndims):
         core = x.shape[x.ndim - nc :]
-        xb = np.broadcast_to(x, batch + core).reshape((n_p, n_q) + core)
-        flat.append(xb)
+        flat.append(_kernel_argument(np.broadcast_to(x, batch + core).reshape((n_p, n_q) + core)))
     return P, flat, batch, nr
+
+
+def _kernel_argument(x: np.ndarray) -> np.ndarray:
+    """``x`` C-contiguous and read-only, however it was broadcast: numba compiles a kernel for each
+    layout and writability it is called with, so one form means one compiled specialisation per
+    kernel (the one ``pipeline compile`` caches), not one per call pattern."""
+    x = np.ascontiguousarray(x)
+    if x.flags.writeable:
+        x = x.view()
+        x.flags.writeable = False
+    return x
 
 
 def unflatten(out: np.ndarray, batch_shape) -> np.ndarray:
