@@ -112,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("data", help="a data folder (e.g. data)")
     bt.add_argument("against", nargs="?", default=None, help="another data folder to compare with")
 
-    co = sub.add_parser("compile", help="compile and cache the numba kernels (run once after install)")
+    co = sub.add_parser("compile", help="compile and cache the numba kernels now (else the first run does in its jobs)")
     co.add_argument("--config", default=str(DEFAULT_CONFIG))
     sub.add_parser("config-doc", help="print config/README.md: every config key, generated from the schema")
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")

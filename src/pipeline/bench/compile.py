@@ -1,9 +1,10 @@
-"""``pipeline compile``: compile every numba kernel once and cache it (part of the install).
+"""``pipeline compile``: compile every numba kernel once and cache it, before the workflow runs.
 
-The kernels are compiled on first use and cached on disk (see :mod:`pipeline._numba_cache`);
-doing it at install time keeps the first workflow run from paying for it in every job. Numba
-compiles on one core, so the kernels are split into groups compiled by one process each, as
-many at once as the machine has cores: the sweep kernel alone is about half of the work.
+The kernels are compiled on first use and cached on disk (see :mod:`pipeline._numba_cache`), so
+the first workflow run compiles them in its jobs; compiling them beforehand leaves the jobs
+nothing to compile (before a cluster run, say). Numba compiles on one core, so the kernels are
+split into groups compiled by one process each, as many at once as the machine has cores: the
+sweep kernel alone is about half of the work.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ def compile_trajectory(config: dict) -> str | None:
 
 def compile_group(config: dict, group: str) -> float:
     """Compile and cache the kernels of one of :data:`GROUPS`; returns the seconds."""
+    if group not in GROUPS:
+        raise ValueError(f"no compile group {group!r} (groups: {', '.join(GROUPS)})")
     t0 = time.perf_counter()
     from ..model import Robot
 
@@ -43,8 +46,6 @@ def compile_group(config: dict, group: str) -> float:
         return time.perf_counter() - t0
     from ..motion.trajectory import build_trajectory
 
-    if group not in GROUPS:
-        raise ValueError(f"no compile group {group!r} (groups: {', '.join(GROUPS)})")
     name = compile_trajectory(config)
     if name is None:  # only joint programs from files: their jobs compile what they need
         return time.perf_counter() - t0
