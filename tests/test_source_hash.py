@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from pipeline.io.config import REPO_ROOT
-from pipeline.source_hash import code_hash, source_closure, stage_entries
+from pipeline.source_hash import code_hash, source_closure, stage_entries, stage_hashes
 
 
 def _package(root: Path) -> Path:
@@ -41,6 +41,28 @@ def test_hash_changes_with_the_code_a_stage_runs_and_only_with_it(tmp_path):
     assert code_hash(["pipeline.entry"], root=pkg) == before
     (pkg / "base.py").write_text("K = 2\n")  # two imports away (same size: content, not mtime)
     assert code_hash(["pipeline.entry"], root=pkg) != before
+
+
+def test_the_import_cache_gives_the_same_hashes_and_follows_edits(tmp_path, monkeypatch):
+    import pipeline.source_hash as sh
+
+    cache = tmp_path / "imports.json"
+    plain = stage_hashes()
+    assert stage_hashes(cache=cache) == plain and cache.exists()
+    parsed = []
+    real = sh.package_imports
+    monkeypatch.setattr(sh, "package_imports", lambda *a: parsed.append(a[0]) or real(*a))
+    assert stage_hashes(cache=cache) == plain and not parsed  # every module from the cache
+    # a module whose source differs from the one cached is parsed again (and what it now imports)
+    pkg = _package(tmp_path / "pkg")
+    monkeypatch.setattr(sh, "stage_entries", lambda: {"r": (("pipeline.entry",), ())})
+    own = tmp_path / "own.json"
+    before = stage_hashes(pkg, cache=own)
+    (pkg / "base.py").write_text("K = 2\nfrom . import unrelated\n")
+    parsed.clear()
+    after = stage_hashes(pkg, cache=own)
+    assert sorted(p.name for p in parsed) == ["base.py", "unrelated.py"] and after != before
+    assert after == stage_hashes(pkg) and "unrelated.py" in own.read_text()
 
 
 def test_the_real_stages_closures():

@@ -14,10 +14,13 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
 from pathlib import Path
 
 PACKAGE = "pipeline"
 ROOT = Path(__file__).resolve().parent
+#: where the workflow keeps :func:`stage_hashes`' import cache (relative to its working directory)
+IMPORTS_CACHE = ".snakemake/r3energy/source-imports.json"
 
 
 def stage_entries() -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
@@ -101,10 +104,48 @@ def code_hash(
     return digest.hexdigest()[:16]
 
 
-def stage_hashes(root: Path = ROOT) -> dict[str, str]:
-    """``{rule: code hash}`` for the workflow's rules (:func:`stage_entries`)."""
-    caches = ({}, {})  # the stages share most of their files: read and parse each once
-    return {rule: code_hash(entries, extra, root, caches) for rule, (entries, extra) in stage_entries().items()}
+def stage_hashes(root: Path = ROOT, cache: str | Path | None = None) -> dict[str, str]:
+    """``{rule: code hash}`` for the workflow's rules (:func:`stage_entries`). ``cache``: a JSON file
+    that keeps each module's package imports under the digest of its source, so that the workflow,
+    which computes these hashes every time it starts, parses only the modules that changed."""
+    imports, digests = {}, {}  # the stages share most of their files: read and parse each once
+    known = _load_imports(cache, root, imports, digests) if cache is not None else set()
+    hashes = {
+        rule: code_hash(entries, extra, root, (imports, digests)) for rule, (entries, extra) in stage_entries().items()
+    }
+    if cache is not None and set(imports) != known:  # a module parsed anew
+        _store_imports(cache, root, imports, digests)
+    return hashes
+
+
+def _load_imports(cache: str | Path, root: Path, imports: dict, digests: dict) -> set[Path]:
+    """Fill ``imports`` and ``digests`` from ``cache`` for every module whose source has the digest
+    stored with it; returns those modules' paths. A missing or unreadable cache is an empty one."""
+    try:
+        stored = json.loads(Path(cache).read_text())
+    except (OSError, ValueError):
+        return set()
+    for rel, entry in stored.items() if isinstance(stored, dict) else ():
+        path = root / rel
+        try:
+            digest = hashlib.sha256(path.read_bytes()).digest()
+        except OSError:
+            continue
+        if isinstance(entry, list) and len(entry) == 2 and entry[0] == digest.hex():
+            digests[path], imports[path] = digest, frozenset(entry[1])
+    return set(imports)
+
+
+def _store_imports(cache: str | Path, root: Path, imports: dict, digests: dict) -> None:
+    """Write the import cache (atomically; a folder that cannot take it is left alone)."""
+    from .io.atomic import write_text_atomic
+
+    entries = {p.relative_to(root).as_posix(): [digests[p].hex(), sorted(imports[p])] for p in sorted(imports)}
+    try:
+        Path(cache).parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(cache, json.dumps(entries, indent=0, sort_keys=True) + "\n")
+    except OSError:
+        pass
 
 
 def import_graph(root: Path = ROOT) -> dict[str, frozenset[str]]:

@@ -11,7 +11,7 @@ from pipeline.errors import ConfigError
 from pipeline.io.config import check_config, validate_config
 from pipeline.io.discover import discover
 from pipeline.report.names import figures
-from pipeline.source_hash import stage_hashes
+from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
 from pipeline.stages import job_fields, rule_config
 
 # a bad config stops everything before any job, in one line naming the field: the schema (the
@@ -23,8 +23,8 @@ except ConfigError as exc:
 validate(config, schema="../schemas/config.schema.yaml")
 
 # every rule's params carry the hash of the package source its stage runs: editing or upgrading
-# the package reruns exactly the jobs whose code changed
-CODE = stage_hashes()
+# the package reruns exactly the jobs whose code changed (each module's imports cached by digest)
+CODE = stage_hashes(cache=IMPORTS_CACHE)
 RUNS = [f"run{r:02d}" for r in range(1, len(config["rig"]["signal_sets"]) + 1)]
 SIMULATED = sorted(config["rig"]["sessions"])
 TRAJECTORIES = list(config["trajectories"])
