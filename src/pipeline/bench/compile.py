@@ -21,10 +21,15 @@ import numpy as np
 GROUPS = ("sweep", "model", "rig")
 
 
+def _needs_no_file(config: dict, trajectory: str) -> bool:
+    """Whether the config's ``trajectory`` is planned without a program file (not a joint_file)."""
+    return config["trajectories"].get(trajectory, {}).get("kind") != "joint_file"
+
+
 def compile_trajectory(config: dict) -> str | None:
     """The trajectory the kernels are compiled on: the config's first that needs no program file
     (the samples' types, not their values, decide the machine code); None if there is none."""
-    return next((n for n, spec in config["trajectories"].items() if spec.get("kind") != "joint_file"), None)
+    return next((n for n in config["trajectories"] if _needs_no_file(config, n)), None)
 
 
 def compile_group(config: dict, group: str) -> float:
@@ -37,8 +42,7 @@ def compile_group(config: dict, group: str) -> float:
     robot = Robot.from_config(config["robot"])
     if group == "rig":
         sessions = config.get("rig", {}).get("sessions", {})
-        kinds = {n: config["trajectories"].get(s["trajectory"], {}).get("kind") for n, s in sessions.items()}
-        session = next((n for n, kind in kinds.items() if kind != "joint_file"), None)
+        session = next((n for n, s in sessions.items() if _needs_no_file(config, s["trajectory"])), None)
         if session is not None:  # one cycle of one run
             from ..rig.simulate import simulate_run
 
