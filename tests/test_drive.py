@@ -52,7 +52,7 @@ def test_drive_model_inverts_the_rigs_plant():
         np.array([0.92, 0.9, 0.85]),
     )
     rig = np.ascontiguousarray(np.stack([N, Jm, Tc, B, eta]))
-    drive = DriveTrain(N**2 * Jm, N * Tc, N**2 * B, eta, speed=RIG_COULOMB_SPEED / N)
+    drive = DriveTrain(N**2 * Jm, N * Tc, N**2 * B, eta, coulomb_speed=RIG_COULOMB_SPEED / N)
     q, qd, qdd = _states(60, seed=8)
     tau = motor_torque(drive, inverse_dynamics(robot, q, qd, qdd), qd, qdd)
     M, h = np.empty((3, 3)), np.empty(3)
@@ -75,7 +75,7 @@ def test_objective_energies_follow_regeneration_and_copper():
     assert "electrical" not in objective_energies(DRIVE, t, tau_rb, qd, qdd)
 
 
-def _synthetic(drive, axis, noise, cycles=8, seed=1):
+def _synthetic(drive, axis, noise, cycles=8, seed=1, speed=0.01):
     """Samples of one axis: a varied motion, the drive model's torque plus noise, one cluster per cycle."""
     rng = np.random.default_rng(seed)
     t = np.linspace(0.0, 9.0, 1800, endpoint=False)
@@ -86,7 +86,7 @@ def _synthetic(drive, axis, noise, cycles=8, seed=1):
             6 * np.pi * t / 9
         )
         tau_rb = 0.08 * qdd + 1.5 * np.cos(t) + 0.02 * qd
-        d = DriveTrain(drive.rotor_inertia, drive.coulomb, drive.viscous, drive.efficiency, speed=0.01)
+        d = DriveTrain(drive.rotor_inertia, drive.coulomb, drive.viscous, drive.efficiency, coulomb_speed=speed)
         tau = motor_torque(d, np.stack([tau_rb] * 3, 1), np.stack([qd] * 3, 1), np.stack([qdd] * 3, 1))[:, axis - 1]
         parts.append((tau + noise * rng.normal(size=t.size), tau_rb, qd, qdd, np.full(t.size, c)))
     return AxisSamples(*(np.concatenate(x) for x in zip(*parts, strict=True)))
@@ -103,9 +103,30 @@ def test_identification_recovers_known_losses(drive):
             assert r.ci_high - r.ci_low < 0.2 * max(abs(true), 0.01)
 
 
+def test_the_coulomb_smoothing_speed_is_identified_from_the_slow_samples():
+    """A drive whose friction turns over 0.04 rad/s, fitted from the default first guess 0.01: the
+    interval holds 0.04, and the four parameters fitted again with it hold theirs; no Coulomb
+    friction, or no dither to set the noise floor: not identifiable, with the reason."""
+    from pipeline.analysis.identify import coulomb_smoothing
+
+    dither = {"identifiable": True, "value": 0.001}
+    s = _synthetic(DRIVE, 1, noise=0.01, speed=0.04)
+    row = coulomb_smoothing(s, identify_axis(s, 1, 0.01), dither, 1, 0.01)
+    assert row["identifiable"] and row["ci_low"] <= 0.04 <= row["ci_high"], row
+    assert row["ci_high"] / row["ci_low"] < 1.2
+    refit = pd.DataFrame(identify_axis(s, 1, row["value"])).set_index("parameter")
+    for name in ("rotor_inertia", "coulomb", "viscous", "efficiency"):
+        assert refit.loc[name, "ci_low"] <= getattr(DRIVE, name)[0] <= refit.loc[name, "ci_high"], name
+    free = _synthetic(DriveTrain(), 1, noise=0.01)
+    lost = coulomb_smoothing(free, identify_axis(free, 1, 0.01), dither, 1, 0.01)
+    assert not lost["identifiable"] and "no Coulomb friction" in lost["reason"] and np.isnan(lost["value"])
+    quiet = coulomb_smoothing(s, identify_axis(s, 1, 0.01), {"identifiable": False, "value": np.nan}, 1, 0.01)
+    assert not quiet["identifiable"] and "noise floor" in quiet["reason"]
+
+
 def _samples(drive, qd, qdd, tau_rb, cycles=6, noise=0.01, seed=4):
     rng = np.random.default_rng(seed)
-    d = DriveTrain(drive.rotor_inertia, drive.coulomb, drive.viscous, drive.efficiency, speed=0.01)
+    d = DriveTrain(drive.rotor_inertia, drive.coulomb, drive.viscous, drive.efficiency, coulomb_speed=0.01)
     tau = motor_torque(d, np.stack([tau_rb] * 3, 1), np.stack([qd] * 3, 1), np.stack([qdd] * 3, 1))[:, 0]
     reps = [np.tile(x, cycles) for x in (tau, tau_rb, qd, qdd)]
     reps[0] = reps[0] + noise * rng.normal(size=reps[0].size)
@@ -174,7 +195,14 @@ def test_the_servos_dither_at_rest_is_measured_and_counted():
     row = holding_dither(synced, model, 3)
     assert row["identifiable"] and row["ci_low"] <= 0.002 <= row["ci_high"] and row["value"] == pytest.approx(0.002)
     assert not holding_dither(synced[synced.cycle < 3], model, 3)["identifiable"]
+    # the logged |P| is |tau| E|theta' + n| for a reading dithering by n of mean speed 0.002 (normal):
+    # against the mean over a million draws, at rest, at the dither's speed and well above it
     drive = DriveTrain(dither_speed=[0.0, 0.0, 0.002])
-    qd = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    tau = np.array([[1.0, 1.0, 2.0], [1.0, 1.0, 2.0]])
-    np.testing.assert_allclose(logged_abs_power(drive, tau, qd), [[0, 0, 0.004], [0, 0, 2 * np.sqrt(1 + 4e-6)]])
+    n = np.random.default_rng(10).normal(0.0, 0.002 * np.sqrt(np.pi / 2), 1_000_000)
+    speeds = np.array([0.0, 0.002, 0.005, 1.0])
+    qd = np.stack([speeds, -speeds, speeds], 1)
+    tau = np.full(qd.shape, 2.0)
+    reference = 2.0 * np.array([np.mean(np.abs(v + n)) for v in speeds])
+    got = logged_abs_power(drive, tau, qd)
+    np.testing.assert_allclose(got[:, 2], reference, rtol=2e-3)
+    np.testing.assert_allclose(got[:, :2], np.abs(tau * qd)[:, :2], rtol=0, atol=0)  # no dither: |tau theta'|

@@ -54,7 +54,7 @@ def test_sweep_kernel_drive_energies_match_the_drive_model():
         [0.01, 0.01, 0.002],
         [0.9, 0.85, 0.92],
         copper=[0.5, 0.5, 2.0],
-        speed=0.02,
+        coulomb_speed=0.02,
     )
     fused = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=drive)
     staged = follow_path(batch, tr.p[None, None], tr.v[None, None], tr.a[None, None], t=tr.t)

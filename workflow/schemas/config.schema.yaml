@@ -170,7 +170,7 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      coulomb_speed: {$ref: "#/definitions/positive", default: 0.01, description: "joint speed [rad/s] over which the Coulomb friction's sign is smoothed (tanh)"}
+      coulomb_speed: {$ref: "#/definitions/positive", default: 0.01, description: "joint speed [rad/s] over which the Coulomb friction's sign is smoothed (tanh): the first guess of identify, which fits it per axis from the logs' slow samples, and the value wherever it is not identified"}
       max_vif: {type: number, minimum: 1, default: 200.0, description: "variance inflation factor above which a parameter is reported not identifiable"}
       regenerative: {type: boolean, default: false, description: "true: energy the link feeds back to the drive is recovered (signed energy); false: it is dissipated (only the motoring part counts)"}
       parameters:
@@ -181,6 +181,7 @@ properties:
         properties:
           rotor_inertia: {$ref: "#/definitions/vec3nonneg", description: "reflected rotor inertia N^2 Jm per axis [kg m^2]"}
           coulomb: {$ref: "#/definitions/vec3nonneg", description: "Coulomb friction N Tc per axis [N m]"}
+          coulomb_speed: {$ref: "#/definitions/vec3pos", description: "joint speed over which the Coulomb friction's sign is smoothed, per axis [rad/s]"}
           viscous: {$ref: "#/definitions/vec3nonneg", description: "viscous friction N^2 B per axis [N m s/rad]"}
           efficiency:
             description: "gear efficiency per axis, in (0, 1]"

@@ -16,6 +16,10 @@ linear in all but eta, whose two power directions are told apart by the sign of 
 * The 95 % intervals are cluster-robust (sandwich covariance, one cluster per cycle, Student t with
   clusters - 1 degrees of freedom): the friction drifts from cycle to cycle and the residuals of one
   cycle are correlated, so the per-sample scatter would give intervals far too narrow.
+* The speed over which the Coulomb friction's sign turns (``coulomb_speed``, the tanh's speed):
+  with the four held, a one-parameter least squares (in its logarithm) of the torque left for the
+  Coulomb term on every sample faster than :data:`NOISE_FLOOR` times the reading's dither at rest
+  (:func:`coulomb_smoothing`); the four are then fitted again with it.
 * The servo's dither while it holds a joint at rest (``dither_speed``): the logged |tau theta'|
   over the plan's rests divided by |tau| (:func:`holding_dither`), what the drive model adds to
   the absolute energy (:func:`pipeline.model.drive.logged_abs_power`).
@@ -35,16 +39,22 @@ from scipy.optimize import least_squares
 from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
 
 from ..model import Robot, inverse_dynamics
-from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, UNITS, smooth_sign
+from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, SMOOTHING, UNITS, smooth_sign
 
 #: the Savitzky-Golay window of theta'' [s] and its polynomial order
 DERIVATIVE_WINDOW_S = 0.1
 DERIVATIVE_ORDER = 3
 #: fewest complete cycles an axis needs for an interval (clusters of the covariance)
 MIN_CYCLES = 3
-#: samples slower than this share of the axis' peak speed are left out: how friction rises from
-#: rest (breakaway, Stribeck, the smoothing of s) is no part of the model
+#: samples slower than this share of the axis' peak speed are left out of the four parameters' fit:
+#: how friction rises from rest (breakaway, Stribeck, the smoothing of s) is no part of it; the
+#: smoothing's speed is fitted apart on the slow samples (:func:`coulomb_smoothing`)
 MIN_SPEED_SHARE = 0.15
+#: the Coulomb smoothing is fitted on samples faster than this many times the reading's dither at
+#: rest (slower ones are the reading's noise, not the motion); a transition within this many
+#: smoothing speeds of rest must be crossed by at least MIN_CYCLES cycles
+NOISE_FLOOR = 10.0
+TRANSITION = 3.0
 #: how far from any planned motion a sample counts as the servo holding the joint [s]
 REST_MARGIN_S = 0.2
 #: a variance inflation factor above this: the parameter is not separable from the others
@@ -314,16 +324,82 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
     return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
 
 
+def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axis: int, speed: float) -> dict:
+    """The ``coulomb_speed`` row of one axis: the speed v over which N Tc tanh(theta' / v) rises,
+    by least squares in log v of the torque the other parameters (``rows``, held) leave on every
+    sample faster than :data:`NOISE_FLOOR` times the ``dither`` at rest; ``speed`` the first guess.
+    A 95 % interval from the cluster-robust variance (one cluster per cycle), in log v. Not
+    identifiable without a Coulomb friction above zero, a dither to set the floor, or cycles that
+    cross the transition above the floor."""
+    fitted = {r["parameter"]: r for r in rows}
+    row = {"axis": axis, "parameter": SMOOTHING, "unit": UNITS[SMOOTHING], "condition": np.nan}
+    coulomb = fitted["coulomb"]
+    cycles = 0 if s is None else int(np.unique(s.cluster).size)
+    why = ""
+    if not (coulomb["identifiable"] and coulomb["ci_low"] > 0.0):
+        why = f"axis {axis} {SMOOTHING}: no Coulomb friction above zero to shape"
+    elif not dither["identifiable"]:
+        why = f"axis {axis} {SMOOTHING}: no dither at rest measured to set the velocity reading's noise floor"
+    else:
+        p = np.array([fitted[n]["value"] if fitted[n]["identifiable"] else NEUTRAL[n] for n in PARAMETERS])
+        keep = np.abs(s.qd) >= NOISE_FLOOR * dither["value"]
+        qd, cluster = s.qd[keep], s.cluster[keep]
+        left = s.tau[keep] - (_model(p, AxisSamples(*(x[keep] for x in vars(s).values())), np.zeros(qd.size))[0])
+
+        def residual(u):
+            return p[1] * np.tanh(qd / np.exp(u[0])) - left
+
+        def jacobian(u):
+            x = qd / np.exp(u[0])
+            return (-p[1] * x / np.cosh(x) ** 2)[:, None]
+
+        sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
+        v = float(np.exp(sol.x[0]))
+        crossing = np.unique(cluster[np.abs(qd) < TRANSITION * v]).size
+        if crossing < MIN_CYCLES:
+            why = (
+                f"axis {axis} {SMOOTHING}: {crossing} cycles cross the friction's transition (|theta'| < "
+                f"{TRANSITION * v:.3g} rad/s) above the noise floor, fewer than {MIN_CYCLES}"
+            )
+        else:
+            half = float(_intervals(jacobian(sol.x), residual(sol.x), cluster)[0])
+            return {
+                **row,
+                "value": v,
+                "ci_low": v * np.exp(-half),
+                "ci_high": v * np.exp(half),
+                "identifiable": True,
+                "reason": "",
+                "cycles": cycles,
+            }
+    return {
+        **row,
+        "value": np.nan,
+        "ci_low": np.nan,
+        "ci_high": np.nan,
+        "identifiable": False,
+        "reason": why,
+        "cycles": cycles,
+    }
+
+
 def identify(
     synced: pd.DataFrame, model: pd.DataFrame, robot: Robot, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
 ) -> pd.DataFrame:
     """The drive.parquet table of a session: per axis the four torque-model parameters with 95 %
-    intervals (:func:`identify_axis`) and the servo's dither at rest (:func:`holding_dither`)."""
+    intervals (:func:`identify_axis`), fitted again with the Coulomb smoothing speed the slow
+    samples give (:func:`coulomb_smoothing`; ``speed`` where they give none), and the servo's
+    dither at rest (:func:`holding_dither`)."""
     motion = measured_motion(synced, model)
     rows = []
     for axis in (1, 2, 3):
-        rows += identify_axis(axis_samples(synced, robot, motion, axis), axis, speed, max_vif)
-        rows.append(holding_dither(synced, model, axis))
+        samples = axis_samples(synced, robot, motion, axis)
+        dither = holding_dither(synced, model, axis)
+        torque = identify_axis(samples, axis, speed, max_vif)
+        smoothing = coulomb_smoothing(samples, torque, dither, axis, speed)
+        if smoothing["identifiable"]:
+            torque = identify_axis(samples, axis, smoothing["value"], max_vif)
+        rows += [*torque, smoothing, dither]
     return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
 
 

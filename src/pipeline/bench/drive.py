@@ -6,7 +6,7 @@ Per case (:data:`CASES`: the rig's ``axes`` changed) every session of ``rig.sess
 and run through the signal stages in memory (:func:`pipeline.signals.accuracy.process_session`),
 identified (:func:`pipeline.analysis.identify.identify`) and validated with the losses identified on
 the *other* sessions (leave one session out). The true joint-side values are N^2 Jm, N Tc, N^2 B and
-eta of the rig's config; the friction drifts from cycle to cycle on the rig, so Tc and B are compared
+eta of the rig's config and the plant's Coulomb smoothing speed over N; the friction drifts from cycle to cycle on the rig, so Tc and B are compared
 with their mean over the cycles the identification used (the truth's ``friction_scale``).
 """
 
@@ -28,6 +28,7 @@ from ..io.session import read_session
 from ..model import Robot
 from ..model.drive import DriveTrain
 from ..motion.planned import needs_robot, planned_motion
+from ..rig.plant import COULOMB_SPEED as RIG_COULOMB_SPEED
 from ..rig.simulate import simulate_session
 from ..signals.accuracy import process_session
 
@@ -53,7 +54,10 @@ def rig_axes(config: dict, case: dict) -> dict:
 def true_values(axes: dict, friction: np.ndarray) -> dict[str, np.ndarray]:
     """Joint-side true parameters per axis; ``friction`` (3,) the mean friction scale per axis."""
     N = np.asarray(axes["gear_ratio"], float)
+    coulomb = np.asarray(axes["coulomb_friction"], float)
     return {
+        # the plant's tanh runs over the motor's speed; without Coulomb friction it shapes nothing
+        "coulomb_speed": np.where(coulomb > 0.0, RIG_COULOMB_SPEED / N, np.nan),
         "rotor_inertia": N**2 * np.asarray(axes["rotor_inertia"], float),
         "coulomb": N * np.asarray(axes["coulomb_friction"], float) * friction,
         "viscous": N**2 * np.asarray(axes["viscous_friction"], float) * friction,

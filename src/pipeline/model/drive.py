@@ -18,8 +18,11 @@ the link's absolute energy (the paper's), ``drive`` what the motor shaft deliver
 that plus the copper loss; with ``regenerative`` the energy fed back is counted (signed
 integral), without it it is dissipated (only the motoring part counts).
 
-A servo holding a joint at rest dithers about it: the logged |tau theta'| there is |tau| times the
-dither's mean speed (:func:`logged_abs_power`), energy no model of the planned motion has.
+s rises from -1 to 1 over a speed ``coulomb_speed`` that a drive's friction sets (identified from
+the slow samples of the logs, :func:`pipeline.analysis.identify.coulomb_smoothing`; the config's
+``drive.coulomb_speed`` where it is not identified). A servo holding a joint at rest dithers about
+it: the logged |tau theta'| there is |tau| times the dither's mean speed (:func:`logged_abs_power`),
+energy no model of the planned motion has.
 
 Arrays broadcast over leading axes: parameters (3,) or (..., 3), signals (..., T, 3).
 """
@@ -33,14 +36,23 @@ from scipy.integrate import trapezoid
 
 #: the parameters of the torque model, joint side, in the order of drive.parquet
 PARAMETERS = ("rotor_inertia", "coulomb", "viscous", "efficiency")
+#: the joint speed over which the Coulomb friction's sign is smoothed (tanh) [rad/s]
+SMOOTHING = "coulomb_speed"
 #: and the servo's velocity dither while it holds the joint at rest [rad/s]
 DITHER = "dither_speed"
-ALL_PARAMETERS = (*PARAMETERS, DITHER)
-UNITS = {"rotor_inertia": "kg m^2", "coulomb": "N m", "viscous": "N m s/rad", "efficiency": "1", DITHER: "rad/s"}
-#: the value of each parameter of a loss-free drive
-NEUTRAL = {"rotor_inertia": 0.0, "coulomb": 0.0, "viscous": 0.0, "efficiency": 1.0, DITHER: 0.0}
-#: joint speed [rad/s] over which the Coulomb friction's sign is smoothed (tanh)
+ALL_PARAMETERS = (*PARAMETERS, SMOOTHING, DITHER)
+UNITS = {
+    "rotor_inertia": "kg m^2",
+    "coulomb": "N m",
+    "viscous": "N m s/rad",
+    "efficiency": "1",
+    SMOOTHING: "rad/s",
+    DITHER: "rad/s",
+}
+#: the default Coulomb smoothing speed [rad/s] (the config's ``drive.coulomb_speed`` replaces it)
 COULOMB_SPEED = 0.01
+#: the value of each parameter of a loss-free drive (the smoothing: the default speed)
+NEUTRAL = {"rotor_inertia": 0.0, "coulomb": 0.0, "viscous": 0.0, "efficiency": 1.0, SMOOTHING: COULOMB_SPEED, DITHER: 0.0}
 OBJECTIVES = ("mechanical", "drive", "electrical")
 
 
@@ -55,7 +67,7 @@ class DriveTrain:
     efficiency: np.ndarray = field(default_factory=lambda: np.ones(3))
     copper: np.ndarray | None = None
     dither_speed: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    speed: float | np.ndarray = COULOMB_SPEED  # per axis or one for all
+    coulomb_speed: float | np.ndarray = COULOMB_SPEED  # per axis or one for all
 
     def __post_init__(self) -> None:
         for name in ALL_PARAMETERS:
@@ -64,18 +76,21 @@ class DriveTrain:
             object.__setattr__(self, "copper", np.asarray(self.copper, float))
         if np.any(self.efficiency <= 0.0) or np.any(self.efficiency > 1.0):
             raise ValueError(f"gear efficiency must lie in (0, 1], got {self.efficiency.tolist()}")
+        if np.any(self.coulomb_speed <= 0.0):
+            raise ValueError(f"the Coulomb smoothing speed must be above zero, got {self.coulomb_speed.tolist()}")
 
     @classmethod
     def from_values(cls, values: dict, copper=None, speed: float = COULOMB_SPEED) -> DriveTrain:
-        """From ``{parameter: (3,) values}``; a missing or NaN value is the neutral one, and an
-        estimate outside the physical range (a loss below zero, an efficiency above one: the
-        scatter of a loss-free axis) is held at its bound."""
+        """From ``{parameter: (3,) values}``; a missing or NaN value is the neutral one (the
+        smoothing speed's: ``speed``), and an estimate outside the physical range (a loss below
+        zero, an efficiency above one: the scatter of a loss-free axis) is held at its bound."""
+        neutral = {**NEUTRAL, SMOOTHING: speed}
         out = {}
         for name in ALL_PARAMETERS:
-            v = np.asarray(values.get(name, np.full(3, NEUTRAL[name])), float)
-            v = np.where(np.isfinite(v), v, NEUTRAL[name])
+            v = np.asarray(values.get(name, np.full(3, neutral[name])), float)
+            v = np.where(np.isfinite(v) & ((v > 0.0) if name == SMOOTHING else True), v, neutral[name])
             out[name] = np.minimum(v, 1.0) if name == "efficiency" else np.maximum(v, 0.0)
-        return cls(**out, copper=copper, speed=speed)
+        return cls(**out, copper=copper)
 
     def values(self) -> dict[str, np.ndarray]:
         """Every parameter's (3,) values, and ``copper`` when given."""
@@ -106,7 +121,7 @@ def _torque(drive: DriveTrain, tau_rb, qd, qdd) -> tuple[np.ndarray, np.ndarray,
     """(load tau_rb + N^2 Jm theta'', its ratio k, the motor torque tau_m)."""
     load = tau_rb + drive.rotor_inertia * qdd
     k = drive_ratio(drive, load, qd)
-    return load, k, k * load + drive.coulomb * smooth_sign(qd, drive.speed) + drive.viscous * qd
+    return load, k, k * load + drive.coulomb * smooth_sign(qd, drive.coulomb_speed) + drive.viscous * qd
 
 
 def motor_torque(drive: DriveTrain, tau_rb, qd, qdd) -> np.ndarray:
@@ -133,12 +148,19 @@ def power_flow(drive: DriveTrain, tau_rb, qd, qdd) -> dict[str, np.ndarray]:
 
 
 def logged_abs_power(drive: DriveTrain, tau_m, qd) -> np.ndarray:
-    """The |P| = |tau theta'| a logger integrates: while a servo holds a joint its velocity reading
-    dithers about zero (mean speed ``dither_speed``: encoder quantisation, the loop hunting), so
-    |P| ~ |tau| E|theta' + dither| ~ |tau| sqrt(theta'^2 + dither^2); the motion's |tau theta'|
-    wherever the joint moves faster than the dither."""
-    tau_m, qd = np.asarray(tau_m, float), np.asarray(qd, float)
-    return np.abs(tau_m) * np.sqrt(qd**2 + drive.dither_speed**2)
+    """The |P| = |tau theta'| a logger integrates: its velocity reading is theta' plus a dither n
+    about it (encoder quantisation, the loop hunting while the servo holds the joint) of mean
+    speed E|n| = ``dither_speed``, so |P| = |tau| E|theta' + n|, for a normal n (sigma = dither
+    sqrt(pi/2)) the folded normal's mean sigma sqrt(2/pi) exp(-theta'^2 / 2 sigma^2) +
+    |theta'| erf(|theta'| / sigma sqrt(2)): |tau| dither at rest, |tau theta'| once the joint
+    moves a few dithers fast."""
+    from scipy.special import erf
+
+    tau_m, qd = np.asarray(tau_m, float), np.abs(np.asarray(qd, float))
+    sigma = np.asarray(drive.dither_speed, float) * np.sqrt(np.pi / 2.0)
+    safe = np.where(sigma > 0.0, sigma, 1.0)
+    folded = safe * np.sqrt(2.0 / np.pi) * np.exp(-0.5 * (qd / safe) ** 2) + qd * erf(qd / (safe * np.sqrt(2.0)))
+    return np.abs(tau_m) * np.where(sigma > 0.0, folded, qd)
 
 
 def cycle_energy(power, t, regenerative: bool) -> np.ndarray:

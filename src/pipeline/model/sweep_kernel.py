@@ -127,7 +127,7 @@ def sweep_energy(
     E = np.empty((n, 4, len(measures_out), 3))
     status = np.empty((n, 4), dtype=np.int64)
     order = np.random.default_rng(0).permutation(n)
-    speed = np.ascontiguousarray(np.broadcast_to(np.asarray(drive.speed, float), (3,)))
+    speed = np.ascontiguousarray(np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,)))
     _sweep_loop(P, order, t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
     shape = robot.shape
     E = E.reshape(shape + (4, len(measures_out), 3))

@@ -71,7 +71,7 @@ def energy_interval(energy, alpha, table, overrides, rng) -> tuple[float, float]
     values = []
     for draw in drive_draws(table, DRAWS, rng):
         draw.update({k: np.asarray(v, float) for k, v in (overrides or {}).items()})
-        train = DriveTrain.from_values(draw, copper=base.copper, speed=base.speed)
+        train = DriveTrain.from_values(draw, copper=base.copper, speed=base.coulomb_speed)
         values.append(float(energy.with_drive(train)(*alpha).energy))
     low, high = np.nanpercentile(values, [2.5, 97.5])
     return float(low), float(high)
