@@ -104,9 +104,9 @@ def test_identification_recovers_known_losses(drive):
 
 
 def test_the_coulomb_smoothing_speed_is_identified_from_the_slow_samples():
-    """A drive whose friction turns over 0.04 rad/s, fitted from the default first guess 0.01: the
-    interval holds 0.04, and the four parameters fitted again with it hold theirs; no Coulomb
-    friction, or no dither to set the noise floor: not identifiable, with the reason."""
+    """A drive whose friction turns over 0.04 rad/s, fitted from the default first guess 0.01 with
+    the four parameters of the fast samples held: the interval holds 0.04; no Coulomb friction, or
+    no dither to set the noise floor: not identifiable, with the reason."""
     from pipeline.analysis.identify import coulomb_smoothing
 
     dither = {"identifiable": True, "value": 0.001}
@@ -114,9 +114,6 @@ def test_the_coulomb_smoothing_speed_is_identified_from_the_slow_samples():
     row = coulomb_smoothing(s, identify_axis(s, 1, 0.01), dither, 1, 0.01)
     assert row["identifiable"] and row["ci_low"] <= 0.04 <= row["ci_high"], row
     assert row["ci_high"] / row["ci_low"] < 1.2
-    refit = pd.DataFrame(identify_axis(s, 1, row["value"])).set_index("parameter")
-    for name in ("rotor_inertia", "coulomb", "viscous", "efficiency"):
-        assert refit.loc[name, "ci_low"] <= getattr(DRIVE, name)[0] <= refit.loc[name, "ci_high"], name
     free = _synthetic(DriveTrain(), 1, noise=0.01)
     lost = coulomb_smoothing(free, identify_axis(free, 1, 0.01), dither, 1, 0.01)
     assert not lost["identifiable"] and "no Coulomb friction" in lost["reason"] and np.isnan(lost["value"])

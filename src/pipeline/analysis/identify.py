@@ -19,7 +19,9 @@ linear in all but eta, whose two power directions are told apart by the sign of 
 * The speed over which the Coulomb friction's sign turns (``coulomb_speed``, the tanh's speed):
   with the four held, a one-parameter least squares (in its logarithm) of the torque left for the
   Coulomb term on every sample faster than :data:`NOISE_FLOOR` times the reading's dither at rest
-  (:func:`coulomb_smoothing`); the four are then fitted again with it.
+  (:func:`coulomb_smoothing`). The four are not fitted again with it: on the fast samples the sign
+  is +-1 to within a few per cent either way, and a refit moved the elbow's viscous friction away
+  from the rig's (``pipeline bench drive``: 118 of 125 intervals held the truth without, 116 with).
 * The servo's dither while it holds a joint at rest (``dither_speed``): the logged |tau theta'|
   over the plan's rests divided by |tau| (:func:`holding_dither`), what the drive model adds to
   the absolute energy (:func:`pipeline.model.drive.logged_abs_power`).
@@ -387,19 +389,16 @@ def identify(
     synced: pd.DataFrame, model: pd.DataFrame, robot: Robot, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
 ) -> pd.DataFrame:
     """The drive.parquet table of a session: per axis the four torque-model parameters with 95 %
-    intervals (:func:`identify_axis`), fitted again with the Coulomb smoothing speed the slow
-    samples give (:func:`coulomb_smoothing`; ``speed`` where they give none), and the servo's
-    dither at rest (:func:`holding_dither`)."""
+    intervals (:func:`identify_axis`, on the fast samples), the Coulomb smoothing speed the slow
+    samples give with those four held (:func:`coulomb_smoothing`), and the servo's dither at rest
+    (:func:`holding_dither`)."""
     motion = measured_motion(synced, model)
     rows = []
     for axis in (1, 2, 3):
         samples = axis_samples(synced, robot, motion, axis)
         dither = holding_dither(synced, model, axis)
         torque = identify_axis(samples, axis, speed, max_vif)
-        smoothing = coulomb_smoothing(samples, torque, dither, axis, speed)
-        if smoothing["identifiable"]:
-            torque = identify_axis(samples, axis, smoothing["value"], max_vif)
-        rows += [*torque, smoothing, dither]
+        rows += [*torque, coulomb_smoothing(samples, torque, dither, axis, speed), dither]
     return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
 
 

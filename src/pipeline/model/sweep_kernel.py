@@ -127,7 +127,8 @@ def sweep_energy(
     E = np.empty((n, 4, len(measures_out), 3))
     status = np.empty((n, 4), dtype=np.int64)
     order = np.random.default_rng(0).permutation(n)
-    speed = np.ascontiguousarray(np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,)))
+    # a fresh writable (3,) array whether the drive gives one speed or three: one specialisation
+    speed = np.array(np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,)), dtype=float, order="C")
     _sweep_loop(P, order, t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
     shape = robot.shape
     E = E.reshape(shape + (4, len(measures_out), 3))
