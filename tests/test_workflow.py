@@ -66,7 +66,8 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     # and the optimum of the drive objective (no winding resistance: no electrical one)
     assert list(de[de.objective != "absolute"].objective) == ["drive"]
     drive = pd.read_parquet(workdir / "data/processed/orthogonal/drive.parquet")
-    assert len(drive) == 15 and drive.identifiable.any()
+    assert len(drive) == 18 and drive.identifiable.any()  # 3 axes x 6 parameters
+    assert set(drive.parameter) == {"rotor_inertia", "coulomb", "viscous", "efficiency", "coulomb_speed", "dither_speed"}
     summary = pd.read_parquet(workdir / "data/processed/orthogonal/energy_summary.parquet")
     assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
     validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")
