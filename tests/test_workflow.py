@@ -67,7 +67,14 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     assert list(de[de.objective != "absolute"].objective) == ["drive"]
     drive = pd.read_parquet(workdir / "data/processed/orthogonal/drive.parquet")
     assert len(drive) == 18 and drive.identifiable.any()  # 3 axes x 6 parameters
-    assert set(drive.parameter) == {"rotor_inertia", "coulomb", "viscous", "efficiency", "coulomb_speed", "dither_speed"}
+    assert set(drive.parameter) == {
+        "rotor_inertia",
+        "coulomb",
+        "viscous",
+        "efficiency",
+        "coulomb_speed",
+        "dither_speed",
+    }
     summary = pd.read_parquet(workdir / "data/processed/orthogonal/energy_summary.parquet")
     assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
     validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")

@@ -6,8 +6,9 @@ Per case (:data:`CASES`: the rig's ``axes`` changed) every session of ``rig.sess
 and run through the signal stages in memory (:func:`pipeline.signals.accuracy.process_session`),
 identified (:func:`pipeline.analysis.identify.identify`) and validated with the losses identified on
 the *other* sessions (leave one session out). The true joint-side values are N^2 Jm, N Tc, N^2 B and
-eta of the rig's config and the plant's Coulomb smoothing speed over N; the friction drifts from cycle to cycle on the rig, so Tc and B are compared
-with their mean over the cycles the identification used (the truth's ``friction_scale``).
+eta of the rig's config and the plant's Coulomb smoothing speed over N; the friction drifts from
+cycle to cycle on the rig, so Tc and B are compared with their mean over the cycles the
+identification used (the truth's ``friction_scale``).
 """
 
 from __future__ import annotations
@@ -37,6 +38,8 @@ CASES = {
     "config": {},
     "zero losses": {"rotor_inertia": 0.0, "coulomb_friction": 0.0, "viscous_friction": 0.0, "gear_efficiency": None},
     "changed": {"rotor_inertia": 2.0, "coulomb_friction": 1.6, "viscous_friction": 0.5, "gear_efficiency": 0.85},
+    # other gears: every joint-side loss and the friction's smoothing speed move with N
+    "other gears": {"gear_ratio": 1.5},
 }
 
 

@@ -52,7 +52,14 @@ UNITS = {
 #: the default Coulomb smoothing speed [rad/s] (the config's ``drive.coulomb_speed`` replaces it)
 COULOMB_SPEED = 0.01
 #: the value of each parameter of a loss-free drive (the smoothing: the default speed)
-NEUTRAL = {"rotor_inertia": 0.0, "coulomb": 0.0, "viscous": 0.0, "efficiency": 1.0, SMOOTHING: COULOMB_SPEED, DITHER: 0.0}
+NEUTRAL = {
+    "rotor_inertia": 0.0,
+    "coulomb": 0.0,
+    "viscous": 0.0,
+    "efficiency": 1.0,
+    SMOOTHING: COULOMB_SPEED,
+    DITHER: 0.0,
+}
 OBJECTIVES = ("mechanical", "drive", "electrical")
 
 

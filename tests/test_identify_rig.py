@@ -1,0 +1,48 @@
+"""Drive-train identification on sessions of the simulated rig with known losses: its config's, none,
+and other gears (pipeline.bench.drive), the truth taken from the rig's own parameters."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from pipeline.analysis.identify import drive_values, measured_curves, pooled
+from pipeline.analysis.validation import validate
+from pipeline.bench.drive import CASES, rig_axes, session_result, true_values
+from pipeline.io.config import load_config
+from pipeline.model.drive import DriveTrain
+from pipeline.rig.simulate import simulate_session
+
+
+@pytest.mark.parametrize("case", ["config", "zero losses", "other gears"])
+def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
+    config = load_config()
+    cfg = copy.deepcopy(config)
+    cfg["rig"]["axes"] = rig_axes(config, CASES[case])
+    raw, truth_dir = tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal"
+    simulate_session(cfg, "orthogonal", raw, truth_dir)
+    s = session_result(cfg, raw, truth_dir)
+    truth = true_values(cfg["rig"]["axes"], s["scale"])
+    table = s["drive"]
+    known = table[table.parameter.isin(list(truth))].copy()
+    known["true"] = [float(truth[r.parameter][r.axis - 1]) for r in known.itertuples()]
+    checked = known[known.identifiable & np.isfinite(known["true"])]
+    inside = (checked.ci_low <= checked["true"]) & (checked["true"] <= checked.ci_high)
+    assert len(checked) >= 12 and inside.mean() >= 0.85, checked[~inside].to_string()
+    # the friction's smoothing speed follows the gears (the plant's 0.5 rad/s of motor speed over N);
+    # without Coulomb friction there is nothing to shape and it is not identifiable
+    speed = known[known.parameter == "coulomb_speed"]
+    assert len(speed) == 3
+    if case == "zero losses":
+        assert not speed.identifiable.any()
+    else:
+        assert speed.identifiable.all()
+        np.testing.assert_allclose(speed.value, speed["true"], rtol=0.15)
+    # on the measured motion, the drive model with the session's losses predicts its mean |E| within 1 %
+    train = DriveTrain.from_values(drive_values(pooled([table])), speed=cfg["drive"]["coulomb_speed"])
+    measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
+    v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+    v = v[(v.model == "drive_measured") & (v.quantity == "energy_abs")]
+    assert len(v) == 3 and (v.rel_error.abs() < 0.01).all(), v.to_string()
