@@ -44,10 +44,15 @@ def _with_defaults(validator_class):
     return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
 
 
+#: libyaml's safe loader where PyYAML has it (the same documents, a tenth of the time: the schema
+#: is parsed by every workflow start), else the pure-Python one
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def load_schema(path: Path = SCHEMA_PATH) -> dict:
     """The JSON schema (YAML) at ``path``."""
     with open(path, encoding="utf-8") as fh:
-        return yaml.safe_load(fh)
+        return yaml.load(fh, Loader=SAFE_LOADER)  # noqa: S506 (a safe loader)
 
 
 def validate_config(config: dict, source: str = "config", schema: dict | None = None) -> dict:
@@ -70,7 +75,7 @@ def load_config(path: str | Path = DEFAULT_CONFIG) -> dict[str, Any]:
     path = Path(path)
     try:
         with open(path, encoding="utf-8") as fh:
-            config = yaml.safe_load(fh)
+            config = yaml.load(fh, Loader=SAFE_LOADER)  # noqa: S506 (a safe loader)
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
     except yaml.YAMLError as exc:
