@@ -21,7 +21,8 @@ linear in all but eta, whose two power directions are told apart by the sign of 
   Coulomb term on every sample faster than :data:`NOISE_FLOOR` times the reading's dither at rest
   (:func:`coulomb_smoothing`). The four are not fitted again with it: on the fast samples the sign
   is +-1 to within a few per cent either way, and a refit moved the elbow's viscous friction away
-  from the rig's (``pipeline bench drive``: 118 of 125 intervals held the truth without, 116 with).
+  from the rig's (``pipeline bench drive``, three rig cases: 118 of 125 intervals held the truth
+  without, 116 with).
 * The servo's dither while it holds a joint at rest (``dither_speed``): the logged |tau theta'|
   over the plan's rests divided by |tau| (:func:`holding_dither`), what the drive model adds to
   the absolute energy (:func:`pipeline.model.drive.logged_abs_power`).
