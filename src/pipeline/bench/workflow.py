@@ -3,9 +3,9 @@
 In fresh copies of the workflow (Snakefile, workflow/, config/ and the default profile) in a
 temporary folder, with a fresh ``NUMBA_CACHE_DIR`` (issue 13's figures): a cold ``snakemake`` whose
 jobs compile the kernels (the first report after ``pip install`` without ``pipeline compile``);
-``pipeline compile`` into a second fresh cache and a cold run in a second copy on it, a no-op rerun,
-one new session dropped into ``data/raw/`` (a user's copy of ``orthogonal``) and the updated
-report; the DE time per trajectory (whole domain, and all its cells), every job's peak memory and
+``pipeline compile`` into a second fresh cache and a cold run in a second copy on it, no-op reruns
+(the least of :data:`NOOP_REPEATS`), one new session dropped into ``data/raw/`` (a user's copy of
+``orthogonal``) and the updated report; the DE time per trajectory (whole domain, and all its cells), every job's peak memory and
 the job time per rule from the ``benchmark:`` files; and, as the baseline measured in the same
 run, the job floor: the time of a process that imports what every job imports (:func:`job_floor`).
 """
@@ -23,6 +23,8 @@ from pathlib import Path
 
 from ..io.config import REPO_ROOT
 
+#: no-op reruns timed, the least reported
+NOOP_REPEATS = 3
 #: what every job's process imports before its stage runs: the baseline a job's time is read against
 JOB_FLOOR = "import snakemake.script, pandas, pyarrow.parquet, pipeline.stages"
 
@@ -61,7 +63,8 @@ def run(out=sys.stdout) -> dict:
         compiled = time.perf_counter() - t0
         work = _copy(Path(tmp) / "work")
         cold = _run(work, env)  # on the kernels `pipeline compile` cached
-        noop = _run(work, env)
+        noops = [_run(work, env) for _ in range(NOOP_REPEATS)]  # the same work each time: the least is its cost
+        noop = min(noops)
         memory, seconds = {}, {}
         for bench in sorted((work / "benchmarks").rglob("*.tsv")):
             header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
@@ -88,7 +91,7 @@ def run(out=sys.stdout) -> dict:
         f"(target <= 20 s); with the compile {compiled + cold:.1f} s, "
         f"{(compiled + cold) / first:.2f}x the first report's\n"
     )
-    w(f"no-op rerun: {noop:.2f} s   (target <= 1.5 s)\n")
+    w(f"no-op rerun: {noop:.2f} s, the least of {', '.join(f'{x:.2f}' for x in noops)}   (target <= 1.5 s)\n")
     w(f"one new session dropped into data/raw -> updated report: {added:.1f} s   (target <= 10 s)\n")
     for name, t in de.items():
         w(
