@@ -119,6 +119,10 @@ def test_the_coulomb_smoothing_speed_is_identified_from_the_slow_samples():
     assert not lost["identifiable"] and "no Coulomb friction" in lost["reason"] and np.isnan(lost["value"])
     quiet = coulomb_smoothing(s, identify_axis(s, 1, 0.01), {"identifiable": False, "value": np.nan}, 1, 0.01)
     assert not quiet["identifiable"] and "noise floor" in quiet["reason"]
+    # friction that turns over 1 rad/s, most of the motion's speed range: no step for the four to fit
+    wide = _synthetic(DRIVE, 1, noise=0.01, speed=1.0)
+    spread = coulomb_smoothing(wide, identify_axis(wide, 1, 0.01), dither, 1, 0.01)
+    assert not spread["identifiable"] and "as a full step" in spread["reason"], spread
 
 
 def _samples(drive, qd, qdd, tau_rb, cycles=6, noise=0.01, seed=4):

@@ -332,8 +332,9 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
     by least squares in log v of the torque the other parameters (``rows``, held) leave on every
     sample faster than :data:`NOISE_FLOOR` times the ``dither`` at rest; ``speed`` the first guess.
     A 95 % interval from the cluster-robust variance (one cluster per cycle), in log v. Not
-    identifiable without a Coulomb friction above zero, a dither to set the floor, or cycles that
-    cross the transition above the floor."""
+    identifiable without a Coulomb friction above zero, a dither to set the floor, cycles that
+    cross the transition above the floor, or when the transition reaches the fast samples (where
+    the four parameters took the sign as a full step)."""
     fitted = {r["parameter"]: r for r in rows}
     row = {"axis": axis, "parameter": SMOOTHING, "unit": UNITS[SMOOTHING], "condition": np.nan}
     coulomb = fitted["coulomb"]
@@ -359,7 +360,13 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
         sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
         v = float(np.exp(sol.x[0]))
         crossing = np.unique(cluster[np.abs(qd) < TRANSITION * v]).size
-        if crossing < MIN_CYCLES:
+        fast = MIN_SPEED_SHARE * float(np.abs(s.qd).max())
+        if not v < fast:
+            why = (
+                f"axis {axis} {SMOOTHING}: the slow samples put the friction's transition at {v:.3g} rad/s, "
+                f"into the samples the Coulomb friction was fitted on as a full step (above {fast:.3g} rad/s)"
+            )
+        elif crossing < MIN_CYCLES:
             why = (
                 f"axis {axis} {SMOOTHING}: {crossing} cycles cross the friction's transition (|theta'| < "
                 f"{TRANSITION * v:.3g} rad/s) above the noise floor, fewer than {MIN_CYCLES}"

@@ -5,9 +5,10 @@ temporary folder, with a fresh ``NUMBA_CACHE_DIR`` (issue 13's figures): a cold 
 jobs compile the kernels (the first report after ``pip install`` without ``pipeline compile``);
 ``pipeline compile`` into a second fresh cache and a cold run in a second copy on it, no-op reruns
 (the least of :data:`NOOP_REPEATS`), one new session dropped into ``data/raw/`` (a user's copy of
-``orthogonal``) and the updated report; the DE time per trajectory (whole domain, and all its cells), every job's peak memory and
-the job time per rule from the ``benchmark:`` files; and, as the baseline measured in the same
-run, the job floor: the time of a process that imports what every job imports (:func:`job_floor`).
+``orthogonal``) and the updated report; the DE time per trajectory (whole domain, and all its
+cells), every job's peak memory and the job time per rule from the ``benchmark:`` files; and, as
+the baseline measured in the same run, the job floor: the time of a process that imports what
+every job imports (:func:`job_floor`).
 """
 
 from __future__ import annotations
