@@ -207,3 +207,26 @@ def test_the_servos_dither_at_rest_is_measured_and_counted():
     got = logged_abs_power(drive, tau, qd)
     np.testing.assert_allclose(got[:, 2], reference, rtol=2e-3)
     np.testing.assert_allclose(got[:, :2], np.abs(tau * qd)[:, :2], rtol=0, atol=0)  # no dither: |tau theta'|
+
+
+def test_the_configs_values_replace_the_identified_ones_and_a_missing_smoothing_falls_back():
+    """drive.parameters (the config) over the pooled table, per parameter; a smoothing speed no
+    session identified is the config's drive.coulomb_speed, and a zero one is refused."""
+    from pipeline.analysis.identify import drive_values
+
+    s = _synthetic(DRIVE, 1, noise=0.01, speed=0.04)
+    from pipeline.analysis.identify import coulomb_smoothing
+
+    rows = identify_axis(s, 1, 0.01)
+    smoothing = coulomb_smoothing(s, rows, {"identifiable": True, "value": 0.001}, 1, 0.01)
+    table = pooled([pd.DataFrame([*rows, smoothing])])
+    values = drive_values(table)
+    assert values["coulomb_speed"][0] == pytest.approx(smoothing["value"]) and np.isnan(values["coulomb_speed"][1])
+    train = DriveTrain.from_values(values, speed=0.02)
+    np.testing.assert_allclose(train.coulomb_speed, [smoothing["value"], 0.02, 0.02])
+    given = drive_values(table, {"coulomb_speed": [0.03, 0.03, 0.06], "coulomb": [0.1, 0.1, 0.02]})
+    train = DriveTrain.from_values(given, speed=0.02)
+    np.testing.assert_allclose(train.coulomb_speed, [0.03, 0.03, 0.06])
+    np.testing.assert_allclose(train.coulomb, [0.1, 0.1, 0.02])
+    with pytest.raises(ValueError, match="above zero"):
+        DriveTrain(coulomb_speed=[0.0, 0.01, 0.01])
