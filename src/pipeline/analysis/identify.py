@@ -335,61 +335,53 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
     identifiable without a Coulomb friction above zero, a dither to set the floor, cycles that
     cross the transition above the floor, or when the transition reaches the fast samples (where
     the four parameters took the sign as a full step)."""
-    fitted = {r["parameter"]: r for r in rows}
-    row = {"axis": axis, "parameter": SMOOTHING, "unit": UNITS[SMOOTHING], "condition": np.nan}
-    coulomb = fitted["coulomb"]
     cycles = 0 if s is None else int(np.unique(s.cluster).size)
-    why = ""
-    if not (coulomb["identifiable"] and coulomb["ci_low"] > 0.0):
-        why = f"axis {axis} {SMOOTHING}: no Coulomb friction above zero to shape"
-    elif not dither["identifiable"]:
-        why = f"axis {axis} {SMOOTHING}: no dither at rest measured to set the velocity reading's noise floor"
-    else:
-        p = np.array([fitted[n]["value"] if fitted[n]["identifiable"] else NEUTRAL[n] for n in PARAMETERS])
-        keep = np.abs(s.qd) >= NOISE_FLOOR * dither["value"]
-        qd, cluster = s.qd[keep], s.cluster[keep]
-        left = s.tau[keep] - (_model(p, AxisSamples(*(x[keep] for x in vars(s).values())), np.zeros(qd.size))[0])
+    row = {"axis": axis, "parameter": SMOOTHING, "unit": UNITS[SMOOTHING], "condition": np.nan, "cycles": cycles}
 
-        def residual(u):
-            return p[1] * np.tanh(qd / np.exp(u[0])) - left
+    def refused(why: str) -> dict:
+        nan = np.nan
+        return {**row, "value": nan, "ci_low": nan, "ci_high": nan, "identifiable": False, "reason": why}
 
-        def jacobian(u):
-            x = qd / np.exp(u[0])
-            return (-p[1] * x / np.cosh(x) ** 2)[:, None]
+    fitted = {r["parameter"]: r for r in rows}
+    if not (fitted["coulomb"]["identifiable"] and fitted["coulomb"]["ci_low"] > 0.0):
+        return refused(f"axis {axis} {SMOOTHING}: no Coulomb friction above zero to shape")
+    if not dither["identifiable"]:
+        return refused(f"axis {axis} {SMOOTHING}: no dither at rest measured to set the velocity reading's noise floor")
+    p = np.array([fitted[n]["value"] if fitted[n]["identifiable"] else NEUTRAL[n] for n in PARAMETERS])
+    kept = AxisSamples(*(x[np.abs(s.qd) >= NOISE_FLOOR * dither["value"]] for x in vars(s).values()))
+    if np.unique(kept.cluster).size < MIN_CYCLES:
+        return refused(f"axis {axis} {SMOOTHING}: fewer than {MIN_CYCLES} cycles move faster than the noise floor")
+    left = kept.tau - _model(p, kept, np.zeros(kept.qd.size))[0]  # the torque the Coulomb term must explain
 
-        sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
-        v = float(np.exp(sol.x[0]))
-        crossing = np.unique(cluster[np.abs(qd) < TRANSITION * v]).size
-        fast = MIN_SPEED_SHARE * float(np.abs(s.qd).max())
-        if not v < fast:
-            why = (
-                f"axis {axis} {SMOOTHING}: the slow samples put the friction's transition at {v:.3g} rad/s, "
-                f"into the samples the Coulomb friction was fitted on as a full step (above {fast:.3g} rad/s)"
-            )
-        elif crossing < MIN_CYCLES:
-            why = (
-                f"axis {axis} {SMOOTHING}: {crossing} cycles cross the friction's transition (|theta'| < "
-                f"{TRANSITION * v:.3g} rad/s) above the noise floor, fewer than {MIN_CYCLES}"
-            )
-        else:
-            half = float(_intervals(jacobian(sol.x), residual(sol.x), cluster)[0])
-            return {
-                **row,
-                "value": v,
-                "ci_low": v * np.exp(-half),
-                "ci_high": v * np.exp(half),
-                "identifiable": True,
-                "reason": "",
-                "cycles": cycles,
-            }
+    def residual(u):
+        return p[1] * np.tanh(kept.qd / np.exp(u[0])) - left
+
+    def jacobian(u):
+        x = kept.qd / np.exp(u[0])
+        return (-p[1] * x / np.cosh(x) ** 2)[:, None]
+
+    sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
+    v = float(np.exp(sol.x[0]))
+    fast = MIN_SPEED_SHARE * float(np.abs(s.qd).max())
+    if not v < fast:
+        return refused(
+            f"axis {axis} {SMOOTHING}: the slow samples put the friction's transition at {v:.3g} rad/s, "
+            f"into the samples the Coulomb friction was fitted on as a full step (above {fast:.3g} rad/s)"
+        )
+    crossing = np.unique(kept.cluster[np.abs(kept.qd) < TRANSITION * v]).size
+    if crossing < MIN_CYCLES:
+        return refused(
+            f"axis {axis} {SMOOTHING}: {crossing} cycles cross the friction's transition (|theta'| < "
+            f"{TRANSITION * v:.3g} rad/s) above the noise floor, fewer than {MIN_CYCLES}"
+        )
+    half = float(_intervals(jacobian(sol.x), residual(sol.x), kept.cluster)[0])
     return {
         **row,
-        "value": np.nan,
-        "ci_low": np.nan,
-        "ci_high": np.nan,
-        "identifiable": False,
-        "reason": why,
-        "cycles": cycles,
+        "value": v,
+        "ci_low": v * np.exp(-half),
+        "ci_high": v * np.exp(half),
+        "identifiable": True,
+        "reason": "",
     }
 
 
