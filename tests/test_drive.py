@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy.stats import t as student_t
 
-from pipeline.analysis.identify import AxisSamples, identify_axis, pooled
+from pipeline.analysis.identify import AxisSamples, coulomb_smoothing, drive_values, identify_axis, pooled
 from pipeline.io.config import load_config
 from pipeline.model import Robot, inverse_dynamics
 from pipeline.model.drive import DriveTrain, motor_torque, objective_energies, power_flow
@@ -107,8 +107,6 @@ def test_the_coulomb_smoothing_speed_is_identified_from_the_slow_samples():
     """A drive whose friction turns over 0.04 rad/s, fitted from the default first guess 0.01 with
     the four parameters of the fast samples held: the interval holds 0.04; no Coulomb friction, or
     no dither to set the noise floor: not identifiable, with the reason."""
-    from pipeline.analysis.identify import coulomb_smoothing
-
     dither = {"identifiable": True, "value": 0.001}
     s = _synthetic(DRIVE, 1, noise=0.01, speed=0.04)
     row = coulomb_smoothing(s, identify_axis(s, 1, 0.01), dither, 1, 0.01)
@@ -212,11 +210,7 @@ def test_the_servos_dither_at_rest_is_measured_and_counted():
 def test_the_configs_values_replace_the_identified_ones_and_a_missing_smoothing_falls_back():
     """drive.parameters (the config) over the pooled table, per parameter; a smoothing speed no
     session identified is the config's drive.coulomb_speed, and a zero one is refused."""
-    from pipeline.analysis.identify import drive_values
-
     s = _synthetic(DRIVE, 1, noise=0.01, speed=0.04)
-    from pipeline.analysis.identify import coulomb_smoothing
-
     rows = identify_axis(s, 1, 0.01)
     smoothing = coulomb_smoothing(s, rows, {"identifiable": True, "value": 0.001}, 1, 0.01)
     table = pooled([pd.DataFrame([*rows, smoothing])])
