@@ -94,5 +94,6 @@ rule sweep:
         runtime=10,
     params:
         **stage_params("sweep"),
+        cache=layout.SWEEP_CACHE,
     script:
         "../scripts/stage.py"

@@ -189,19 +189,10 @@ def percentage_difference(e_a: float, e_b: float) -> float:
     return 100.0 * (e_b - e_a) / e_a
 
 
-def sweep(
-    energy: ComputedEnergy,
-    settings: Mapping,
-    progress: Callable[[str], None] = lambda msg: None,
-    others: Mapping[str, ComputedEnergy] | None = None,
-):
-    """One trajectory's sweep (``settings``: the config's ``sweep`` section): the landscape table,
-    DE over the whole domain and from each of its cells, and Table VI's two fixed architectures,
-    all on ``energy``'s objective; and DE over the whole domain on each objective of ``others``
-    (de rows with their ``objective``).
-
-    Returns (landscape, de, compare, timing): two tables, Table VI's figures and the wall-clock
-    times (kept apart: same config, same table bytes)."""
+def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[[str], None] = lambda msg: None):
+    """The part of a trajectory's sweep on ``energy``'s own objective (``settings``: the config's
+    ``sweep`` section): the landscape table, DE over the whole domain and from each of its cells,
+    and Table VI's two fixed architectures. Returns (landscape, searches, compare, timing)."""
     sw = settings
     t0 = time.perf_counter()
     a1, a2, ev = landscape(energy, sw["alpha1"], sw["alpha2"], tuple(sw["grid"]))
@@ -231,33 +222,6 @@ def sweep(
             f"{name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J, "
             f"branch {res.branch}, {res.generations} generations, {res.seconds:.3f} s"
         )
-    objective = [energy.objective] * len(results)
-    for k, (name, other) in enumerate((others or {}).items()):
-        rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 1, k]))
-        res = search(other, starts[0][1:], sw["de"], rng, start="domain", progress=progress)
-        results.append(res)
-        objective.append(name)
-        progress(f"objective {name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J")
-    timing = {
-        "grid_seconds": grid_s,
-        "de_seconds": {
-            f"{o}: {r.start}" if o != energy.objective else r.start: r.seconds
-            for o, r in zip(objective, results, strict=True)
-        },
-    }
-    de = pd.DataFrame(
-        [
-            {
-                "objective": o,
-                **{k: v for k, v in vars(r).items() if k not in ("bounds", "seconds")},
-                "alpha1_lo": r.bounds[0][0],
-                "alpha1_hi": r.bounds[0][1],
-                "alpha2_lo": r.bounds[1][0],
-                "alpha2_hi": r.bounds[1][1],
-            }
-            for o, r in zip(objective, results, strict=True)
-        ]
-    )
     fixed = [list(sw["compare"][0]), list(sw["compare"][1])]
     ea, eb = float(energy(*fixed[0]).energy), float(energy(*fixed[1]).energy)
     compare = {
@@ -267,4 +231,55 @@ def sweep(
         "energy_b": eb,
         "percent_difference": percentage_difference(ea, eb),
     }
-    return land, de, compare, timing
+    timing = {"grid_seconds": grid_s, "de_seconds": {r.start: r.seconds for r in results}}
+    return land, results, compare, timing
+
+
+def objective_searches(
+    others: Mapping[str, ComputedEnergy], settings: Mapping, progress: Callable[[str], None] = lambda msg: None
+) -> list[tuple[str, SearchResult]]:
+    """DE over the whole domain on each objective of ``others``: (objective, result) in order."""
+    sw = settings
+    domain = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
+    out = []
+    for k, (name, other) in enumerate(others.items()):
+        rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 1, k]))
+        res = search(other, domain, sw["de"], rng, start="domain", progress=progress)
+        out.append((name, res))
+        progress(f"objective {name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J")
+    return out
+
+
+def de_table(rows: list[tuple[str, SearchResult]]) -> pd.DataFrame:
+    """de.parquet's rows: (objective, search result) each."""
+    return pd.DataFrame(
+        [
+            {
+                "objective": o,
+                **{k: v for k, v in vars(r).items() if k not in ("bounds", "seconds")},
+                "alpha1_lo": r.bounds[0][0],
+                "alpha1_hi": r.bounds[0][1],
+                "alpha2_lo": r.bounds[1][0],
+                "alpha2_hi": r.bounds[1][1],
+            }
+            for o, r in rows
+        ]
+    )
+
+
+def sweep(
+    energy: ComputedEnergy,
+    settings: Mapping,
+    progress: Callable[[str], None] = lambda msg: None,
+    others: Mapping[str, ComputedEnergy] | None = None,
+):
+    """One trajectory's sweep (``settings``: the config's ``sweep`` section): :func:`primary_sweep`
+    on ``energy``'s objective and :func:`objective_searches` on each objective of ``others`` (de
+    rows with their ``objective``).
+
+    Returns (landscape, de, compare, timing): two tables, Table VI's figures and the wall-clock
+    times (kept apart: same config, same table bytes)."""
+    land, results, compare, timing = primary_sweep(energy, settings, progress)
+    rows = [(energy.objective, r) for r in results] + objective_searches(others or {}, settings, progress)
+    timing["de_seconds"].update({f"{o}: {r.start}": r.seconds for o, r in rows[len(results) :]})
+    return land, de_table(rows), compare, timing

@@ -31,6 +31,8 @@ DRIVE = "data/processed/{session}/drive.parquet"
 ENERGY_SUMMARY = "data/processed/{session}/energy_summary.parquet"
 LANDSCAPE = "data/processed/sweep/{trajectory}/landscape.parquet"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
+#: where the sweep keeps its primary part between runs (pipeline.analysis.sweep_cache)
+SWEEP_CACHE = ".snakemake/r3energy/sweep"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"
 REPORT = "reports/index.html"
 REPORT_BUILD = "reports/.build/index.html"  # the report job writes here; publish replaces REPORT with it

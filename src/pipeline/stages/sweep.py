@@ -20,6 +20,8 @@ SPEC = Spec(
     },
     config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
     wildcards=("trajectory",),
+    # a folder that keeps the primary part between runs (pipeline.analysis.sweep_cache), or none
+    params=("cache",),
 )
 
 
@@ -77,6 +79,33 @@ def energy_interval(energy, alpha, table, overrides, rng) -> tuple[float, float]
     return float(low), float(high)
 
 
+def _primary_key(config, trajectory: str, programs: list[str], energy, train) -> str:
+    """The digest of what the sweep's primary part reads (:func:`pipeline.analysis.sweep_cache.key`):
+    the robot, the trajectory and its program file, the sweep and path settings, the drive train
+    where the primary objective has losses, the code and the numeric libraries' versions."""
+    import numba
+    import numpy as np
+    import scipy
+
+    from .. import __version__
+    from ..analysis import sweep_cache
+    from ..source_hash import stage_hashes
+
+    uses_drive = energy.measure.startswith(("drive", "electrical"))
+    parts = {
+        "robot": config["robot"],
+        "trajectory": [trajectory, config["trajectories"][trajectory]],
+        "programs": [sweep_cache.file_digest(p) for p in programs],
+        "sweep": config["sweep"],
+        "path": config["path"],
+        "measure": energy.measure,
+        "drive": {k: np.asarray(v).tolist() for k, v in train.values().items()} if uses_drive else None,
+        "code": stage_hashes()["sweep"],
+        "versions": [__version__, np.__version__, scipy.__version__, numba.__version__],
+    }
+    return sweep_cache.key(parts)
+
+
 def run(
     config,
     *,
@@ -87,14 +116,18 @@ def run(
     landscape: str,
     de: str,
     timing: str,
+    cache: str | None = None,
 ) -> None:
-    """Sweep one trajectory (:func:`pipeline.analysis.sweep.sweep`); DE progress to stderr (the job log)."""
+    """Sweep one trajectory (:func:`pipeline.analysis.sweep.sweep`); DE progress to stderr (the job
+    log). ``cache``: a folder where the primary part is kept between runs and read back when
+    nothing it reads changed (:mod:`pipeline.analysis.sweep_cache`)."""
     import json
     import sys
 
     import numpy as np
 
-    from ..analysis.sweep import ComputedEnergy, measure, sweep
+    from ..analysis import sweep_cache
+    from ..analysis.sweep import ComputedEnergy, de_table, measure, objective_searches, primary_sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
     from ..io.session import read_session
@@ -122,9 +155,27 @@ def run(
         print(f"objective {o}: skipped, no winding resistance is given (drive.winding_resistance)", file=sys.stderr)
     primary = measure(sw["objective"], regen)
     others = {o: computed(o) for o in sw["objectives"] if o not in skipped and measure(o, regen) != primary}
-    land, table, compare, times = sweep(
-        computed(sw["objective"]), sw, progress=lambda msg: print(msg, file=sys.stderr), others=others
-    )
+
+    def progress(msg):
+        print(msg, file=sys.stderr)
+
+    primary_energy = computed(sw["objective"])
+    digest = _primary_key(config, trajectory, programs, primary_energy, train) if cache else None
+    kept = sweep_cache.load(cache, trajectory, digest) if cache else None
+    if kept is None:
+        land, results, compare, times = primary_sweep(primary_energy, sw, progress)
+        if cache:
+            try:
+                sweep_cache.store(cache, trajectory, digest, land, results, compare, times)
+            except OSError as exc:  # the outputs stand without it: the next run computes it again
+                progress(f"{trajectory}: the primary part is not kept ({exc})")
+    else:
+        land, results, compare, times = kept
+        progress(f"{trajectory}: landscape, DE from the domain and its cells and Table VI read from {cache}")
+    rows = [(primary_energy.objective, r) for r in results] + objective_searches(others, sw, progress)
+    table = de_table(rows)
+    times = {**times, "cached": kept is not None}
+    times["de_seconds"] = {**times["de_seconds"], **{f"{o}: {r.start}": r.seconds for o, r in rows[len(results) :]}}
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
     # the energy of every objective's optimum with the interval the losses' uncertainty gives it
     rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2]))
