@@ -37,6 +37,8 @@ def _add_stage(sub, rule: str) -> None:
         p.add_argument(_option(w), required=True, help=f"the job's {w}")
     for name in spec.params:
         p.add_argument(_option(name), dest=name, type=json.loads, default={}, help=f"the rule's {name} param (JSON)")
+    if spec.threads:
+        p.add_argument("--threads", type=int, default=1, help="worker processes (default: %(default)s)")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
         for name, f in files.items():
             p.add_argument(
@@ -62,6 +64,8 @@ def run_stage(rule: str, args: argparse.Namespace) -> None:
     wildcards = {w: getattr(args, w) for w in spec.wildcards}
     fields = job_fields(config, wildcards, getattr(args, "session_yaml", None))
     files = {name: getattr(args, name) for name in (*spec.inputs, *spec.outputs, *spec.params)}
+    if spec.threads:
+        files["threads"] = max(1, args.threads)
     module.run(config_subset(config, spec.config_paths(config, fields)), **wildcards, **files)
 
 

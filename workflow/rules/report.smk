@@ -36,9 +36,9 @@ rule report:
         "benchmarks/report.tsv"
     conda:
         "../envs/r3energy.yaml"
-    threads: 1
+    threads: 2
     resources:
-        mem_mb=1000,
+        mem_mb=1500,
         runtime=5,
     params:
         **stage_params("report"),

@@ -12,7 +12,6 @@ beside the paper's values; accuracy against the rig's truth where a truth exists
 
 from __future__ import annotations
 
-import base64
 import json
 import platform
 from collections.abc import Mapping
@@ -31,7 +30,7 @@ from ..io.parquet import read_metadata
 from ..model import Robot
 from ..model.path import follow_path
 from ..motion.trajectory import build_trajectory
-from . import figures as F
+from .render import FigureWriter
 
 PAPER = {
     "optimum": {
@@ -51,10 +50,6 @@ def _version(name: str) -> str:
         return version(name)
     except PackageNotFoundError:
         return "not installed"
-
-
-def _img(path: Path) -> str:
-    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()
 
 
 def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
@@ -143,11 +138,15 @@ def build_report(
     fig_dir: Path,
     accuracy: dict[str, dict] | None = None,
     refused: dict[str, str] | None = None,
+    figures: FigureWriter | None = None,
 ) -> None:
     """Write the report: ``sessions`` maps each session to its files (``energy``, ``power``,
     ``model``, ``validation``, ``synced``, ``offsets`` and ``runs``: per run ``parsed``,
     ``resampled``, ``cycle_table``); ``sweeps`` each trajectory to ``landscape``, ``de``, ``timing``.
-    ``config``: the sections robot, trajectories, sweep and path."""
+    ``config``: the sections robot, trajectories, sweep and path. ``figures``: who draws the
+    figures (:class:`~pipeline.report.render.FigureWriter`; by default this process)."""
+    writer = figures or FigureWriter()
+    draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS})  # what the page shows of the config
     trajectories = list(sweeps)
     fig_dir = Path(fig_dir)
@@ -191,10 +190,20 @@ def build_report(
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
         en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
         ctx["summary"].append(_summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive))
-        F.save(F.raw_run(parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2"), fig_dir / f"raw_{s}.png")
-        F.save(F.cycles_overlay(synced, show, 2, f"{s}: {show} on the cycle clock"), fig_dir / f"cycles_{s}.png")
-        F.save(F.model_vs_experiment_velocity(model, synced, vel_mse, f"{s}: Fig. 12"), fig_dir / f"fig12_{s}.png")
-        F.save(F.model_vs_experiment_energy(model, power, en_mse, 2, f"{s}: Fig. 13"), fig_dir / f"fig13_{s}.png")
+        figs = {
+            "raw": draw(
+                "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"
+            ),
+            "cycles": draw(
+                "cycles_overlay", synced, show, 2, f"{s}: {show} on the cycle clock", path=fig_dir / f"cycles_{s}.png"
+            ),
+            "fig12": draw(
+                "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=fig_dir / f"fig12_{s}.png"
+            ),
+            "fig13": draw(
+                "model_vs_experiment_energy", model, power, en_mse, 2, f"{s}: Fig. 13", path=fig_dir / f"fig13_{s}.png"
+            ),
+        }
         ctx["sessions"].append(
             {
                 "name": s,
@@ -208,7 +217,7 @@ def build_report(
                 "validation_source": read_metadata(files["validation"])["params"].get("drive_from", ""),
                 "drive": drive.to_dict("records"),
                 "energy_summary": summary.to_dict("records"),
-                "figs": {k: _img(fig_dir / f"{k}_{s}.png") for k in ("raw", "cycles", "fig12", "fig13")},
+                "figs": figs,
             }
         )
     # Table VI architectures on the Table I trajectory (Fig. 14-16)
@@ -234,15 +243,17 @@ def build_report(
             min_condition=config["path"]["min_condition"],
         )
         curves[f"alpha = ({a1:g}, {a2:g})"] = model_curves(arch, traj.t, res.q, res.qd, res.qdd)
-    for k in ("fig14", "fig15", "fig16"):
-        F.save(F.two_architectures(curves, k), fig_dir / f"{k}.png")
-    ctx["figs"] = {k: _img(fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")}
+    ctx["figs"] = {
+        k: draw("two_architectures", curves, k, path=fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")
+    }
     for t, files in sweeps.items():
         land = pd.read_parquet(files["landscape"])
         de = pd.read_parquet(files["de"])
         meta = read_metadata(files["de"])["params"]
         first = de[de.objective == de.objective.iloc[0]]
-        F.save(F.landscape(land, first, f"{t}: cycle energy over the architectures"), fig_dir / f"fig17_{t}.png")
+        fig17 = draw(
+            "landscape", land, first, f"{t}: cycle energy over the architectures", path=fig_dir / f"fig17_{t}.png"
+        )
         ctx["headline"].append(_headline(t, de, meta))
         primary = de[de.objective == de.objective.iloc[0]]
         best = primary[primary.start == "domain"].iloc[0].to_dict()
@@ -255,7 +266,7 @@ def build_report(
             {
                 "name": t,
                 "kind": config["trajectories"][t]["kind"],
-                "fig17": _img(fig_dir / f"fig17_{t}.png"),
+                "fig17": fig17,
                 "best": best,
                 "cells": cells,
                 "feasible": float(land.feasible.mean()),
@@ -271,6 +282,7 @@ def build_report(
     ctx["trajectory_specs"] = config["trajectories"]
     ctx["versions"] = {"python": platform.python_version(), **{p: _version(p) for p in PACKAGES}}
     ctx["config_yaml"] = yaml.safe_dump(config, sort_keys=False)
+    writer.wait()  # every figure written before the page embeds it
     html = env.get_template("index.html.j2").render(
         **ctx, fmt=lambda x, n=4: "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
     )

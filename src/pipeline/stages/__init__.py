@@ -92,6 +92,8 @@ def run_job(smk) -> None:
     kwargs = {**inputs, **outputs}
     kwargs.update({w: str(getattr(smk.wildcards, w)) for w in spec.wildcards})
     kwargs.update({p: getattr(smk.params, p) for p in spec.params})
+    if spec.threads:
+        kwargs["threads"] = int(smk.threads)
     session = dict(smk.wildcards).get("session") if smk.rule in SESSION_RULES else None
     console = sys.stderr
     with open(smk.log[0], "w") as log:

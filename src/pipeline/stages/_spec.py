@@ -35,6 +35,7 @@ class Spec:
     wildcards: tuple[str, ...] = ()
     data: tuple[str, ...] = field(default=())  # package data files it reads (for the code hash)
     params: tuple[str, ...] = field(default=())  # rule params (JSON-like values) passed by name
+    threads: bool = False  # the stage takes the job's threads (``threads=``): it runs that many workers
 
     def config_paths(self, config: Mapping, fields: dict) -> tuple[str, ...]:
         """The dotted config paths a job with these ``fields`` reads."""

@@ -26,13 +26,32 @@ SPEC = Spec(
     config=("robot", "trajectories", "sweep", "path"),  # report.build.SECTIONS
     data=("report/templates",),
     params=("refused",),  # {session folder: the one-line reason it was refused before any job ran}
+    threads=True,  # the figures are drawn by that many worker processes
 )
 
 
 def run(
-    config, *, html: str, figures: list[str], truth_cycles: list[str], refused: dict | None = None, **files: list[str]
+    config,
+    *,
+    html: str,
+    figures: list[str],
+    truth_cycles: list[str],
+    refused: dict | None = None,
+    threads: int = 1,
+    **files: list[str],
 ) -> None:
-    """Build the report from the files it is given, grouped by session, run and trajectory (no globs)."""
+    """Build the report from the files it is given, grouped by session, run and trajectory (no
+    globs); ``threads`` worker processes draw the figures."""
+    import pandas  # noqa: F401 (imported before the workers fork: they inherit it)
+
+    from ..report.render import FigureWriter
+
+    with FigureWriter(threads) as writer:  # the workers forked before anything is read
+        _build(config, html, figures, truth_cycles, refused, files, writer)
+
+
+def _build(config, html: str, figures: list[str], truth_cycles: list[str], refused, files: dict, writer) -> None:
+    """:func:`run`'s work, its figures drawn by ``writer``."""
     import pandas as pd
 
     from ..io.parquet import refusal_of
@@ -66,7 +85,7 @@ def run(
             )
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused)
+    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer)
     from ..report import figures as F
 
     for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why

@@ -1,0 +1,76 @@
+"""The report's figures drawn by worker processes, the page filled in once every one is written.
+
+Drawing (matplotlib, Agg) is most of the report job's time, 0.1-0.45 s a figure and four figures a
+session, and every figure is independent of the others. With more than one worker the figures are
+drawn in that many processes, forked before the job has read anything (so that no thread is
+inherited half-way), while the job itself reads the stage files and builds the page; with one,
+in the job's own process. A figure's PNG bytes do not depend on the process that draws it.
+"""
+
+from __future__ import annotations
+
+import base64
+import multiprocessing
+from concurrent.futures import Future, ProcessPoolExecutor
+from pathlib import Path
+
+
+def _draw(name: str, args: tuple, path: str) -> None:
+    """Draw figure ``name`` of :mod:`pipeline.report.figures` with ``args`` and write it to ``path``."""
+    from . import figures as F
+
+    F.save(getattr(F, name)(*args), path)
+
+
+def _started() -> None:
+    """A task that does nothing: the first one forks every worker (the fork start method starts
+    them all at once, at the first task)."""
+
+
+class Image:
+    """A figure of the page: its PNG as a data URI, read when the page is rendered (after
+    :meth:`FigureWriter.wait`)."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+
+    def __html__(self) -> str:
+        return "data:image/png;base64," + base64.b64encode(self.path.read_bytes()).decode()
+
+    __str__ = __html__
+
+
+class FigureWriter:
+    """Draws the report's figures, in ``workers`` processes or (one) in this one."""
+
+    def __init__(self, workers: int = 1):
+        self._pending: list[Future] = []
+        self._pool = None
+        if workers > 1:
+            self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
+            self._pool.submit(_started).result()
+
+    def draw(self, name: str, *args, path: str | Path) -> Image:
+        """Figure ``name`` (a function of :mod:`pipeline.report.figures`) of ``args``, written to ``path``."""
+        if self._pool is None:
+            _draw(name, args, str(path))
+        else:
+            self._pending.append(self._pool.submit(_draw, name, args, str(path)))
+        return Image(path)
+
+    def wait(self) -> None:
+        """Every figure asked for is written (a worker's error raised here)."""
+        pending, self._pending = self._pending, []
+        for future in pending:
+            future.result()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> FigureWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
