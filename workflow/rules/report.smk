@@ -38,7 +38,7 @@ rule report:
         "../envs/r3energy.yaml"
     threads: 2
     resources:
-        mem_mb=1500,
+        mem_mb=1000,
         runtime=5,
     params:
         **stage_params("report"),
