@@ -4,6 +4,9 @@ declares (which are exactly what its rule passes as the ``config`` param, pipeli
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -229,3 +232,16 @@ def test_the_rule_wrapper_is_the_same_for_every_rule():
     text = "".join(p.read_text() for p in (repo / "workflow" / "rules").glob("*.smk"))
     # every rule runs `script:`, none `shell:`: no user-named string reaches a shell
     assert text.count('"../scripts/stage.py"') == len(rules()) and "shell:" not in text
+
+
+@pytest.mark.parametrize("before", [False, True])
+def test_a_job_holds_its_kernels_to_its_threads(before):
+    """run_job sizes numba's parallel loops to the job's threads, whether numba is imported yet or not."""
+    code = (
+        ("import numba; " if before else "")
+        + "from pipeline.stages import use_threads; use_threads(1); import numba; "
+        + "print(numba.get_num_threads())"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip() == "1"

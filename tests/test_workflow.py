@@ -210,3 +210,15 @@ def test_slurm_profile_plans_one_group_job_per_session(small_workflow):
     sessions = counts["synchronise"]
     assert sessions == 1 and counts["segment"] == 6 * sessions
     assert out.count("Group job runs") == sessions  # each session's 18 per-run jobs: one cluster job
+
+
+def _sweep_threads(out: str) -> set[int]:
+    blocks = [b for b in out.split("\n\n") if b.lstrip().startswith("rule sweep:") or "\nrule sweep:" in b]
+    return {int(m.group(1)) if (m := re.search(r"threads: (\d+)", b)) else 1 for b in blocks}
+
+
+def test_the_sweeps_share_the_cores_side_by_side(small_workflow):
+    """Two trajectories on 2 cores: one thread each (both sweeps run at once); on 4 cores, 2 each."""
+    _, two = _planned(snakemake(small_workflow, "-n", "--forcerun", "sweep", cores=2))
+    _, four = _planned(snakemake(small_workflow, "-n", "--forcerun", "sweep", cores=4))
+    assert _sweep_threads(two) == {1} and _sweep_threads(four) == {2}

@@ -88,7 +88,7 @@ rule sweep:
         trajectory="|".join(TRAJECTORIES),
     conda:
         "../envs/r3energy.yaml"
-    threads: 2
+    threads: sweep_threads()
     resources:
         mem_mb=1000,
         runtime=10,

@@ -30,6 +30,16 @@ SIMULATED = sorted(config["rig"]["sessions"])
 TRAJECTORIES = list(config["trajectories"])
 
 
+def sweep_threads():
+    """The sweeps run side by side, each on its share of the cores (1 or 2: their DE's own
+    bookkeeping caps what more threads give), 2 when the total is not known."""
+    try:
+        cores = int(workflow.cores)
+    except (WorkflowError, TypeError, ValueError):
+        return 2
+    return max(1, min(2, cores // max(1, len(TRAJECTORIES))))
+
+
 def stage_params(rule):
     """A rule's params: the hash of its stage's code, and as ``config`` exactly the config values
     its stage reads for the job (pipeline.stages: each stage declares them)."""

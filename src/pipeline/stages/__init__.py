@@ -11,6 +11,7 @@ this package when it parses, and a job starts in a fraction of a second.
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 import sys
 from pathlib import Path
@@ -77,6 +78,17 @@ def _refuse(rule: str, outputs: dict, reason: str) -> None:
         write_refusal(path, rule, reason)
 
 
+def use_threads(threads: int) -> None:
+    """Hold the job's compiled kernels to its ``threads`` (numba's parallel loops take every core
+    of the machine otherwise: two jobs of one thread each would run four threads on two cores,
+    and a cluster job would take the whole node it shares)."""
+    threads = max(1, int(threads))
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    numba = sys.modules.get("numba")
+    if numba is not None:  # imported already: its pool is sized, use part of it
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
 def run_job(smk) -> None:
     """Run the stage of a Snakemake job (``script:`` object ``snakemake``): its named files, its
     wildcards and its ``config`` param in, stderr to the job's log.
@@ -86,6 +98,7 @@ def run_job(smk) -> None:
     (:func:`pipeline.io.parquet.write_refusal`) for its outputs and succeeds, the session's later
     jobs pass the refusal on without running, the sweep pools only the other sessions and the
     report lists the session with its reason. Elsewhere it fails the job, exit status 2."""
+    use_threads(smk.threads)
     module = stage(smk.rule)
     spec = module.SPEC
     inputs, outputs = _files(spec.inputs, smk.input), _files(spec.outputs, smk.output)
