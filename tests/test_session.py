@@ -106,3 +106,16 @@ def test_a_trajectory_the_config_lacks_is_named_in_one_line(tmp_path):
     with pytest.raises(LogFormatError) as info:
         read_session(folder).check_trajectory({"trajectories": {"table_i": {}, "pick_and_place": {}}})
     assert "figure_eight" in str(info.value) and "session.yaml" in str(info.value) and "table_i" in str(info.value)
+
+
+def test_the_declared_trajectory_follows_an_edit_of_the_file(tmp_path):
+    from pipeline.io.session import declared_trajectory
+
+    path = tmp_path / "session.yaml"
+    path.write_text("trajectory: table_i\nalpha: [0, 0]\n")
+    assert declared_trajectory(path) == declared_trajectory(path) == "table_i"
+    path.write_text("trajectory: pick_and_place\nalpha: [0, 0]\n")  # another size: parsed again
+    assert declared_trajectory(path) == "pick_and_place"
+    path.write_text("- not a mapping\n")
+    assert declared_trajectory(path) is None
+    assert declared_trajectory(tmp_path / "missing.yaml") is None

@@ -8,7 +8,9 @@ turn controller units into joint-side SI. The session's name is its folder's nam
 from __future__ import annotations
 
 import copy
+import functools
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -132,7 +134,17 @@ def joint_conversion(axes, channel_quantity: str, axis: int) -> float:
 
 def declared_trajectory(path: str | Path) -> str | None:
     """The ``trajectory`` field of a session.yaml, or None if the file cannot be read as one (the
-    workflow resolves a job's config with it at parse time; the stage refuses a bad file itself)."""
+    workflow resolves a job's config with it at parse time, for every job of the session: the file
+    is parsed once per version, by its size and modification time; the stage refuses a bad file itself)."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return _declared_trajectory(str(path), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=256)
+def _declared_trajectory(path: str, size: int, mtime_ns: int) -> str | None:
     try:
         raw = load_yaml(path)
     except LogFormatError:
