@@ -272,14 +272,16 @@ def sweep(
     settings: Mapping,
     progress: Callable[[str], None] = lambda msg: None,
     others: Mapping[str, ComputedEnergy] | None = None,
+    primary: tuple | None = None,
 ):
     """One trajectory's sweep (``settings``: the config's ``sweep`` section): :func:`primary_sweep`
-    on ``energy``'s objective and :func:`objective_searches` on each objective of ``others`` (de
-    rows with their ``objective``).
+    on ``energy``'s objective (or ``primary``, its result computed before) and
+    :func:`objective_searches` on each objective of ``others`` (de rows with their ``objective``).
 
     Returns (landscape, de, compare, timing): two tables, Table VI's figures and the wall-clock
     times (kept apart: same config, same table bytes)."""
-    land, results, compare, timing = primary_sweep(energy, settings, progress)
+    land, results, compare, timing = primary if primary is not None else primary_sweep(energy, settings, progress)
+    timing = {**timing, "de_seconds": dict(timing["de_seconds"])}
     rows = [(energy.objective, r) for r in results] + objective_searches(others or {}, settings, progress)
     timing["de_seconds"].update({f"{o}: {r.start}": r.seconds for o, r in rows[len(results) :]})
     return land, de_table(rows), compare, timing

@@ -53,6 +53,22 @@ def load(cache_dir: str | Path, trajectory: str, digest: str):
         return None
 
 
+def kept(cache_dir: str | Path, trajectory: str, digest: str, compute, progress) -> tuple[tuple, bool]:
+    """The primary part of ``trajectory``: read back if stored under ``digest``, else ``compute()``d
+    and stored (a store that cannot be written is said in ``progress``; the part stands without
+    it). Returns (the part, whether it was read back)."""
+    part = load(cache_dir, trajectory, digest)
+    if part is not None:
+        progress(f"{trajectory}: landscape, DE from the domain and its cells and Table VI read from {cache_dir}")
+        return part, True
+    part = compute()
+    try:
+        store(cache_dir, trajectory, digest, *part)
+    except OSError as exc:
+        progress(f"{trajectory}: the primary part is not kept ({exc})")
+    return part, False
+
+
 def store(cache_dir: str | Path, trajectory: str, digest: str, land, results, compare, timing) -> None:
     """Keep the primary part of ``trajectory`` under ``digest`` (atomically, over any older one)."""
     path = _path(cache_dir, trajectory)

@@ -127,7 +127,7 @@ def run(
     import numpy as np
 
     from ..analysis import sweep_cache
-    from ..analysis.sweep import ComputedEnergy, de_table, measure, objective_searches, primary_sweep
+    from ..analysis.sweep import ComputedEnergy, measure, primary_sweep, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
     from ..io.session import read_session
@@ -159,23 +159,14 @@ def run(
     def progress(msg):
         print(msg, file=sys.stderr)
 
-    primary_energy = computed(sw["objective"])
-    digest = _primary_key(config, trajectory, programs, primary_energy, train) if cache else None
-    kept = sweep_cache.load(cache, trajectory, digest) if cache else None
-    if kept is None:
-        land, results, compare, times = primary_sweep(primary_energy, sw, progress)
-        if cache:
-            try:
-                sweep_cache.store(cache, trajectory, digest, land, results, compare, times)
-            except OSError as exc:  # the outputs stand without it: the next run computes it again
-                progress(f"{trajectory}: the primary part is not kept ({exc})")
-    else:
-        land, results, compare, times = kept
-        progress(f"{trajectory}: landscape, DE from the domain and its cells and Table VI read from {cache}")
-    rows = [(primary_energy.objective, r) for r in results] + objective_searches(others, sw, progress)
-    table = de_table(rows)
-    times = {**times, "cached": kept is not None}
-    times["de_seconds"] = {**times["de_seconds"], **{f"{o}: {r.start}": r.seconds for o, r in rows[len(results) :]}}
+    energy = computed(sw["objective"])
+    part, cached = None, False
+    if cache:
+        digest = _primary_key(config, trajectory, programs, energy, train)
+        compute = lambda: primary_sweep(energy, sw, progress)  # noqa: E731
+        part, cached = sweep_cache.kept(cache, trajectory, digest, compute, progress)
+    land, table, compare, times = sweep(energy, sw, progress, others, primary=part)
+    times["cached"] = cached
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
     # the energy of every objective's optimum with the interval the losses' uncertainty gives it
     rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2]))
