@@ -66,12 +66,7 @@ def run(out=sys.stdout) -> dict:
         cold = _run(work, env)  # on the kernels `pipeline compile` cached
         noops = [_run(work, env) for _ in range(NOOP_REPEATS)]  # the same work each time: the least is its cost
         noop = min(noops)
-        memory, seconds = {}, {}
-        for bench in sorted((work / "benchmarks").rglob("*.tsv")):
-            header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
-            name = str(bench.relative_to(work / "benchmarks"))
-            memory[name] = float(row[header.index("max_rss")])
-            seconds[name] = float(row[header.index("s")])
+        memory, seconds = _job_benchmarks(work)
         de = {}
         for timing in sorted((work / "data" / "processed" / "sweep").glob("*/timing.json")):
             t = json.loads(timing.read_text())
@@ -81,7 +76,9 @@ def run(out=sys.stdout) -> dict:
                 "landscape_s": t["grid_seconds"],
             }
         _new_session(work, "bench_new")  # after the cold run's benchmark files are read
+        since = time.time()
         added = _run(work, env)
+        rerun = _job_benchmarks(work, since)[1]  # the jobs the new session ran
         floor = job_floor(env)
     worst = max(memory, key=memory.get)
     w = out.write
@@ -111,17 +108,8 @@ def run(out=sys.stdout) -> dict:
         f"{floor * len(seconds):.1f} s, {100 * floor * len(seconds) / sum(seconds.values()):.0f} % of the job time; "
         f"the cold run is {cold / (floor * len(seconds) / 2):.1f}x the floors on 2 cores\n"
     )
-    per_rule: dict[str, list[float]] = {}
-    for name, value in seconds.items():
-        per_rule.setdefault(name.split("/")[0].removesuffix(".tsv"), []).append(value)
-    w(
-        "job time per rule (jobs x mean s): "
-        + ", ".join(
-            f"{rule} {len(v)} x {sum(v) / len(v):.2f}"
-            for rule, v in sorted(per_rule.items(), key=lambda kv: -sum(kv[1]))
-        )
-        + "\n"
-    )
+    w(f"job time per rule (jobs x mean s): {_per_rule(seconds)}\n")
+    w(f"the new session's run, job time per rule: {_per_rule(rerun)}; {sum(rerun.values()):.1f} s in all\n")
     return {
         "first_s": first,
         "compile_s": compiled,
@@ -131,8 +119,33 @@ def run(out=sys.stdout) -> dict:
         "de": de,
         "max_rss_mib": memory,
         "job_s": seconds,
+        "new_session_job_s": rerun,
         "job_floor_s": floor,
     }
+
+
+def _job_benchmarks(work: Path, since: float = 0.0) -> tuple[dict[str, float], dict[str, float]]:
+    """Peak memory [MiB] and wall time [s] of every job whose ``benchmark:`` file was written after
+    ``since`` (a time stamp; 0: every job), by the file's name under benchmarks/."""
+    memory, seconds = {}, {}
+    for bench in sorted((work / "benchmarks").rglob("*.tsv")):
+        if bench.stat().st_mtime < since:
+            continue
+        header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
+        name = str(bench.relative_to(work / "benchmarks"))
+        memory[name] = float(row[header.index("max_rss")])
+        seconds[name] = float(row[header.index("s")])
+    return memory, seconds
+
+
+def _per_rule(seconds: dict[str, float]) -> str:
+    """'rule jobs x mean s, ...', the rules by their summed time."""
+    per_rule: dict[str, list[float]] = {}
+    for name, value in seconds.items():
+        per_rule.setdefault(name.split("/")[0].removesuffix(".tsv"), []).append(value)
+    return ", ".join(
+        f"{rule} {len(v)} x {sum(v) / len(v):.2f}" for rule, v in sorted(per_rule.items(), key=lambda kv: -sum(kv[1]))
+    )
 
 
 def _copy(work: Path) -> Path:
