@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from pipeline.io.config import REPO_ROOT
-from pipeline.source_hash import code_hash, source_closure, stage_entries, stage_hashes
+from pipeline.source_hash import code_hash, source_closure, stage_entries, stage_hash, stage_hashes
 
 
 def _package(root: Path) -> Path:
@@ -89,3 +89,10 @@ def test_every_rule_carries_its_code_hash():
     assert set(rules) == set(stage_entries())
     for name, block in rules.items():  # stage_params: the code hash and the config the stage reads
         assert f'**stage_params("{name}")' in block, name
+
+
+def test_one_stages_hash_is_the_one_every_stage_is_given():
+    every = stage_hashes()
+    assert {rule: stage_hash(rule) for rule in ("sweep", "ingest", "report")} == {
+        rule: every[rule] for rule in ("sweep", "ingest", "report")
+    }

@@ -104,6 +104,13 @@ def code_hash(
     return digest.hexdigest()[:16]
 
 
+def stage_hash(rule: str, root: Path = ROOT) -> str:
+    """The code hash of one rule's stage (what :func:`stage_hashes` gives it), its closure alone parsed."""
+    from .stages import stage
+
+    return code_hash((f"{PACKAGE}.stages.{rule}",), stage(rule).SPEC.data, root)
+
+
 def stage_hashes(root: Path = ROOT, cache: str | Path | None = None) -> dict[str, str]:
     """``{rule: code hash}`` for the workflow's rules (:func:`stage_entries`). ``cache``: a JSON file
     that keeps each module's package imports under the digest of its source, so that the workflow,

@@ -89,7 +89,7 @@ def _primary_key(config, trajectory: str, programs: list[str], energy, train) ->
 
     from .. import __version__
     from ..analysis import sweep_cache
-    from ..source_hash import stage_hashes
+    from ..source_hash import stage_hash
 
     uses_drive = energy.measure.startswith(("drive", "electrical"))
     parts = {
@@ -100,7 +100,7 @@ def _primary_key(config, trajectory: str, programs: list[str], energy, train) ->
         "path": config["path"],
         "measure": energy.measure,
         "drive": {k: np.asarray(v).tolist() for k, v in train.values().items()} if uses_drive else None,
-        "code": stage_hashes()["sweep"],
+        "code": stage_hash("sweep"),
         "versions": [__version__, np.__version__, scipy.__version__, numba.__version__],
     }
     return sweep_cache.key(parts)
