@@ -8,7 +8,8 @@ jobs compile the kernels (the first report after ``pip install`` without ``pipel
 ``orthogonal``) and the updated report; the DE time per trajectory (whole domain, and all its
 cells), every job's peak memory and the job time per rule from the ``benchmark:`` files; and, as
 the baseline measured in the same run, the job floor: the time of a process that imports what
-every job imports (:func:`job_floor`).
+every job imports (:func:`job_floor`), and the cold and new-session runs with every job in its own
+process instead of forked by the job server.
 """
 
 from __future__ import annotations
@@ -54,19 +55,26 @@ def _run(workdir: Path, env: dict, *args: str) -> float:
 
 def run(out=sys.stdout) -> dict:
     """Time the first report (kernels compiled in the jobs), a cold, a no-op and a new-session run in fresh
-    copies, with DE times, job memory and job time per rule; print and return."""
+    copies, with DE times, job memory and job time per rule; print and return. The cold and the
+    new-session runs are timed twice, with the job server (:mod:`pipeline.jobserver`, the default
+    of a local run) and with every job in its own process (``R3ENERGY_JOBSERVER=0``: the baseline,
+    and the jobs' peak memory, which ``benchmark:`` measures only for a job's own process)."""
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-") as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
         first = _run(_copy(Path(tmp) / "first"), env)  # the kernels compile in the jobs
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-compiled")}
+        own_env = {**env, "R3ENERGY_JOBSERVER": "0"}
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "pipeline.cli", "compile"], env=env, check=True, capture_output=True)
         compiled = time.perf_counter() - t0
+        own = _copy(Path(tmp) / "own")
+        cold_own = _run(own, own_env)  # on the kernels `pipeline compile` cached, every job its own process
+        memory, seconds_own = _job_benchmarks(own)
         work = _copy(Path(tmp) / "work")
-        cold = _run(work, env)  # on the kernels `pipeline compile` cached
+        cold = _run(work, env)
         noops = [_run(work, env) for _ in range(NOOP_REPEATS)]  # the same work each time: the least is its cost
         noop = min(noops)
-        memory, seconds = _job_benchmarks(work)
+        seconds = _job_benchmarks(work)[1]
         de = {}
         for timing in sorted((work / "data" / "processed" / "sweep").glob("*/timing.json")):
             t = json.loads(timing.read_text())
@@ -75,51 +83,67 @@ def run(out=sys.stdout) -> dict:
                 "all_starts_s": sum(t["de_seconds"].values()),
                 "landscape_s": t["grid_seconds"],
             }
-        _new_session(work, "bench_new")  # after the cold run's benchmark files are read
-        since = time.time()
-        added = _run(work, env)
-        rerun = _job_benchmarks(work, since)[1]  # the jobs the new session ran
+        added, rerun = {}, {}
+        for name, folder, e in (("own", own, own_env), ("served", work, env)):
+            _new_session(folder, "bench_new")  # after the cold run's benchmark files are read
+            since = time.time()
+            added[name] = _run(folder, e)
+            rerun[name] = _job_benchmarks(folder, since)[1]  # the jobs the new session ran
         floor = job_floor(env)
     worst = max(memory, key=memory.get)
     w = out.write
     w(f"first report, the kernels compiled in the jobs (fresh NUMBA_CACHE_DIR): {first:.1f} s   (target <= 30 s)\n")
     w(f"`pipeline compile` (fresh NUMBA_CACHE_DIR): {compiled:.1f} s\n")
     w(
-        f"cold `snakemake`, after `pipeline compile` (all {len(memory)} jobs, --cores 2): {cold:.1f} s   "
-        f"(target <= 20 s); with the compile {compiled + cold:.1f} s, "
+        f"cold `snakemake`, after `pipeline compile` (all {len(seconds)} jobs, --cores 2): {cold:.1f} s   "
+        f"(target <= 20 s); every job in its own process (R3ENERGY_JOBSERVER=0, same run): {cold_own:.1f} s, "
+        f"the job server {cold / cold_own:.2f}x that; with the compile {compiled + cold:.1f} s, "
         f"{(compiled + cold) / first:.2f}x the first report's\n"
     )
     w(f"no-op rerun: {noop:.2f} s, the least of {', '.join(f'{x:.2f}' for x in noops)}   (target <= 1.5 s)\n")
-    w(f"one new session dropped into data/raw -> updated report: {added:.1f} s   (target <= 10 s)\n")
+    w(
+        f"one new session dropped into data/raw -> updated report: {added['served']:.1f} s   (target <= 10 s); "
+        f"every job in its own process {added['own']:.1f} s, "
+        f"the job server {added['served'] / added['own']:.2f}x that\n"
+    )
     for name, t in de.items():
         w(
             f"DE {name}: {t['domain_s']:.3f} s over the whole domain (target <= 1 s; the paper: 7741.8 s / 14134.1 s), "
             f"{t['all_starts_s']:.2f} s with the cells, landscape {t['landscape_s']:.2f} s\n"
         )
-    w(f"peak memory: largest {memory[worst]:.0f} MiB ({worst})   (target <= 1024 MiB per job)\n")
-    slowest = sorted(seconds, key=seconds.get, reverse=True)[:5]
-    w(
-        f"job time: {sum(seconds.values()):.1f} s summed over the jobs; slowest: "
-        + ", ".join(f"{name} {seconds[name]:.1f} s" for name in slowest)
-        + "\n"
-    )
+    w(f"peak memory (jobs in their own processes): largest {memory[worst]:.0f} MiB ({worst})   (target <= 1024 MiB)\n")
+    for label, secs in (("job server", seconds), ("own processes", seconds_own)):
+        slowest = sorted(secs, key=secs.get, reverse=True)[:5]
+        w(
+            f"job time, {label}: {sum(secs.values()):.1f} s summed over the jobs; slowest: "
+            + ", ".join(f"{name} {secs[name]:.1f} s" for name in slowest)
+            + "\n"
+        )
     w(
         f"job floor (a process importing what every job imports, same run): {floor:.2f} s; x {len(seconds)} jobs = "
-        f"{floor * len(seconds):.1f} s, {100 * floor * len(seconds) / sum(seconds.values()):.0f} % of the job time; "
-        f"the cold run is {cold / (floor * len(seconds) / 2):.1f}x the floors on 2 cores\n"
+        f"{floor * len(seconds):.1f} s, {100 * floor * len(seconds) / sum(seconds_own.values()):.0f} % of the job "
+        f"time in own processes\n"
     )
-    w(f"job time per rule (jobs x mean s): {_per_rule(seconds)}\n")
-    w(f"the new session's run, job time per rule: {_per_rule(rerun)}; {sum(rerun.values()):.1f} s in all\n")
+    w(f"job time per rule (jobs x mean s), job server: {_per_rule(seconds)}\n")
+    w(f"job time per rule (jobs x mean s), own processes: {_per_rule(seconds_own)}\n")
+    for name in ("served", "own"):
+        w(
+            f"the new session's run, {name}, job time per rule: {_per_rule(rerun[name])}; "
+            f"{sum(rerun[name].values()):.1f} s in all\n"
+        )
     return {
         "first_s": first,
         "compile_s": compiled,
         "cold_s": cold,
+        "cold_own_s": cold_own,
         "noop_s": noop,
-        "new_session_s": added,
+        "new_session_s": added["served"],
+        "new_session_own_s": added["own"],
         "de": de,
         "max_rss_mib": memory,
         "job_s": seconds,
-        "new_session_job_s": rerun,
+        "job_own_s": seconds_own,
+        "new_session_job_s": rerun["served"],
         "job_floor_s": floor,
     }
 

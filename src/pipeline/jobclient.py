@@ -1,0 +1,104 @@
+"""The job's side of the job server (:mod:`pipeline.jobserver`): hand the job to a warm child.
+
+``workflow/scripts/stage.py`` runs :func:`pipeline.stages.run_job`, which first offers the job to
+the server that the local run's ``onstart`` hook started (:func:`submit`); this module imports
+nothing but the standard library, so that a job's own process stays light.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import socket
+import struct
+import sys
+import time
+
+#: the environment variable naming the server to jobs (``<pid>:<socket path>``), or ``0``: off
+ENV = "R3ENERGY_JOBSERVER"
+#: how long a job waits for a server that is still warming up before it runs on its own [s]
+WAIT_S = 120.0
+_HEADER = struct.Struct("!Q")
+_INT = struct.Struct("!i")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process took the number
+        return False
+    return True
+
+
+def _recv_exact(conn: socket.socket, n: int) -> bytes | None:
+    buf = b""
+    while len(buf) < n:
+        chunk = conn.recv(n - len(buf))
+        if not chunk:
+            return None
+        buf += chunk
+    return buf
+
+
+def _connect(address: str) -> socket.socket | None:
+    """A connection to the server named by ``address``, or None when there is none to reach."""
+    pid, _, path = address.partition(":")
+    if not pid.isdigit() or not path:
+        return None
+    deadline = time.monotonic() + WAIT_S
+    while True:
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        try:
+            sock.connect(path)
+            return sock
+        except (FileNotFoundError, ConnectionRefusedError):
+            sock.close()
+            if time.monotonic() > deadline or not _alive(int(pid)):
+                return None
+            time.sleep(0.02)
+        except OSError:
+            sock.close()
+            return None
+
+
+def submit(job) -> int | None:
+    """Run ``job`` (a Snakemake script's ``snakemake`` object) in a child of the server named by
+    :data:`ENV`; its exit status, or None when no server took it (run it here, then)."""
+    address = os.environ.get(ENV, "")
+    if address in ("", "0"):
+        return None
+    sock = _connect(address)
+    if sock is None:
+        return None
+    env = {k: v for k, v in os.environ.items() if k != ENV}
+    payload = pickle.dumps({"cwd": os.getcwd(), "env": env, "job": job}, protocol=pickle.HIGHEST_PROTOCOL)
+    with sock:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        try:
+            socket.send_fds(sock, [_HEADER.pack(len(payload))], [1, 2])
+            sock.sendall(payload)
+            reply = _recv_exact(sock, _INT.size)
+        except OSError:
+            return None
+        if reply is None:  # the server went away before it forked: nothing ran
+            return None
+        child = _INT.unpack(reply)[0]
+
+        def forward(signum, _frame):  # stop the child and its workers with the job
+            try:
+                os.killpg(child, signum)
+            except ProcessLookupError:
+                pass
+            raise SystemExit(128 + signum)
+
+        for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+            signal.signal(signum, forward)
+        status = _recv_exact(sock, _INT.size)
+    if status is None:
+        print(f"r3energy: the job's process {child} on the job server ended without a status", file=sys.stderr)
+        return 1
+    return _INT.unpack(status)[0]

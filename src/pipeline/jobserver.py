@@ -1,0 +1,255 @@
+"""A warm process that runs the workflow's jobs by fork: a job starts in milliseconds, not seconds.
+
+Every job of a local ``snakemake`` run is a new Python process that imports pandas, pyarrow,
+scipy, matplotlib and loads its numba kernels from the disk cache before it reads a byte: 0.5 s
+for the lightest job, 1–2 s for one that models or draws, most of the work of the workflow's
+150 small jobs. For a local run the workflow's ``onstart`` hook starts one server
+(:func:`start`); it imports all of that once and loads the kernels the disk cache holds (it never
+compiles: a kernel not cached yet is compiled by the first job that needs it, as without the
+server), and then forks a child per job. The job's own process (``workflow/scripts/stage.py``)
+sends the server its Snakemake job object, working directory, environment and its stdout and
+stderr (:func:`pipeline.jobclient.submit`), waits and exits with the child's status. The child
+runs :func:`pipeline.stages.run_job` exactly as the job's process would have (same files, same log,
+same one-line errors, same bytes).
+
+Bounded and private: the socket sits in a fresh 0700 folder and the server serves only its own
+user (``SO_PEERCRED``); it exits with the snakemake process that started it (checked every
+second) or when told (``onsuccess``/``onerror``); a job whose process is stopped (Ctrl-C, a
+runtime limit) stops its child and the child's workers, and a child whose job process vanished
+stops itself. Whatever goes wrong before a child starts (no server, one still warming for more
+than :data:`pipeline.jobclient.WAIT_S`, one gone) makes the job run in its own process as before.
+Cluster jobs never use it: the hook starts it only for local execution. ``R3ENERGY_JOBSERVER=0``
+switches it off.
+
+Numba's OpenMP threading layer cannot live in a process that forks; the server and its children
+use numba's own ``workqueue`` layer (the same results: every parallel loop of the package writes
+per-architecture slots), unless the user chose a layer, in which case the server loads no
+parallel kernel.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import signal
+import socket
+import struct
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from .jobclient import _HEADER, _INT, ENV, _alive, _recv_exact
+
+
+def _exit_status(exc: SystemExit) -> int:
+    code = exc.code
+    if code is None:
+        return 0
+    if isinstance(code, int):
+        return code
+    print(code, file=sys.stderr)
+    return 1
+
+
+def _run_child(conn: socket.socket) -> int:
+    """In a forked child: read the job, become it (directory, environment, stdout/stderr), run it."""
+    header, fds, _, _ = socket.recv_fds(conn, _HEADER.size, 2)
+    if len(header) != _HEADER.size or len(fds) != 2:
+        return 1
+    body = _recv_exact(conn, _HEADER.unpack(header)[0])
+    if body is None:
+        return 1
+    request = pickle.loads(body)
+    for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
+    os.setpgid(0, 0)  # its own group: the job's process stops it and its workers together
+    os.dup2(fds[0], 1)
+    os.dup2(fds[1], 2)
+    for fd in fds:
+        os.close(fd)
+    os.chdir(request["cwd"])
+    os.environ.clear()
+    os.environ.update(request["env"])
+    conn.sendall(_INT.pack(os.getpid()))
+    done = threading.Event()
+
+    def watch():  # the job's process vanished (killed outright): stop this job
+        if conn.recv(1) == b"" and not done.is_set():
+            os.killpg(0, signal.SIGTERM)
+
+    threading.Thread(target=watch, daemon=True).start()
+    from .stages import run_job
+
+    try:
+        run_job(request["job"])
+        code = 0
+    except SystemExit as exc:
+        code = _exit_status(exc)
+    except BaseException:  # noqa: BLE001 - what the job's own process would print, then fail
+        import traceback
+
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    done.set()
+    conn.sendall(_INT.pack(code))
+    return code
+
+
+def _serve_forked(conn: socket.socket, listener: socket.socket) -> None:
+    listener.close()
+    code = 1
+    try:
+        code = _run_child(conn)
+    finally:
+        os._exit(code)
+
+
+def _peer_uid(conn: socket.socket) -> int:
+    creds = conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i"))
+    return struct.unpack("3i", creds)[1]
+
+
+#: modules the stages import inside their functions (the package's modules are imported whole)
+_LAZY = ("scipy.signal", "scipy.optimize", "scipy.interpolate", "matplotlib.pyplot", "snakemake.script")
+
+
+def preload(config: dict | None = None, out=sys.stderr) -> None:
+    """Import every module a job may run and load the numba kernels the disk cache holds."""
+    import importlib
+    import pkgutil
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import pipeline
+
+    for name in _LAZY:
+        importlib.import_module(name)
+    for mod in pkgutil.walk_packages(pipeline.__path__, "pipeline."):
+        if not mod.name.startswith(("pipeline.bench", "pipeline.cli", "pipeline.jobserver")):
+            importlib.import_module(mod.name)
+    if config is None:
+        return
+    from numba.core import event
+
+    from .bench.compile import GROUPS, compile_group
+
+    class NoCompile(event.Listener):  # a kernel the cache does not hold is left to the jobs
+        def on_start(self, event):
+            raise LookupError("not cached")
+
+        def on_end(self, event):
+            pass
+
+    forkable = os.environ.get("NUMBA_THREADING_LAYER") == "workqueue"
+    for group in GROUPS if forkable else ("rig",):  # the other groups hold parallel kernels
+        try:
+            with event.install_listener("numba:compile", NoCompile()):
+                compile_group(config, group)
+        except LookupError:
+            print(f"r3energy job server: the {group} kernels are not all cached; jobs compile them", file=out)
+        except Exception as exc:  # noqa: BLE001 - warming is an optimisation: never fatal
+            print(f"r3energy job server: kernels of {group} not loaded ({exc})", file=out)
+
+
+def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
+    """Listen at ``path``, warm up, and fork a child per job until ``watch_pid`` ends or SIGTERM."""
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(path)
+    listener.listen(128)
+
+    def stop(_signum, _frame):
+        raise SystemExit(0)
+
+    signal.signal(signal.SIGTERM, stop)
+    try:
+        preload(config)
+        listener.settimeout(1.0)
+        uid = os.getuid()
+        while _alive(watch_pid):
+            while True:  # reap the children that ended
+                try:
+                    if os.waitpid(-1, os.WNOHANG)[0] == 0:
+                        break
+                except ChildProcessError:
+                    break
+            try:
+                conn, _ = listener.accept()
+            except TimeoutError:
+                continue
+            conn.settimeout(None)
+            if _peer_uid(conn) != uid:
+                conn.close()
+                continue
+            if os.fork() == 0:
+                _serve_forked(conn, listener)
+            conn.close()
+    finally:
+        listener.close()
+        Path(path).unlink(missing_ok=True)
+
+
+def start(config: dict, local: bool, log_path: str) -> str | None:
+    """Start a server for this (snakemake) process and name it to its jobs through :data:`ENV`;
+    the address, or None when switched off or not a local run. Returns at once: jobs wait for the
+    server to warm up (or run on their own after :data:`pipeline.jobclient.WAIT_S`). The server
+    writes ``log_path``."""
+    import subprocess
+
+    if not local or os.environ.get(ENV) == "0" or not hasattr(os, "fork"):
+        return None
+    folder = Path(tempfile.mkdtemp(prefix="r3energy-jobs-"))  # 0700, a short path for the socket
+    (folder / "config.json").write_text(json.dumps(config, default=str))
+    env = dict(os.environ)
+    env.setdefault("NUMBA_THREADING_LAYER", "workqueue")
+    env.pop(ENV, None)
+    Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+    log = open(log_path, "w")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pipeline.jobserver", str(folder), str(os.getpid())],
+        stdin=subprocess.DEVNULL,
+        stdout=log,
+        stderr=log,
+        env=env,
+        start_new_session=True,
+    )
+    log.close()
+    address = f"{proc.pid}:{folder / 'socket'}"
+    os.environ[ENV] = address
+    return address
+
+
+def stop(address: str | None = None) -> None:
+    """Stop the server named by ``address`` (default: :data:`ENV`) and remove its folder."""
+    import shutil
+
+    address = address or os.environ.pop(ENV, "")
+    pid, _, path = address.partition(":")
+    if not pid.isdigit() or not path:
+        return
+    try:
+        os.kill(int(pid), signal.SIGTERM)
+        for _ in range(100):
+            if os.waitpid(int(pid), os.WNOHANG)[0]:
+                break
+            time.sleep(0.02)
+    except (ProcessLookupError, ChildProcessError):
+        pass
+    shutil.rmtree(Path(path).parent, ignore_errors=True)
+
+
+def main(argv: list[str]) -> None:
+    """``python -m pipeline.jobserver FOLDER PID``: serve at FOLDER/socket while PID lives."""
+    folder, watch_pid = Path(argv[0]), int(argv[1])
+    config_file = folder / "config.json"
+    config = json.loads(config_file.read_text()) if config_file.exists() else None
+    serve(str(folder / "socket"), watch_pid, config)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,173 @@
+"""The job server (pipeline.jobserver): a job it runs is the job its own process would have run."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import REPO
+
+from pipeline import jobserver
+
+#: a job's own process, as Snakemake's script preamble and workflow/scripts/stage.py make it: load
+#: the pickled job, run it, say whether this process imported pandas (it does when it runs the stage)
+CLIENT = """
+import pickle, sys
+from snakemake.iocontainers import Snakemake
+from pipeline.stages import run_job
+
+with open(sys.argv[1], "rb") as f:
+    job = pickle.load(f)
+try:
+    run_job(job)
+finally:
+    print("pandas" in sys.modules)
+"""
+
+
+def _client(job: Path, env_value: str | None) -> subprocess.Popen:
+    env = {k: v for k, v in os.environ.items() if k != jobserver.ENV}
+    if env_value is not None:
+        env[jobserver.ENV] = env_value
+    return subprocess.Popen(
+        [sys.executable, "-c", CLIENT, str(job)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+def _ingest_job(raw: Path, out: Path, log: Path | None = None, rule: str = "ingest") -> Path:
+    """An ingest job of session orthogonal's run01 writing to ``out``, pickled as Snakemake does."""
+    from snakemake.iocontainers import Namedlist
+    from snakemake.script import Snakemake
+
+    out.mkdir(exist_ok=True)
+    job = Snakemake(
+        Namedlist(fromdict={"log": str(log or raw / "run01.csv"), "session_yaml": str(raw / "session.yaml")}),
+        Namedlist(fromdict={"parsed": str(out / "parsed.parquet")}),
+        Namedlist(fromdict={"config": {"signal": {"max_log_records": 1000000}}}),
+        Namedlist(fromdict={"session": "orthogonal", "run": "run01"}),
+        1,
+        Namedlist(),
+        Namedlist(toclone=[str(out / "job.log")]),
+        {},
+        rule,
+        0,
+        ".",
+    )
+    path = out / f"{rule}.pickle"
+    path.write_bytes(pickle.dumps(job, protocol=4))
+    return path
+
+
+@pytest.fixture
+def server(tmp_path, monkeypatch):
+    """A job server of this test process (warmed without kernels: the test config's are not needed)."""
+    monkeypatch.delenv(jobserver.ENV, raising=False)
+    address = jobserver.start(None, True, str(tmp_path / "server.log"))
+    monkeypatch.delenv(jobserver.ENV)
+    yield address
+    jobserver.stop(address)
+    assert not Path(address.split(":", 1)[1]).parent.exists()
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (Linux /proc)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def test_a_job_the_server_runs_writes_the_same_bytes_as_its_own_process(small_workflow, tmp_path, server):
+    raw = small_workflow / "data" / "raw" / "orthogonal"
+    own = _client(_ingest_job(raw, tmp_path / "own"), None)
+    served = _client(_ingest_job(raw, tmp_path / "served"), server)
+    for proc, imported in ((own, "True"), (served, "False")):
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+        assert out.strip() == imported  # the served job's process never ran the stage itself
+    assert (tmp_path / "own" / "parsed.parquet").read_bytes() == (tmp_path / "served" / "parsed.parquet").read_bytes()
+
+
+def test_a_served_jobs_one_line_error_and_status_reach_its_process(small_workflow, tmp_path, server):
+    raw = small_workflow / "data" / "raw" / "orthogonal"
+    bad = tmp_path / "run01.csv"
+    bad.write_text("")
+    for name, env in (("own", None), ("served", server)):
+        # a session's bad log: one line on the console, the session quarantined, the job succeeds
+        proc = _client(_ingest_job(raw, tmp_path / name, bad), env)
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0
+        assert f"ingest: {bad}: empty file" in err
+        assert "empty file" in (tmp_path / name / "job.log").read_text()
+        # a rule with no stage: the traceback and a failed job, whoever runs it
+        proc = _client(_ingest_job(raw, tmp_path / name, rule="no_such_rule"), env)
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 1 and "KeyError: \"no stage named 'no_such_rule'" in err
+
+
+def test_a_stopped_job_stops_the_child_running_it(small_workflow, tmp_path, server):
+    raw = small_workflow / "data" / "raw" / "orthogonal"
+    fifo = tmp_path / "run01.csv"
+    os.mkfifo(fifo)  # the child blocks reading the log until someone writes it: never
+    server_pid = int(server.split(":")[0])
+    proc = _client(_ingest_job(raw, tmp_path / "out", fifo), server)
+    deadline = time.monotonic() + 60
+    while not _children(server_pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    (child,) = _children(server_pid)
+    proc.send_signal(signal.SIGTERM)
+    proc.communicate(timeout=30)
+    assert proc.returncode == 128 + signal.SIGTERM
+    deadline = time.monotonic() + 10
+    while child in _children(server_pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert child not in _children(server_pid)
+
+
+def test_without_a_server_to_reach_a_job_runs_in_its_own_process(small_workflow, tmp_path):
+    raw = small_workflow / "data" / "raw" / "orthogonal"
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    for n, env in enumerate(("0", f"{gone.pid}:{tmp_path}/no-socket", "nonsense")):
+        proc = _client(_ingest_job(raw, tmp_path / str(n)), env)
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0 and out.strip() == "True", err
+
+
+def test_the_server_ends_with_the_process_that_started_it(tmp_path):
+    watched = subprocess.Popen(["sleep", "30"])
+    server = subprocess.Popen([sys.executable, "-m", "pipeline.jobserver", str(tmp_path), str(watched.pid)])
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "socket").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert (tmp_path / "socket").exists() and server.poll() is None
+    watched.kill()
+    watched.wait()
+    assert server.wait(timeout=30) == 0
+    assert not (tmp_path / "socket").exists()
+
+
+def test_the_server_loads_cached_kernels_and_leaves_the_others(tmp_path, monkeypatch):
+    """Warming never compiles: with an empty kernel cache it says so and goes on."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "empty-cache"))
+    monkeypatch.setenv("NUMBA_THREADING_LAYER", "workqueue")
+    code = (
+        "import sys, time; from pipeline import jobserver; from pipeline.io.config import load_config; "
+        f"t = time.perf_counter(); jobserver.preload(load_config({str(REPO / 'config' / 'config.yaml')!r})); "
+        "print(time.perf_counter() - t)"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "the model kernels are not all cached" in proc.stderr
+    assert not list((tmp_path / "empty-cache").rglob("*.nbc"))  # nothing compiled into it
