@@ -20,12 +20,12 @@ from pipeline import jobserver
 CLIENT = """
 import pickle, sys
 from snakemake.iocontainers import Snakemake
-from pipeline.stages import run_job
+from pipeline.jobclient import run
 
 with open(sys.argv[1], "rb") as f:
     job = pickle.load(f)
 try:
-    run_job(job)
+    run(job)
 finally:
     print("pandas" in sys.modules)
 """

@@ -1,8 +1,9 @@
 """The job's side of the job server (:mod:`pipeline.jobserver`): hand the job to a warm child.
 
-``workflow/scripts/stage.py`` runs :func:`pipeline.stages.run_job`, which first offers the job to
-the server that the local run's ``onstart`` hook started (:func:`submit`); this module imports
-nothing but the standard library, so that a job's own process stays light.
+``workflow/scripts/stage.py`` calls :func:`run`: the job goes to the server that the local run's
+``onstart`` hook started (:func:`submit`), or, with none to take it, runs here
+(:func:`pipeline.stages.run_job`). This module imports nothing but the standard library (and the
+package's light ``__init__``), so that a served job's own process stays light.
 """
 
 from __future__ import annotations
@@ -102,3 +103,15 @@ def submit(job) -> int | None:
         print(f"r3energy: the job's process {child} on the job server ended without a status", file=sys.stderr)
         return 1
     return _INT.unpack(status)[0]
+
+
+def run(job) -> None:
+    """Run a Snakemake job's stage: in a child of the job server if there is one, else here; the
+    job's process ends with the stage's exit status either way."""
+    status = submit(job)
+    if status is None:
+        from .stages import run_job
+
+        run_job(job)
+    elif status:
+        raise SystemExit(status)

@@ -97,17 +97,7 @@ def run_job(smk) -> None:
     (:data:`SESSION_RULES`) it *quarantines the session*: the job writes refusals
     (:func:`pipeline.io.parquet.write_refusal`) for its outputs and succeeds, the session's later
     jobs pass the refusal on without running, the sweep pools only the other sessions and the
-    report lists the session with its reason. Elsewhere it fails the job, exit status 2.
-
-    With a job server running (a local run: :mod:`pipeline.jobserver`), a warm child of the server
-    runs it, and this process exits with the child's status."""
-    from ..jobclient import submit
-
-    status = submit(smk)
-    if status is not None:
-        if status:
-            raise SystemExit(status)
-        return
+    report lists the session with its reason. Elsewhere it fails the job, exit status 2."""
     use_threads(smk.threads)
     module = stage(smk.rule)
     spec = module.SPEC
