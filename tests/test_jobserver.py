@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import REPO
+from conftest import REPO, copy_workdir, snakemake_command
 
 from pipeline import jobserver
 
@@ -171,3 +171,19 @@ def test_the_server_loads_cached_kernels_and_leaves_the_others(tmp_path, monkeyp
     assert proc.returncode == 0, proc.stderr
     assert "the model kernels are not all cached" in proc.stderr
     assert not list((tmp_path / "empty-cache").rglob("*.nbc"))  # nothing compiled into it
+
+
+def test_a_served_job_compiles_what_the_cache_lacks(small_workflow, tmp_path):
+    """On a fresh kernel cache (the first run after an install) the server warms no kernel and the
+    children compile theirs at the job's thread count: the same model table as the fixture's."""
+    work = copy_workdir(small_workflow, tmp_path / "work")
+    target = "data/processed/orthogonal/model.parquet"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "fresh-cache")}
+    env.pop(jobserver.ENV, None)
+    proc = subprocess.run(
+        snakemake_command(work, "--forcerun", "model", target), capture_output=True, text=True, env=env
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "not all cached" in (work / ".snakemake" / "r3energy" / "jobserver.log").read_text()
+    assert list((tmp_path / "fresh-cache").rglob("*.nbc"))  # the child compiled and cached them
+    assert (work / target).read_bytes() == (small_workflow / target).read_bytes()

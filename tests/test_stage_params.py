@@ -237,11 +237,23 @@ def test_the_rule_wrapper_is_the_same_for_every_rule():
 @pytest.mark.parametrize("before", [False, True])
 def test_a_job_holds_its_kernels_to_its_threads(before):
     """run_job sizes numba's parallel loops to the job's threads, whether numba is imported yet or not."""
+    # then a kernel compiled (as by a job server's child on a fresh cache): numba rereads its
+    # environment when it compiles, and refuses a pool size other than the one it launched
+    launched = (
+        "import numba, numpy as np\n"
+        "@numba.njit(parallel=True)\n"
+        "def fill(n):\n"
+        "    out = np.zeros(n)\n"
+        "    for i in numba.prange(n):\n"
+        "        out[i] = i\n"
+        "    return out\n"
+        "fill(4)\n"
+    )
     code = (
-        ("import numba; " if before else "")
-        + "from pipeline.stages import use_threads; use_threads(1); import numba; "
-        + "print(numba.get_num_threads())"
+        (launched if before else "")
+        + "from pipeline.stages import use_threads\nuse_threads(1)\nimport numba\n"
+        + "print(numba.njit(lambda x: x + 1)(1), numba.get_num_threads())\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    assert out.stdout.strip() == "1"
+    assert out.stdout.strip() == "2 1"

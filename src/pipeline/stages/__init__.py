@@ -83,9 +83,11 @@ def use_threads(threads: int) -> None:
     of the machine otherwise: two jobs of one thread each would run four threads on two cores,
     and a cluster job would take the whole node it shares)."""
     threads = max(1, int(threads))
-    os.environ["NUMBA_NUM_THREADS"] = str(threads)
     numba = sys.modules.get("numba")
-    if numba is not None:  # imported already: its pool is sized, use part of it
+    if numba is None:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    else:  # imported already (a job server's child): its pool is sized, use part of it; the
+        # environment stays as numba read it (a compile rereads it, and refuses a new pool size)
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
