@@ -32,6 +32,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import select
 import signal
 import socket
 import struct
@@ -114,27 +115,45 @@ def _peer_uid(conn: socket.socket) -> int:
     return struct.unpack("3i", creds)[1]
 
 
+#: what every job needs before the server forks the first: the stage machinery and the tables
+_FIRST = ("pandas", "pyarrow.parquet", "snakemake.script", "pipeline.stages", "pipeline.io.parquet")
 #: modules the stages import inside their functions (the package's modules are imported whole)
-_LAZY = ("scipy.signal", "scipy.optimize", "scipy.interpolate", "matplotlib.pyplot", "snakemake.script")
+_LAZY = ("scipy.signal", "scipy.optimize", "scipy.interpolate")
 
 
-def preload(config: dict | None = None, out=sys.stderr) -> None:
-    """Import every module a job may run and load the numba kernels the disk cache holds."""
+def warm_steps(config: dict | None = None, out=sys.stderr):
+    """The server's warm-up, one short step per iteration (a module imported, a kernel group
+    loaded), in the order a run's first jobs need them: the first step imports :data:`_FIRST`;
+    the server forks the jobs that arrive between the others. The numba kernels are loaded only
+    from the disk cache (never compiled; with a ``config``, on :func:`compile_group`'s samples)."""
     import importlib
     import pkgutil
 
-    import matplotlib
-
-    matplotlib.use("Agg")
+    for name in _FIRST:
+        importlib.import_module(name)
+    yield
     import pipeline
 
     for name in _LAZY:
         importlib.import_module(name)
+        yield
+    skip = ("pipeline.bench", "pipeline.cli", "pipeline.jobserver", "pipeline.report")
     for mod in pkgutil.walk_packages(pipeline.__path__, "pipeline."):
-        if not mod.name.startswith(("pipeline.bench", "pipeline.cli", "pipeline.jobserver")):
+        if not mod.name.startswith(skip):
             importlib.import_module(mod.name)
-    if config is None:
-        return
+            yield
+    if config is not None:
+        yield from _kernel_steps(config, out)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    for name in ("matplotlib.pyplot", "pipeline.report.build", "pipeline.report.figures", "pipeline.report.render"):
+        importlib.import_module(name)
+        yield
+
+
+def _kernel_steps(config: dict, out):
+    """Load each kernel group of ``pipeline compile`` from the disk cache, a step each."""
     from numba.core import event
 
     from .bench.compile import GROUPS, compile_group
@@ -147,7 +166,8 @@ def preload(config: dict | None = None, out=sys.stderr) -> None:
             pass
 
     forkable = os.environ.get("NUMBA_THREADING_LAYER") == "workqueue"
-    for group in GROUPS if forkable else ("rig",):  # the other groups hold parallel kernels
+    for group in ("rig", "model", "sweep") if forkable else ("rig",):  # the others hold parallel kernels
+        assert group in GROUPS
         try:
             with event.install_listener("numba:compile", NoCompile()):
                 compile_group(config, group)
@@ -155,10 +175,18 @@ def preload(config: dict | None = None, out=sys.stderr) -> None:
             print(f"r3energy job server: the {group} kernels are not all cached; jobs compile them", file=out)
         except Exception as exc:  # noqa: BLE001 - warming is an optimisation: never fatal
             print(f"r3energy job server: kernels of {group} not loaded ({exc})", file=out)
+        yield
+
+
+def preload(config: dict | None = None, out=sys.stderr) -> None:
+    """The whole warm-up at once (:func:`warm_steps`)."""
+    for _ in warm_steps(config, out):
+        pass
 
 
 def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
-    """Listen at ``path``, warm up, and fork a child per job until ``watch_pid`` ends or SIGTERM."""
+    """Listen at ``path`` and fork a child per job until ``watch_pid`` ends or SIGTERM, warming up
+    (:func:`warm_steps`) whenever no job waits."""
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path)
     listener.listen(128)
@@ -168,8 +196,9 @@ def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
 
     signal.signal(signal.SIGTERM, stop)
     try:
-        preload(config)
-        listener.settimeout(1.0)
+        steps = warm_steps(config)
+        next(steps)  # what every job needs, before the first is forked
+        warming = True
         uid = os.getuid()
         while _alive(watch_pid):
             while True:  # reap the children that ended
@@ -178,11 +207,15 @@ def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
                         break
                 except ChildProcessError:
                     break
-            try:
-                conn, _ = listener.accept()
-            except TimeoutError:
+            # a job waiting is forked at once; while none is, the warm-up goes on a step at a time
+            if not select.select([listener], [], [], 0.0 if warming else 1.0)[0]:
+                try:
+                    warming = warming and next(steps, StopIteration) is not StopIteration
+                except Exception as exc:  # noqa: BLE001 - warming is an optimisation: jobs import the rest
+                    print(f"r3energy job server: warm-up stopped ({exc})", file=sys.stderr)
+                    warming = False
                 continue
-            conn.settimeout(None)
+            conn, _ = listener.accept()
             if _peer_uid(conn) != uid:
                 conn.close()
                 continue
