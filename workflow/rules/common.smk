@@ -6,7 +6,6 @@ from pathlib import Path
 from snakemake.logging import logger
 from snakemake.utils import validate
 
-from pipeline import jobserver
 from pipeline.io import layout
 from pipeline.errors import ConfigError
 from pipeline.io.config import check_config, validate_config
