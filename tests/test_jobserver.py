@@ -187,3 +187,32 @@ def test_a_served_job_compiles_what_the_cache_lacks(small_workflow, tmp_path):
     assert "not all cached" in (work / ".snakemake" / "r3energy" / "jobserver.log").read_text()
     assert list((tmp_path / "fresh-cache").rglob("*.nbc"))  # the child compiled and cached them
     assert (work / target).read_bytes() == (small_workflow / target).read_bytes()
+
+
+def test_a_job_gives_up_on_a_server_that_never_answers_and_runs_itself(tmp_path):
+    """A server that takes the connection but never forks (stuck warming up): after WAIT_S the job
+    runs in its own process, and a child forked later would not run it (it waits for the job's word)."""
+    import socket
+
+    path = tmp_path / "socket"
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(str(path))
+    listener.listen(4)  # never accepted
+    code = (
+        "import time; from pipeline import jobclient; jobclient.WAIT_S = 1.0; t = time.monotonic(); "
+        "print(jobclient.submit({'rule': 'ingest'}), round(time.monotonic() - t))"
+    )
+    env = {**os.environ, jobserver.ENV: f"{os.getpid()}:{path}"}
+    try:
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+        assert out.returncode == 0, out.stderr
+        assert out.stdout.split() == ["None", "1"]
+        conn, _ = listener.accept()  # what a child forked now would read: the job, then no word to run it
+        with conn:
+            conn.settimeout(5)
+            data = b""
+            while chunk := conn.recv(65536):
+                data += chunk
+            assert data and not data.endswith(b"g")  # the request, and no word to run it
+    finally:
+        listener.close()

@@ -22,6 +22,8 @@ ENV = "R3ENERGY_JOBSERVER"
 WAIT_S = 120.0
 _HEADER = struct.Struct("!Q")
 _INT = struct.Struct("!i")
+#: the job's word to its child, once it waits for the status: run
+_GO = b"g"
 
 
 def _alive(pid: int) -> bool:
@@ -54,6 +56,7 @@ def _connect(address: str) -> socket.socket | None:
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         try:
             sock.connect(path)
+            sock.settimeout(max(0.1, deadline - time.monotonic()))  # for the child's number, below
             return sock
         except (FileNotFoundError, ConnectionRefusedError):
             sock.close()
@@ -80,9 +83,8 @@ def submit(job) -> int | None:
         sys.stdout.flush()
         sys.stderr.flush()
         try:
-            socket.send_fds(sock, [_HEADER.pack(len(payload))], [1, 2])
-            sock.sendall(payload)
-            reply = _recv_exact(sock, _INT.size)
+            sock.sendall(_HEADER.pack(len(payload)) + payload)
+            reply = _recv_exact(sock, _INT.size)  # a server still warming after WAIT_S: TimeoutError
         except OSError:
             return None
         if reply is None:  # the server went away before it forked: nothing ran
@@ -98,6 +100,12 @@ def submit(job) -> int | None:
 
         for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
             signal.signal(signum, forward)
+        sock.settimeout(None)
+        try:  # the child runs the job only on this word, which brings it this process's stdout and
+            # stderr: a job given up above never runs twice, and holds no stream of its process open
+            socket.send_fds(sock, [_GO], [1, 2])
+        except OSError:
+            return None
         status = _recv_exact(sock, _INT.size)
     if status is None:
         print(f"r3energy: the job's process {child} on the job server ended without a status", file=sys.stderr)

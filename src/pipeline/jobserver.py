@@ -42,7 +42,7 @@ import threading
 import time
 from pathlib import Path
 
-from .jobclient import _HEADER, _INT, ENV, _alive, _recv_exact
+from .jobclient import _GO, _HEADER, _INT, ENV, _alive, _recv_exact
 
 
 def _exit_status(exc: SystemExit) -> int:
@@ -57,13 +57,17 @@ def _exit_status(exc: SystemExit) -> int:
 
 def _run_child(conn: socket.socket) -> int:
     """In a forked child: read the job, become it (directory, environment, stdout/stderr), run it."""
-    header, fds, _, _ = socket.recv_fds(conn, _HEADER.size, 2)
-    if len(header) != _HEADER.size or len(fds) != 2:
-        return 1
-    body = _recv_exact(conn, _HEADER.unpack(header)[0])
+    header = _recv_exact(conn, _HEADER.size)
+    body = _recv_exact(conn, _HEADER.unpack(header)[0]) if header else None
     if body is None:
         return 1
     request = pickle.loads(body)
+    conn.sendall(_INT.pack(os.getpid()))
+    # the job's word to run, with its stdout and stderr; none: it gave up waiting (or vanished) and
+    # runs the job itself
+    word, fds, _, _ = socket.recv_fds(conn, len(_GO), 2)
+    if word != _GO or len(fds) != 2:
+        return 1
     for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
         signal.signal(signum, signal.SIG_DFL)
     os.setpgid(0, 0)  # its own group: the job's process stops it and its workers together
@@ -74,7 +78,6 @@ def _run_child(conn: socket.socket) -> int:
     os.chdir(request["cwd"])
     os.environ.clear()
     os.environ.update(request["env"])
-    conn.sendall(_INT.pack(os.getpid()))
     done = threading.Event()
 
     def watch():  # the job's process vanished (killed outright): stop this job
