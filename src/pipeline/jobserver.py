@@ -159,7 +159,7 @@ def _kernel_steps(config: dict, out):
     """Load each kernel group of ``pipeline compile`` from the disk cache, a step each."""
     from numba.core import event
 
-    from .bench.compile import GROUPS, compile_group
+    from .bench.compile import compile_group
 
     class NoCompile(event.Listener):  # a kernel the cache does not hold is left to the jobs
         def on_start(self, event):
@@ -170,7 +170,6 @@ def _kernel_steps(config: dict, out):
 
     forkable = os.environ.get("NUMBA_THREADING_LAYER") == "workqueue"
     for group in ("rig", "model", "sweep") if forkable else ("rig",):  # the others hold parallel kernels
-        assert group in GROUPS
         try:
             with event.install_listener("numba:compile", NoCompile()):
                 compile_group(config, group)
@@ -222,6 +221,8 @@ def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
             if _peer_uid(conn) != uid:
                 conn.close()
                 continue
+            sys.stdout.flush()  # nothing of the server's own output may reach a job's streams
+            sys.stderr.flush()
             if os.fork() == 0:
                 _serve_forked(conn, listener)
             conn.close()
