@@ -155,7 +155,7 @@ def test_the_server_ends_with_the_process_that_started_it(tmp_path):
     watched.kill()
     watched.wait()
     assert server.wait(timeout=30) == 0
-    assert not (tmp_path / "socket").exists()
+    assert not tmp_path.exists()  # its folder goes with it, though no hook ran
 
 
 def test_the_server_loads_cached_kernels_and_leaves_the_others(tmp_path, monkeypatch):

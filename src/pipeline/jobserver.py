@@ -281,11 +281,17 @@ def stop(address: str | None = None) -> None:
 
 
 def main(argv: list[str]) -> None:
-    """``python -m pipeline.jobserver FOLDER PID``: serve at FOLDER/socket while PID lives."""
+    """``python -m pipeline.jobserver FOLDER PID``: serve at FOLDER/socket while PID lives, then
+    remove FOLDER (the server's own: also when the snakemake process was killed and no hook ran)."""
+    import shutil
+
     folder, watch_pid = Path(argv[0]), int(argv[1])
     config_file = folder / "config.json"
     config = json.loads(config_file.read_text()) if config_file.exists() else None
-    serve(str(folder / "socket"), watch_pid, config)
+    try:
+        serve(str(folder / "socket"), watch_pid, config)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 if __name__ == "__main__":
