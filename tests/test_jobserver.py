@@ -216,3 +216,16 @@ def test_a_job_gives_up_on_a_server_that_never_answers_and_runs_itself(tmp_path)
             assert data and not data.endswith(b"g")  # the request, and no word to run it
     finally:
         listener.close()
+
+
+def test_no_place_for_a_server_leaves_the_jobs_to_their_own_processes(tmp_path, monkeypatch):
+    """The onstart hook never fails a run: where the server cannot be set up (here its log cannot
+    be written) there is none, nothing is left behind, and the jobs run as without one."""
+    monkeypatch.delenv(jobserver.ENV, raising=False)
+    monkeypatch.setattr(jobserver.tempfile, "tempdir", str(tmp_path))
+    (tmp_path / "not-a-folder").write_text("")
+    assert jobserver.start(None, True, str(tmp_path / "not-a-folder" / "server.log")) is None
+    assert jobserver.ENV not in os.environ
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not-a-folder"]
+    assert jobserver.start(None, False, str(tmp_path / "server.log")) is None  # a cluster run: none
+    assert jobserver.ENV not in os.environ

@@ -236,26 +236,33 @@ def start(config: dict, local: bool, log_path: str) -> str | None:
     the address, or None when switched off or not a local run. Returns at once: jobs wait for the
     server to warm up (or run on their own after :data:`pipeline.jobclient.WAIT_S`). The server
     writes ``log_path``."""
+    import shutil
     import subprocess
 
     if not local or os.environ.get(ENV) == "0" or not hasattr(os, "fork"):
         return None
-    folder = Path(tempfile.mkdtemp(prefix="r3energy-jobs-"))  # 0700, a short path for the socket
-    (folder / "config.json").write_text(json.dumps(config, default=str))
     env = dict(os.environ)
     env.setdefault("NUMBA_THREADING_LAYER", "workqueue")
     env.pop(ENV, None)
-    Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-    log = open(log_path, "w")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pipeline.jobserver", str(folder), str(os.getpid())],
-        stdin=subprocess.DEVNULL,
-        stdout=log,
-        stderr=log,
-        env=env,
-        start_new_session=True,
-    )
-    log.close()
+    folder = None
+    try:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+        with open(log_path, "w") as log:
+            folder = Path(tempfile.mkdtemp(prefix="r3energy-jobs-"))  # 0700, a short path for the socket
+            (folder / "config.json").write_text(json.dumps(config, default=str))
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "pipeline.jobserver", str(folder), str(os.getpid())],
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=log,
+                env=env,
+                start_new_session=True,
+            )
+    except OSError as exc:  # no server: every job runs in its own process, as without one
+        if folder is not None:
+            shutil.rmtree(folder, ignore_errors=True)
+        print(f"r3energy: no job server ({exc}); the jobs run in their own processes", file=sys.stderr)
+        return None
     address = f"{proc.pid}:{folder / 'socket'}"
     os.environ[ENV] = address
     return address
