@@ -35,6 +35,7 @@ def _client(job: Path, env_value: str | None) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if k != jobserver.ENV}
     if env_value is not None:
         env[jobserver.ENV] = env_value
+        env[jobserver.PREFIX_ENV] = sys.prefix
     return subprocess.Popen(
         [sys.executable, "-c", CLIENT, str(job)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
@@ -70,6 +71,7 @@ def server(tmp_path, monkeypatch):
     monkeypatch.delenv(jobserver.ENV, raising=False)
     address = jobserver.start(None, True, str(tmp_path / "server.log"))
     monkeypatch.delenv(jobserver.ENV)
+    monkeypatch.delenv(jobserver.PREFIX_ENV)
     yield address
     jobserver.stop(address)
     assert not Path(address.split(":", 1)[1]).parent.exists()
@@ -145,6 +147,14 @@ def test_without_a_server_to_reach_a_job_runs_in_its_own_process(small_workflow,
         assert proc.returncode == 0 and out.strip() == "True", err
 
 
+def test_a_job_of_another_python_environment_runs_itself(small_workflow, tmp_path, server):
+    """A job whose interpreter is not the server's (a conda or container job) never goes to it."""
+    job = _ingest_job(small_workflow / "data" / "raw" / "orthogonal", tmp_path / "other")
+    env = {**os.environ, jobserver.ENV: server, jobserver.PREFIX_ENV: str(tmp_path / "another-env")}
+    proc = subprocess.run([sys.executable, "-c", CLIENT, str(job)], env=env, capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == "True", proc.stderr
+
+
 def test_the_server_ends_with_the_process_that_started_it(tmp_path):
     watched = subprocess.Popen(["sleep", "30"])
     server = subprocess.Popen([sys.executable, "-m", "pipeline.jobserver", str(tmp_path), str(watched.pid)])
@@ -202,7 +212,7 @@ def test_a_job_gives_up_on_a_server_that_never_answers_and_runs_itself(tmp_path)
         "import time; from pipeline import jobclient; jobclient.WAIT_S = 1.0; t = time.monotonic(); "
         "print(jobclient.submit({'rule': 'ingest'}), round(time.monotonic() - t))"
     )
-    env = {**os.environ, jobserver.ENV: f"{os.getpid()}:{path}"}
+    env = {**os.environ, jobserver.ENV: f"{os.getpid()}:{path}", jobserver.PREFIX_ENV: sys.prefix}
     try:
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
         assert out.returncode == 0, out.stderr

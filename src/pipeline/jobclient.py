@@ -18,6 +18,8 @@ import time
 
 #: the environment variable naming the server to jobs (``<pid>:<socket path>``), or ``0``: off
 ENV = "R3ENERGY_JOBSERVER"
+#: the Python environment (``sys.prefix``) of the server: a job of another one runs itself
+PREFIX_ENV = "R3ENERGY_JOBSERVER_PREFIX"
 #: how long a job waits for a server that is still warming up before it runs on its own [s]
 WAIT_S = 120.0
 _HEADER = struct.Struct("!Q")
@@ -72,8 +74,8 @@ def submit(job) -> int | None:
     """Run ``job`` (a Snakemake script's ``snakemake`` object) in a child of the server named by
     :data:`ENV`; its exit status, or None when no server took it (run it here, then)."""
     address = os.environ.get(ENV, "")
-    if address in ("", "0"):
-        return None
+    if address in ("", "0") or os.environ.get(PREFIX_ENV) != sys.prefix:
+        return None  # none, or one of another Python environment (a conda or container job)
     sock = _connect(address)
     if sock is None:
         return None

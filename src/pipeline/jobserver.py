@@ -18,8 +18,9 @@ second) or when told (``onsuccess``/``onerror``); a job whose process is stopped
 runtime limit) stops its child and the child's workers, and a child whose job process vanished
 stops itself. Whatever goes wrong before a child starts (no server, one still warming for more
 than :data:`pipeline.jobclient.WAIT_S`, one gone) makes the job run in its own process as before.
-Cluster jobs never use it: the hook starts it only for local execution. ``R3ENERGY_JOBSERVER=0``
-switches it off.
+Cluster jobs never use it: the hook starts it only for local execution without a software
+deployment (``--sdm conda``/``apptainer`` jobs run their own interpreter), and a job whose Python
+environment is not the server's runs itself. ``R3ENERGY_JOBSERVER=0`` switches it off.
 
 Numba's OpenMP threading layer cannot live in a process that forks; the server and its children
 use numba's own ``workqueue`` layer (the same results: every parallel loop of the package writes
@@ -42,7 +43,7 @@ import threading
 import time
 from pathlib import Path
 
-from .jobclient import _GO, _HEADER, _INT, ENV, _alive, _recv_exact
+from .jobclient import _GO, _HEADER, _INT, ENV, PREFIX_ENV, _alive, _recv_exact
 
 
 def _exit_status(exc: SystemExit) -> int:
@@ -265,6 +266,7 @@ def start(config: dict, local: bool, log_path: str) -> str | None:
         return None
     address = f"{proc.pid}:{folder / 'socket'}"
     os.environ[ENV] = address
+    os.environ[PREFIX_ENV] = sys.prefix
     return address
 
 
@@ -273,6 +275,7 @@ def stop(address: str | None = None) -> None:
     import shutil
 
     address = address or os.environ.pop(ENV, "")
+    os.environ.pop(PREFIX_ENV, None)
     pid, _, path = address.partition(":")
     if not pid.isdigit() or not path:
         return
