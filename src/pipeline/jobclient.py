@@ -96,8 +96,11 @@ def submit(job) -> int | None:
         def forward(signum, _frame):  # stop the child and its workers with the job
             try:
                 os.killpg(child, signum)
-            except ProcessLookupError:
-                pass
+            except ProcessLookupError:  # not yet in its own group (it just took the word)
+                try:
+                    os.kill(child, signum)
+                except ProcessLookupError:
+                    pass
             raise SystemExit(128 + signum)
 
         for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
