@@ -162,6 +162,50 @@ def test_pooling_weights_the_sessions_by_their_intervals():
     assert pooled([]).value.isna().all()
 
 
+def test_random_effects_pooling_recovers_the_spread_between_sessions():
+    """DerSimonian-Laird: sessions whose values scatter beyond their errors give that scatter as
+    ``spread`` and an interval that holds the drive's mean; sessions that agree give no spread."""
+    from pipeline.analysis.identify import random_effects
+
+    rng = np.random.default_rng(3)
+    k, tau, mu = 400, 0.1, 1.0
+    se = rng.uniform(0.02, 0.08, k)
+    values = mu + tau * rng.standard_normal(k) + se * rng.standard_normal(k)
+    mean, error, spread = random_effects(values, se)
+    assert spread == pytest.approx(tau, rel=0.1) and abs(mean - mu) < 2.5 * error
+    assert error > 1.0 / np.sqrt(np.sum(1.0 / se**2))  # wider than the fixed-effect interval
+    same = np.full(5, 2.0)
+    mean, error, spread = random_effects(same, np.full(5, 0.1))
+    assert spread == 0.0 and mean == pytest.approx(2.0) and error == pytest.approx(0.1 / np.sqrt(5))
+    assert np.isnan(random_effects(np.array([1.0]), np.array([0.1]))[2])
+    # over many drives of two sessions each, the pooled 95 % interval holds the mean near 95 % of the time
+    held = 0
+    for _ in range(2000):
+        se2 = rng.uniform(0.02, 0.08, 4)
+        v = mu + tau * rng.standard_normal(4) + se2 * rng.standard_normal(4)
+        m, e, _ = random_effects(v, se2)
+        held += abs(m - mu) <= 1.96 * e
+    assert 0.85 < held / 2000 <= 0.99
+
+
+def test_the_draws_of_pooled_losses_carry_the_spread_between_sessions():
+    """A new session's losses scatter by sqrt(se^2 + spread^2) about the pooled value."""
+    from pipeline.analysis.identify import drive_draws
+
+    table = pd.DataFrame(
+        [
+            {"axis": a, "parameter": name, "value": 1.0, "ci_low": 1.0 - 1.96 * 0.03, "ci_high": 1.0 + 1.96 * 0.03}
+            | {"spread": 0.04, "sessions": 3}
+            for a in (1, 2, 3)
+            for name in ("rotor_inertia", "coulomb", "viscous", "efficiency")
+        ]
+    )
+    draws = drive_draws(table, 4000, np.random.default_rng(1))
+    coulomb = np.array([d["coulomb"] for d in draws])
+    np.testing.assert_allclose(coulomb.std(axis=0), 0.05, rtol=0.05)
+    np.testing.assert_allclose(coulomb.mean(axis=0), 1.0, atol=0.005)
+
+
 def test_energy_summary_is_the_t_interval_of_the_cycles():
     rng = np.random.default_rng(5)
     x = 1.0 + 0.01 * rng.normal(size=12)

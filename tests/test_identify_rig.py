@@ -46,3 +46,35 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
     v = v[(v.model == "drive_measured") & (v.quantity == "energy_abs")]
     assert len(v) == 3 and (v.rel_error.abs() < 0.01).all(), v.to_string()
+    assert (v.experiment_low < v.experiment_total).all() and (v.experiment_total < v.experiment_high).all()
+
+
+def test_the_drive_models_band_spans_the_losses_uncertainty(tmp_path):
+    """validation.parquet's model_low/high: the totals over draws of the losses; draws without any
+    uncertainty collapse it onto the total, a spread between sessions widens it; rigid: no band."""
+    from pipeline.analysis.identify import drive_train_draws
+
+    cfg = load_config()
+    raw, truth_dir = tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal"
+    simulate_session(cfg, "orthogonal", raw, truth_dir)
+    s = session_result(cfg, raw, truth_dir)
+    table = pooled([s["drive"]])
+    train = DriveTrain.from_values(drive_values(table), speed=cfg["drive"]["coulomb_speed"])
+    measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
+    args = (s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+
+    def band(t):
+        d = validate(*args, drive_train_draws(t, 100, np.random.default_rng(0), speed=cfg["drive"]["coulomb_speed"]))
+        assert d[d.model == "rigid"].model_low.isna().all()
+        d = d[(d.model == "drive_measured") & (d.quantity == "energy_abs")]
+        eps = 1e-12 * d.model_total.abs()  # cumulative and plain trapezoid sums differ in the last bits
+        assert ((d.model_low <= d.model_total + eps) & (d.model_total - eps <= d.model_high)).all(), d.to_string()
+        return d
+
+    exact = table.assign(ci_low=table.value, ci_high=table.value, spread=0.0)
+    d = band(exact)
+    np.testing.assert_allclose(d.model_low, d.model_total, rtol=1e-12)
+    np.testing.assert_allclose(d.model_high, d.model_total, rtol=1e-12)
+    own, wide = band(table), band(table.assign(spread=0.2 * table.value.abs()))
+    assert ((own.model_high - own.model_low) > 0).all()
+    assert ((wide.model_high - wide.model_low) > (own.model_high - own.model_low)).all()

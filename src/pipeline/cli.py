@@ -111,6 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bd.add_argument("--config", default=str(DEFAULT_CONFIG))
     bd.add_argument("--case", action="append", default=None, help="only this case (repeatable; default: all)")
+    bd.add_argument(
+        "--seeds", type=int, default=0, help="also run every case on this many more rig seeds and summarise them all"
+    )
 
     bt = bench_sub.add_parser("tables", help="table values under a data folder, or which differ from another's")
     bt.add_argument("data", help="a data folder (e.g. data)")
@@ -148,7 +151,7 @@ def _run(args: argparse.Namespace) -> None:
         elif args.target == "drive":
             from .bench.drive import run
 
-            run(args.config, cases=args.case)
+            run(args.config, cases=args.case, seeds=args.seeds)
         else:
             from .bench.signal import run
 

@@ -402,10 +402,29 @@ def identify(
     return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
 
 
+def random_effects(values: np.ndarray, se: np.ndarray) -> tuple[float, float, float]:
+    """DerSimonian-Laird pooling of per-session estimates ``values`` with standard errors ``se``:
+    the between-session variance tau^2 from Cochran's Q (zero when the sessions agree within their
+    errors), the weights 1 / (se^2 + tau^2). Returns (mean, its standard error, tau); tau is NaN
+    for a single session (no spread can be told from one)."""
+    v = se**2
+    w = 1.0 / v
+    k = values.size
+    tau2 = 0.0
+    if k > 1:
+        fixed = np.sum(w * values) / w.sum()
+        q = float(np.sum(w * (values - fixed) ** 2))
+        tau2 = max(0.0, (q - (k - 1)) / (w.sum() - np.sum(w**2) / w.sum()))
+    w = 1.0 / (v + tau2)
+    return float(np.sum(w * values) / w.sum()), float(1.0 / np.sqrt(w.sum())), float(np.sqrt(tau2)) if k > 1 else np.nan
+
+
 def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
-    """The identified parameters pooled over sessions: per axis and parameter the inverse-variance
-    weighted mean of the sessions that identified it (half-width / 1.96 as the standard error),
-    its 95 % interval and the number of sessions; no session identified it: NaN, 0 sessions."""
+    """The identified parameters pooled over sessions (:func:`random_effects`): per axis and
+    parameter the mean of the sessions that identified it (half-width / 1.96 as each one's standard
+    error), its 95 % interval, the between-session standard deviation ``spread`` (the rig's friction,
+    a drive's temperature: what one session's value cannot tell of another's) and the number of
+    sessions; no session identified it: NaN, 0 sessions."""
     rows = []
     tables = [t for t in tables if len(t)]  # a refused session's table has no rows
     both = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
@@ -414,12 +433,10 @@ def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
             d = both[(both.axis == axis) & (both.parameter == name) & both.identifiable.astype(bool)]
             se = (d.ci_high - d.ci_low).to_numpy(float) / (2 * 1.96)
             ok = np.isfinite(se) & (se > 0)
+            value, half, spread = np.nan, np.nan, np.nan
             if ok.any():
-                w = 1.0 / se[ok] ** 2
-                value = float(np.sum(w * d.value.to_numpy(float)[ok]) / w.sum())
-                half = 1.96 / np.sqrt(w.sum())
-            else:
-                value, half = np.nan, np.nan
+                value, error, spread = random_effects(d.value.to_numpy(float)[ok], se[ok])
+                half = 1.96 * error
             rows.append(
                 {
                     "axis": axis,
@@ -427,6 +444,7 @@ def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
                     "value": value,
                     "ci_low": value - half,
                     "ci_high": value + half,
+                    "spread": spread,
                     "sessions": int(ok.sum()),
                 }
             )
@@ -447,23 +465,39 @@ def drive_values(table: pd.DataFrame, overrides: dict | None = None) -> dict[str
 
 def drive_draws(table: pd.DataFrame, n: int, rng: np.random.Generator) -> list[dict[str, np.ndarray]]:
     """``n`` draws of the parameter values of a drive or pooled table, each parameter normal about
-    its value with the standard error of its 95 % interval (half-width / 1.96): what the losses'
+    its value with the standard deviation sqrt(se^2 + spread^2): se the standard error of its 95 %
+    interval (half-width / 1.96), spread the pooled table's between-session standard deviation (0
+    for one session's table): the value another session of the same drive may have, what the losses'
     uncertainty does to an energy. Parameters without an interval stay at their value."""
     base = drive_values(table)
-    half = {
-        name: np.array(
-            [
-                float((d.ci_high - d.ci_low).iloc[0]) / 2
-                if len(d := table[(table.parameter == name) & (table.axis == a)])
-                else np.nan
-                for a in (1, 2, 3)
-            ]
-        )
-        for name in PARAMETERS
-    }
-    draws = []
-    for _ in range(n):
-        draws.append(
-            {name: base[name] + np.nan_to_num(half[name] / 1.96) * rng.standard_normal(3) for name in PARAMETERS}
-        )
-    return draws
+    sd = {}
+    for name in PARAMETERS:
+        out = np.zeros(3)
+        for a in (1, 2, 3):
+            d = table[(table.parameter == name) & (table.axis == a)]
+            if len(d):
+                se = float((d.ci_high - d.ci_low).iloc[0]) / (2 * 1.96)
+                spread = float(d["spread"].iloc[0]) if "spread" in d else 0.0
+                out[a - 1] = np.sqrt(np.nan_to_num(se) ** 2 + np.nan_to_num(spread) ** 2)
+        sd[name] = out
+    return [{name: base[name] + sd[name] * rng.standard_normal(3) for name in PARAMETERS} for _ in range(n)]
+
+
+def drive_train_draws(
+    table: pd.DataFrame,
+    n: int,
+    rng: np.random.Generator,
+    overrides: dict | None = None,
+    copper=None,
+    speed: float | np.ndarray = COULOMB_SPEED,
+) -> list:
+    """``n`` drive trains (:class:`pipeline.model.drive.DriveTrain`) of :func:`drive_draws`: the
+    drawn four parameters, the table's smoothing and dither, the config's ``overrides`` held."""
+    from ..model.drive import DriveTrain
+
+    values = drive_values(table, overrides)
+    held = {k: np.asarray(v, float) for k, v in (overrides or {}).items()}
+    return [
+        DriveTrain.from_values({**values, **draw, **held}, copper=copper, speed=speed)
+        for draw in drive_draws(table, n, rng)
+    ]

@@ -7,15 +7,28 @@ axis 2), with the cycle totals' relative error and their error as a share of the
 (``error_share_abs``: experiment minus model over the experiment's |E| total). A closed cycle's
 signed energy is what the drive loses, near zero for a rigid model or a lossless drive, so its
 relative error can be any size; the share stays a measure of how well the model explains the axis.
+The experiment's total carries its 95 % t-interval over the cycles, the drive models' their band
+over the losses' uncertainty (:func:`model_band`): a model explains an axis where the two meet.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import cumulative_trapezoid
+from scipy.integrate import cumulative_trapezoid, trapezoid
 
 from ..model.drive import DriveTrain, logged_abs_power, motor_torque
+
+#: the experiment's cycle total (mean over the cycles) and its 95 % t-interval
+EXPERIMENT = ("experiment_total", "experiment_low", "experiment_high")
+
+
+def _t_half_width(values: np.ndarray) -> float:
+    """95 % Student-t half-width of the mean of ``values`` (NaN for fewer than two)."""
+    from scipy.special import stdtrit
+
+    n = values.size
+    return float(stdtrit(n - 1, 0.975) * values.std(ddof=1) / np.sqrt(n)) if n > 1 else np.nan
 
 
 def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -> np.ndarray:
@@ -26,21 +39,39 @@ def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -
     return np.mean(rows, axis=0) if rows else np.full(phase.size, np.nan)
 
 
-def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFrame:
-    """The model table's power and cumulative energies with the drive train between motor and link:
-    tau_i becomes the motor's joint-side torque (:func:`pipeline.model.drive.motor_torque`), and
-    the absolute energy counts the servo's dither at rest (:func:`~pipeline.model.drive.logged_abs_power`)."""
+def drive_power(model: pd.DataFrame, drive: DriveTrain) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The model table's motor torque tau_m (:func:`pipeline.model.drive.motor_torque`), power tau_m
+    theta' and the |P| a logger integrates (:func:`~pipeline.model.drive.logged_abs_power`, the
+    servo's dither at rest counted), each (T, 3)."""
     q = {n: model[[f"{n}_{i}" for i in (1, 2, 3)]].to_numpy(float) for n in ("qd", "qdd", "tau")}
     tau = motor_torque(drive, q["tau"], q["qd"], q["qdd"])
-    P = tau * q["qd"]
+    return tau, tau * q["qd"], logged_abs_power(drive, tau, q["qd"])
+
+
+def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFrame:
+    """The model table's power and cumulative energies with the drive train between motor and link
+    (:func:`drive_power`): tau_i becomes the motor's joint-side torque."""
+    tau, P, abs_power = drive_power(model, drive)
     phase = model.phase.to_numpy(float)
     E = cumulative_trapezoid(P, phase, axis=0, initial=0.0)
-    Ea = cumulative_trapezoid(logged_abs_power(drive, tau, q["qd"]), phase, axis=0, initial=0.0)
+    Ea = cumulative_trapezoid(abs_power, phase, axis=0, initial=0.0)
     out = model.copy()
     for i in range(3):
         out[f"tau_{i + 1}"], out[f"power_{i + 1}"] = tau[:, i], P[:, i]
         out[f"energy_{i + 1}"], out[f"energy_abs_{i + 1}"] = E[:, i], Ea[:, i]
     return out
+
+
+def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.ndarray]:
+    """The 2.5 and 97.5 percentiles over ``draws`` of drive trains (:func:`pipeline.analysis.identify.drive_draws`)
+    of the model's cycle totals: ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes)."""
+    phase = model.phase.to_numpy(float)
+    totals = {"energy": [], "energy_abs": []}
+    for drive in draws:
+        _, P, abs_power = drive_power(model, drive)
+        totals["energy"].append(trapezoid(P, phase, axis=0))
+        totals["energy_abs"].append(trapezoid(abs_power, phase, axis=0))
+    return {k: np.percentile(np.array(v), [2.5, 97.5], axis=0) for k, v in totals.items()}
 
 
 def validate(
@@ -49,23 +80,34 @@ def validate(
     power: pd.DataFrame,
     drive: DriveTrain | None = None,
     measured: pd.DataFrame | None = None,
+    draws: list[DriveTrain] | None = None,
 ) -> pd.DataFrame:
     """The validation table (Sec. 8.2): per axis and model the MSE of theta' and of the signed and
     absolute energy, and the cycle totals. Models: ``rigid`` (Eq. 13 alone, on the planned motion),
     ``drive`` (with the drive-train losses, when ``drive`` is given) and ``drive_measured`` (the
     same on the measured motion, when ``measured`` curves are given: what the dynamics and the
-    losses explain once the servo's tracking error is out; energy rows only)."""
-    models = {"rigid": model}
+    losses explain once the servo's tracking error is out; energy rows only). With ``draws`` of the
+    losses (:func:`pipeline.analysis.identify.drive_draws`) the drive models' totals get their 95 %
+    band (``model_low``, ``model_high``, :func:`model_band`): where another session's losses may
+    put them; NaN otherwise."""
+    models = {"rigid": (model, None)}
     if drive is not None:
-        models["drive"] = model_curves_with_drive(model, drive)
+        models["drive"] = (model_curves_with_drive(model, drive), model)
         if measured is not None:
-            models["drive_measured"] = model_curves_with_drive(measured, drive)
+            models["drive_measured"] = (model_curves_with_drive(measured, drive), measured)
     tables = []
-    for name, m in models.items():
-        t = _validate(m, synced, power).assign(model=name)
+    for name, (m, motion) in models.items():
+        t = _validate(m, synced, power).assign(model=name, model_low=np.nan, model_high=np.nan)
+        if draws and motion is not None:
+            band = model_band(motion, draws)
+            for quantity, (low, high) in band.items():
+                rows = t.quantity == quantity
+                t.loc[rows, "model_low"] = low[t.loc[rows, "axis"].to_numpy() - 1]
+                t.loc[rows, "model_high"] = high[t.loc[rows, "axis"].to_numpy() - 1]
         tables.append(t[t.quantity != "velocity"] if name == "drive_measured" else t)
     return pd.concat(tables, ignore_index=True)[
-        ["axis", "quantity", "model", "mse", "unit", "experiment_total", "model_total", "rel_error", "error_share_abs"]
+        ["axis", "quantity", "model", "mse", "unit", *EXPERIMENT, "model_total", "model_low", "model_high"]
+        + ["rel_error", "error_share_abs"]
     ]
 
 
@@ -84,6 +126,8 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                     "mse": float(np.mean((v.value.to_numpy() - v_model) ** 2)),
                     "unit": "rad^2/s^2",
                     "experiment_total": np.nan,
+                    "experiment_low": np.nan,
+                    "experiment_high": np.nan,
                     "model_total": np.nan,
                     "rel_error": np.nan,
                     "error_share_abs": np.nan,
@@ -94,12 +138,17 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
             ph = model.phase.to_numpy()
             ph = ph[ph <= cycles.phase.max().min()]
             # the experiment's cycle totals, mean over the cycles: signed at the cycle's end, |E| its peak
-            totals = {"energy": float(cycles.energy.last().mean()), "energy_abs": float(cycles.energy_abs.max().mean())}
+            per_cycle = {
+                "energy": cycles.energy.last().to_numpy(float),
+                "energy_abs": cycles.energy_abs.max().to_numpy(float),
+            }
+            totals = {k: float(v.mean()) for k, v in per_cycle.items()}
             flow = totals["energy_abs"]
             for value, col in (("energy", f"energy_{axis}"), ("energy_abs", f"energy_abs_{axis}")):
                 exp = mean_cycle(power, value, ph, axis)
                 mod = model[col].to_numpy()[: ph.size]
                 exp_total = totals[value]
+                half = _t_half_width(per_cycle[value])
                 mod_total = float(model[col].iloc[-1])
                 rows.append(
                     {
@@ -108,6 +157,8 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                         "mse": float(np.mean((exp - mod) ** 2)),
                         "unit": "J^2",
                         "experiment_total": exp_total,
+                        "experiment_low": exp_total - half,
+                        "experiment_high": exp_total + half,
                         "model_total": mod_total,
                         "rel_error": (exp_total - mod_total) / mod_total if mod_total else np.nan,
                         "error_share_abs": (exp_total - mod_total) / flow if flow else np.nan,
@@ -115,5 +166,5 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                 )
     return pd.DataFrame(
         rows,
-        columns=["axis", "quantity", "mse", "unit", "experiment_total", "model_total", "rel_error", "error_share_abs"],
+        columns=["axis", "quantity", "mse", "unit", *EXPERIMENT, "model_total", "rel_error", "error_share_abs"],
     )

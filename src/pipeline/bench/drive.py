@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.curves import model_curves
-from ..analysis.identify import drive_values, identify, measured_curves, pooled
+from ..analysis.identify import drive_train_draws, drive_values, identify, measured_curves, pooled
 from ..analysis.validation import validate
 from ..io.config import load_config
 from ..io.session import read_session
@@ -32,6 +32,9 @@ from ..motion.planned import needs_robot, planned_motion
 from ..rig.plant import COULOMB_SPEED as RIG_COULOMB_SPEED
 from ..rig.simulate import simulate_session
 from ..signals.accuracy import process_session
+
+#: draws of the pooled losses behind the prediction's 95 % band (as the validate stage)
+BAND_DRAWS = 200
 
 #: the rig's drive trains of the bench: its config's, none, and others (factors on the config's)
 CASES = {
@@ -131,11 +134,18 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
                     "inside": inside,
                 }
             )
-        others = [o["drive"] for other, o in sessions.items() if other != name]
-        train = DriveTrain.from_values(drive_values(pooled(others)), speed=cfg["drive"]["coulomb_speed"])
+        speed = cfg["drive"]["coulomb_speed"]
+        others = pooled([o["drive"] for other, o in sessions.items() if other != name])
+        train = DriveTrain.from_values(drive_values(others), speed=speed)
+        draws = drive_train_draws(others, BAND_DRAWS, np.random.default_rng(list(name.encode())), speed=speed)
         measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
-        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
-        v = v[v.model.isin(["drive", "drive_measured"]) & v.quantity.isin(["energy", "energy_abs"])]
+        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured, draws)
+        # the same model with the session's own losses: a fit, what the model's form explains
+        own = DriveTrain.from_values(drive_values(pooled([s["drive"]])), speed=speed)
+        fit = validate(s["model"], s["result"]["synced"], s["result"]["power"], own, measured)
+        fit = fit[fit.model == "drive_measured"].assign(model="own_losses")
+        v = pd.concat([v, fit], ignore_index=True)
+        v = v[v.model.isin(["drive", "drive_measured", "own_losses"]) & v.quantity.isin(["energy", "energy_abs"])]
         for r in v.itertuples():
             checks.append(
                 {
@@ -145,13 +155,24 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
                     "model": r.model,
                     "rel_error": r.rel_error,
                     "error_share_abs": r.error_share_abs,
+                    # the measured total's interval meets the prediction's band
+                    "in_band": bool(r.model_low <= r.experiment_high and r.experiment_low <= r.model_high)
+                    if np.isfinite(r.model_low)
+                    else None,
                 }
             )
     return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks)}
 
 
-def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dict:
-    """Every case of :data:`CASES`: print identified vs true and the prediction errors; return them."""
+def _flags(d: pd.DataFrame) -> str:
+    """Per axis whether the measured total's 95 % interval meets the prediction's band: + yes, - no."""
+    return "".join("" if r.in_band is None else ("+" if r.in_band else "-") for r in d.itertuples())
+
+
+def run(config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds: int = 0) -> dict:
+    """Every case of :data:`CASES`: print identified vs true and the prediction errors; with
+    ``seeds``, the same again on that many more rig seeds and a summary over all of them; return
+    the results per case (lists over the seeds)."""
     config = load_config(config_path)
     w = out.write
     w(
@@ -166,37 +187,75 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None) -> dic
             if cases is not None and name not in cases:
                 continue
             r = run_case(config, case, Path(tmp) / name.replace(" ", "_"))
-            results[name] = r
-            p, v = r["parameters"], r["validation"]
-            ident = p[p.identifiable & np.isfinite(p["true"])]
-            w(
-                f"\n{name}: {len(ident)}/{int(np.isfinite(p['true']).sum())} parameters identifiable, "
-                f"{int(ident.inside.sum())}/{len(ident)} intervals hold the true value\n"
-            )
-            w(
-                f"  {'parameter':14s} {'axis':>4s} {'true':>11s}"
-                + "".join(f"{s:>34s}" for s in p.session.unique())
-                + "\n"
-            )
-            for (param, axis), d in p.groupby(["parameter", "axis"], sort=False):
-                cells = "".join(
-                    f"{'not identifiable':>34s}"
-                    if not r.identifiable
-                    else f"{r.value:11.5g} [{r.ci_low:9.4g},{r.ci_high:9.4g}]{' !' if r.inside is False else '':2s}"
-                    for r in d.itertuples()
-                )
-                w(f"  {param:14s} {axis:4d} {d['true'].iloc[0]:11.5g}{cells}\n")
-            w(
-                "  drive model vs measured, leave one session out (relative error of the cycle total, %, axes 1-3;"
-                " then the error as a share of the axis' |E|; drive: on the plan, drive_measured: on the measured"
-                " motion):\n"
-            )
-            for (session, model, quantity), d in v.groupby(["session", "model", "quantity"]):
-                w(
-                    f"    {session:12s} {model:15s} {quantity:10s} "
-                    + " ".join(f"{100 * x:+9.2f}" for x in d.rel_error)
-                    + "   of |E|: "
-                    + " ".join(f"{100 * x:+6.2f}" for x in d.error_share_abs)
-                    + "\n"
-                )
+            results[name] = [r]
+            _print_case(w, name, r)
+        for k in range(1, seeds + 1):
+            cfg = copy.deepcopy(config)
+            cfg["rig"]["seed"] = int(config["rig"]["seed"]) + k
+            for name in results:
+                results[name].append(run_case(cfg, CASES[name], Path(tmp) / f"{name.replace(' ', '_')}-{k}"))
+    if seeds:
+        _print_summary(w, results, int(config["rig"]["seed"]))
     return results
+
+
+def _print_case(w, name: str, r: dict) -> None:
+    p, v = r["parameters"], r["validation"]
+    ident = p[p.identifiable & np.isfinite(p["true"])]
+    w(
+        f"\n{name}: {len(ident)}/{int(np.isfinite(p['true']).sum())} parameters identifiable, "
+        f"{int(ident.inside.sum())}/{len(ident)} intervals hold the true value\n"
+    )
+    w(f"  {'parameter':14s} {'axis':>4s} {'true':>11s}" + "".join(f"{s:>34s}" for s in p.session.unique()) + "\n")
+    for (param, axis), d in p.groupby(["parameter", "axis"], sort=False):
+        cells = "".join(
+            f"{'not identifiable':>34s}"
+            if not r.identifiable
+            else f"{r.value:11.5g} [{r.ci_low:9.4g},{r.ci_high:9.4g}]{' !' if r.inside is False else '':2s}"
+            for r in d.itertuples()
+        )
+        w(f"  {param:14s} {axis:4d} {d['true'].iloc[0]:11.5g}{cells}\n")
+    w(
+        "  drive model vs measured, leave one session out (relative error of the cycle total, %, axes 1-3;"
+        " then the error as a share of the axis' |E|; then per axis + where the measured total's 95 % interval"
+        " meets the prediction's band; drive: on the plan, drive_measured: on the measured motion; own_losses: the"
+        " session's own identified losses, a fit):\n"
+    )
+    for (session, model, quantity), d in v.groupby(["session", "model", "quantity"]):
+        w(
+            f"    {session:12s} {model:15s} {quantity:10s} "
+            + " ".join(f"{100 * x:+9.2f}" for x in d.rel_error)
+            + "   of |E|: "
+            + " ".join(f"{100 * x:+6.2f}" for x in d.error_share_abs)
+            + f"   {_flags(d)}\n"
+        )
+
+
+def _print_summary(w, results: dict[str, list[dict]], seed: int) -> None:
+    """Over every seed of every case: interval coverage against the range a calibrated 95 %
+    interval gives, and the |E| prediction's errors and band per axis."""
+    from scipy.stats import binom
+
+    n_seeds = len(next(iter(results.values())))
+    w(f"\nover {n_seeds} rig seeds ({seed}..{seed + n_seeds - 1}), the three sessions each:\n")
+    w(
+        f"  {'case':12s} {'intervals hold':>15s} {'calibrated 95 %':>16s}   |E| error, %, axes 1-3 (max |.| over"
+        " sessions and seeds / mean |.|): leave one out (measured motion) | own losses | in the 95 % band\n"
+    )
+    for name, runs in results.items():
+        p = pd.concat([r["parameters"] for r in runs], ignore_index=True)
+        ident = p[p.identifiable & np.isfinite(p["true"])]
+        n, held = len(ident), int(ident.inside.sum())
+        lo, hi = binom.ppf([0.025, 0.975], n, 0.95).astype(int)
+        v = pd.concat([r["validation"] for r in runs], ignore_index=True)
+        v = v[v.quantity == "energy_abs"]
+        cells = []
+        for model in ("drive_measured", "own_losses"):
+            e = v[v.model == model].groupby("axis").rel_error.agg(lambda x: (np.abs(x).max(), np.abs(x).mean()))
+            cells.append(" ".join(f"{100 * a:.2f}/{100 * b:.2f}" for a, b in e))
+        band = v[v.model == "drive_measured"].groupby("axis").in_band.agg(lambda x: f"{int(x.sum())}/{len(x)}")
+        w(
+            f"  {name:12s} {f'{held}/{n}':>15s} {f'{lo}..{hi}':>16s}   {cells[0]} | {cells[1]} | "
+            + " ".join(band)
+            + "\n"
+        )

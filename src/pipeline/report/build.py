@@ -66,6 +66,16 @@ def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
     return rows
 
 
+def _fmt(x, n: int = 4) -> str:
+    """A number to ``n`` significant digits; none or NaN: empty."""
+    return "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
+
+
+def _band(low, high) -> str:
+    """`` [low, high]`` of an interval; none or NaN: empty."""
+    return "" if not (_fmt(low) and _fmt(high)) else f" [{_fmt(low)}, {_fmt(high)}]"
+
+
 def _summary_row(name: str, trajectory: str, alpha, summary: pd.DataFrame, validation: pd.DataFrame, drive) -> dict:
     """One session's line of the summary table: per axis the measured |E| (mean, 95 % interval,
     cycles) and the relative error of the model's |E| without and with the drive train."""
@@ -283,7 +293,5 @@ def build_report(
     ctx["versions"] = {"python": platform.python_version(), **{p: _version(p) for p in PACKAGES}}
     ctx["config_yaml"] = yaml.safe_dump(config, sort_keys=False)
     writer.wait()  # every figure written before the page embeds it
-    html = env.get_template("index.html.j2").render(
-        **ctx, fmt=lambda x, n=4: "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
-    )
+    html = env.get_template("index.html.j2").render(**ctx, fmt=_fmt, band=_band)
     write_text_atomic(out_html, html)

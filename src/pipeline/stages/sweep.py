@@ -63,18 +63,16 @@ DRAWS = 200
 
 def energy_interval(energy, alpha, table, overrides, rng) -> tuple[float, float]:
     """2.5 and 97.5 percentiles of an optimum's energy over :data:`DRAWS` draws of the pooled
-    losses (:func:`pipeline.analysis.identify.drive_draws`; the config's values are held)."""
+    losses (:func:`pipeline.analysis.identify.drive_train_draws`; the config's values are held)."""
     import numpy as np
 
-    from ..analysis.identify import drive_draws
-    from ..model.drive import DriveTrain
+    from ..analysis.identify import drive_train_draws
 
     base = energy.drive
-    values = []
-    for draw in drive_draws(table, DRAWS, rng):
-        draw.update({k: np.asarray(v, float) for k, v in (overrides or {}).items()})
-        train = DriveTrain.from_values(draw, copper=base.copper, speed=base.coulomb_speed)
-        values.append(float(energy.with_drive(train)(*alpha).energy))
+    values = [
+        float(energy.with_drive(train)(*alpha).energy)
+        for train in drive_train_draws(table, DRAWS, rng, overrides, base.copper, base.coulomb_speed)
+    ]
     low, high = np.nanpercentile(values, [2.5, 97.5])
     return float(low), float(high)
 

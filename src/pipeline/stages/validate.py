@@ -20,6 +20,10 @@ SPEC = Spec(
 )
 
 
+#: draws of the losses behind the drive models' 95 % band
+BAND_DRAWS = 200
+
+
 def run(
     config,
     *,
@@ -37,9 +41,10 @@ def run(
     pooled (leave one session out); the session's own only when it is the only one."""
     import sys
 
+    import numpy as np
     import pandas as pd
 
-    from ..analysis.identify import drive_values, measured_curves, pooled
+    from ..analysis.identify import drive_train_draws, drive_values, measured_curves, pooled
     from ..analysis.validation import validate
     from ..io import layout
     from ..io.parquet import write_parquet
@@ -51,8 +56,13 @@ def run(
     tables = {layout.session_of(p): pd.read_parquet(p) for p in drives}
     others = [t for name, t in sorted(tables.items()) if name != session]
     source = "the other sessions" if others else "this session (no other session)"
-    values = drive_values(pooled(others or [tables[session]]), d.get("parameters"))
+    losses = pooled(others or [tables[session]])
+    overrides = d.get("parameters") or {}
+    values = drive_values(losses, overrides)
     train = DriveTrain.from_values(values, speed=d["coulomb_speed"])
+    # the losses' band: draws of the pooled values (the config's held), seeded by the session's name
+    rng = np.random.default_rng(list(session.encode()))
+    draws = drive_train_draws(losses, BAND_DRAWS, rng, overrides, speed=d["coulomb_speed"])
     print(
         f"{session}: drive losses from {source}: { ({k: v.round(6).tolist() for k, v in values.items()}) }",
         file=sys.stderr,
@@ -60,5 +70,5 @@ def run(
     planned, synced_table = pd.read_parquet(model), pd.read_parquet(synced)
     robot = Robot.from_config(read_session(session_yaml).robot_config(config["robot"]))
     measured = measured_curves(synced_table, planned, robot)
-    table = validate(planned, synced_table, pd.read_parquet(power), train, measured)
+    table = validate(planned, synced_table, pd.read_parquet(power), train, measured, draws)
     write_parquet(table, validation, "validate", {"session": session, "drive_from": source}, {})
