@@ -358,7 +358,7 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
 
     def jacobian(u):
         x = kept.qd / np.exp(u[0])
-        return (-p[1] * x / np.cosh(x) ** 2)[:, None]
+        return (-p[1] * x * (1.0 - np.tanh(x) ** 2))[:, None]  # 1 / cosh^2, without its overflow
 
     sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
     v = float(np.exp(sol.x[0]))
