@@ -43,6 +43,7 @@ from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a sec
 
 from ..model import Robot, inverse_dynamics
 from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, SMOOTHING, UNITS, smooth_sign
+from ..signals.energy import mean_half_width
 
 #: the Savitzky-Golay window of theta'' [s] and its polynomial order
 DERIVATIVE_WINDOW_S = 0.1
@@ -323,7 +324,7 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
         why = f"axis {axis} {DITHER}: fewer than {MIN_CYCLES} cycles log theta' and tau of the axis at rest ({n})"
         return {**row, "value": np.nan, "ci_low": np.nan, "ci_high": np.nan, "identifiable": False, "reason": why}
     mean = float(np.mean(speeds))
-    half = float(stdtrit(n - 1, 0.975) * np.std(speeds, ddof=1) / np.sqrt(n))
+    half = mean_half_width(np.asarray(speeds))
     return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
 
 

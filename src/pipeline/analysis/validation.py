@@ -18,17 +18,10 @@ import pandas as pd
 from scipy.integrate import cumulative_trapezoid, trapezoid
 
 from ..model.drive import DriveTrain, logged_abs_power, motor_torque
+from ..signals.energy import mean_half_width
 
 #: the experiment's cycle total (mean over the cycles) and its 95 % t-interval
 EXPERIMENT = ("experiment_total", "experiment_low", "experiment_high")
-
-
-def _t_half_width(values: np.ndarray) -> float:
-    """95 % Student-t half-width of the mean of ``values`` (NaN for fewer than two)."""
-    from scipy.special import stdtrit
-
-    n = values.size
-    return float(stdtrit(n - 1, 0.975) * values.std(ddof=1) / np.sqrt(n)) if n > 1 else np.nan
 
 
 def mean_cycle(curves: pd.DataFrame, value: str, phase: np.ndarray, axis: int) -> np.ndarray:
@@ -63,8 +56,9 @@ def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFr
 
 
 def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.ndarray]:
-    """The 2.5 and 97.5 percentiles over ``draws`` of drive trains (:func:`pipeline.analysis.identify.drive_draws`)
-    of the model's cycle totals: ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes)."""
+    """The 2.5 and 97.5 percentiles over ``draws`` of drive trains
+    (:func:`pipeline.analysis.identify.drive_train_draws`) of the model's cycle totals:
+    ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes)."""
     phase = model.phase.to_numpy(float)
     totals = {"energy": [], "energy_abs": []}
     for drive in draws:
@@ -87,7 +81,7 @@ def validate(
     ``drive`` (with the drive-train losses, when ``drive`` is given) and ``drive_measured`` (the
     same on the measured motion, when ``measured`` curves are given: what the dynamics and the
     losses explain once the servo's tracking error is out; energy rows only). With ``draws`` of the
-    losses (:func:`pipeline.analysis.identify.drive_draws`) the drive models' totals get their 95 %
+    losses (:func:`pipeline.analysis.identify.drive_train_draws`) the drive models' totals get their 95 %
     band (``model_low``, ``model_high``, :func:`model_band`): where another session's losses may
     put them; NaN otherwise."""
     models = {"rigid": (model, None)}
@@ -148,7 +142,7 @@ def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) ->
                 exp = mean_cycle(power, value, ph, axis)
                 mod = model[col].to_numpy()[: ph.size]
                 exp_total = totals[value]
-                half = _t_half_width(per_cycle[value])
+                half = mean_half_width(per_cycle[value])
                 mod_total = float(model[col].iloc[-1])
                 rows.append(
                     {

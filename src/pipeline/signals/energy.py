@@ -89,6 +89,12 @@ def run_energy(
     return energy, power
 
 
+def mean_half_width(values: np.ndarray) -> float:
+    """95 % half-width of the mean of ``values`` (Student t, n - 1 degrees of freedom; NaN below two)."""
+    n = values.size
+    return float(stdtrit(n - 1, 0.975) * values.std(ddof=1) / np.sqrt(n)) if n > 1 else np.nan
+
+
 def energy_summary(energy: pd.DataFrame) -> pd.DataFrame:
     """energy_summary.parquet: per axis and method, over every counted cycle of every run, the
     number of cycles and the mean, standard deviation and 95 % interval of the mean of |E| [J]
@@ -100,7 +106,7 @@ def energy_summary(energy: pd.DataFrame) -> pd.DataFrame:
         n = x.size
         mean = float(x.mean()) if n else np.nan
         std = float(x.std(ddof=1)) if n > 1 else np.nan
-        half = float(stdtrit(n - 1, 0.975) * std / np.sqrt(n)) if n > 1 else np.nan
+        half = mean_half_width(x)
         rows.append(
             {
                 "axis": int(axis),
