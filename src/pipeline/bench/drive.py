@@ -240,15 +240,18 @@ def _print_summary(w, results: dict[str, list[dict]], seed: int) -> None:
     w(f"\nover {n_seeds} rig seeds ({seed}..{seed + n_seeds - 1}), the three sessions each:\n")
     w(
         f"  {'case':12s} {'intervals hold':>15s} {'calibrated 95 %':>16s}   |E| error, %, axes 1-3 (max |.| over"
-        " sessions and seeds / mean |.|): leave one out (measured motion) | own losses | in the 95 % band\n"
+        " sessions and seeds / mean |.|): leave one out (measured motion) | own losses | in the 95 % band"
+        " | signed E, leave one out, max |relative error| %\n"
     )
     for name, runs in results.items():
         p = pd.concat([r["parameters"] for r in runs], ignore_index=True)
         ident = p[p.identifiable & np.isfinite(p["true"])]
         n, held = len(ident), int(ident.inside.sum())
         lo, hi = binom.ppf([0.025, 0.975], n, 0.95).astype(int)
-        v = pd.concat([r["validation"] for r in runs], ignore_index=True)
-        v = v[v.quantity == "energy_abs"]
+        every = pd.concat([r["validation"] for r in runs], ignore_index=True)
+        v = every[every.quantity == "energy_abs"]
+        signed = every[(every.quantity == "energy") & (every.model == "drive_measured")]
+        signed = " ".join(f"{100 * x:.1f}" for x in signed.groupby("axis").rel_error.agg(lambda x: np.abs(x).max()))
         cells = []
         for model in ("drive_measured", "own_losses"):
             e = v[v.model == model].groupby("axis").rel_error.agg(lambda x: (np.abs(x).max(), np.abs(x).mean()))
@@ -257,5 +260,5 @@ def _print_summary(w, results: dict[str, list[dict]], seed: int) -> None:
         w(
             f"  {name:12s} {f'{held}/{n}':>15s} {f'{lo}..{hi}':>16s}   {cells[0]} | {cells[1]} | "
             + " ".join(band)
-            + "\n"
+            + f" | {signed}\n"
         )
