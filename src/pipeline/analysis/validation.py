@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid, trapezoid
 
-from ..model.drive import DriveTrain, logged_abs_power, motor_torque
+from ..model.drive import ALL_PARAMETERS, DriveTrain, logged_abs_power, motor_torque
 from ..signals.energy import mean_half_width
 
 #: the experiment's cycle total (mean over the cycles) and its 95 % t-interval
@@ -58,14 +58,15 @@ def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFr
 def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.ndarray]:
     """The 2.5 and 97.5 percentiles over ``draws`` of drive trains
     (:func:`pipeline.analysis.identify.drive_train_draws`) of the model's cycle totals:
-    ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes)."""
+    ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes). The draws are
+    evaluated at once: their parameters stacked (n, 1, 3) against the signals (T, 3)."""
+    stacked = {
+        name: np.stack([np.broadcast_to(getattr(d, name), (3,)) for d in draws])[:, None, :] for name in ALL_PARAMETERS
+    }
+    _, P, abs_power = drive_power(model, DriveTrain(**stacked))
     phase = model.phase.to_numpy(float)
-    totals = {"energy": [], "energy_abs": []}
-    for drive in draws:
-        _, P, abs_power = drive_power(model, drive)
-        totals["energy"].append(trapezoid(P, phase, axis=0))
-        totals["energy_abs"].append(trapezoid(abs_power, phase, axis=0))
-    return {k: np.percentile(np.array(v), [2.5, 97.5], axis=0) for k, v in totals.items()}
+    totals = {"energy": trapezoid(P, phase, axis=-2), "energy_abs": trapezoid(abs_power, phase, axis=-2)}
+    return {k: np.percentile(v, [2.5, 97.5], axis=0) for k, v in totals.items()}
 
 
 def validate(
