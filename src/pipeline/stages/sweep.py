@@ -47,7 +47,7 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str])
         if all(x is not None for x in r):
             coefficients.append([x / (ax.torque_constant * ax.gear_ratio) ** 2 for x, ax in zip(r, axes, strict=True)])
     copper = np.mean(coefficients, axis=0) if coefficients else None
-    source = f"identified on {len(drives)} session(s), pooled" + (
+    source = f"identified on {len(drives)} session(s), pooled (random effects)" + (
         f"; config drive.parameters for {', '.join(sorted(overrides))}" if overrides else ""
     )
     train = DriveTrain.from_values(drive_values(table, overrides), copper=copper, speed=drive_config["coulomb_speed"])
