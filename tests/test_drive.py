@@ -268,3 +268,18 @@ def test_the_configs_values_replace_the_identified_ones_and_a_missing_smoothing_
     np.testing.assert_allclose(train.coulomb, [0.1, 0.1, 0.02])
     with pytest.raises(ValueError, match="above zero"):
         DriveTrain(coulomb_speed=[0.0, 0.01, 0.01])
+
+
+def test_the_reports_pooled_losses_table_carries_the_spread_and_leaves_out_what_no_session_identified():
+    from pipeline.report.build import pooled_losses
+
+    def table(coulomb, half):
+        row = {"axis": 1, "parameter": "coulomb", "value": coulomb, "identifiable": True}
+        return pd.DataFrame([row | {"ci_low": coulomb - half, "ci_high": coulomb + half}])
+
+    rows = pooled_losses([table(0.10, 0.002), table(0.14, 0.002), table(0.12, 0.002)])
+    assert [(r["axis"], r["parameter"]) for r in rows] == [(1, "coulomb")]  # nothing else was identified
+    r = rows[0]
+    assert r["sessions"] == 3 and r["value"] == pytest.approx(0.12) and r["unit"] == "N m"
+    # three values 0.02 apart with errors of 0.001: the spread is their scatter, about 0.02
+    assert r["spread"] == pytest.approx(0.02, rel=0.05) and r["spread_share"] == pytest.approx(r["spread"] / 0.12)

@@ -66,6 +66,21 @@ def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
     return rows
 
 
+def pooled_losses(drives: list[pd.DataFrame]) -> list[dict]:
+    """The rows of the report's pooled-losses table: every session's drive.parquet pooled
+    (:func:`pipeline.analysis.identify.pooled`, random effects) per axis and parameter, with the
+    spread between sessions as a share of the value; none identified: left out."""
+    from ..analysis.identify import pooled
+    from ..model.drive import UNITS
+
+    table = pooled(drives)
+    table = table[table.sessions > 0]
+    return [
+        {**r, "unit": UNITS[r["parameter"]], "spread_share": r["spread"] / abs(r["value"]) if r["value"] else np.nan}
+        for r in table.to_dict("records")
+    ]
+
+
 def _fmt(x, n: int = 4) -> str:
     """A number to ``n`` significant digits; none or NaN: empty."""
     return "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
@@ -167,6 +182,7 @@ def build_report(
     ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
     ctx.update(summary=[], headline=[], refused=dict(sorted((refused or {}).items())))
     robot = Robot.from_config(config["robot"])
+    drives = []
     for s, files in sessions.items():
         energy = pd.read_parquet(files["energy"])
         power = pd.read_parquet(files["power"])
@@ -174,6 +190,7 @@ def build_report(
         validation = pd.read_parquet(files["validation"])
         summary = pd.read_parquet(files["energy_summary"])
         drive = pd.read_parquet(files["drive"])
+        drives.append(drive)
         synced = pd.read_parquet(files["synced"])
         meta = read_metadata(files["model"])["params"]
         period = float(config["trajectories"][meta["trajectory"]]["cycle"])
@@ -256,6 +273,7 @@ def build_report(
     ctx["figs"] = {
         k: draw("two_architectures", curves, k, path=fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")
     }
+    ctx["pooled_losses"] = pooled_losses(drives)
     for t, files in sweeps.items():
         land = pd.read_parquet(files["landscape"])
         de = pd.read_parquet(files["de"])
