@@ -32,9 +32,7 @@ from ..motion.planned import needs_robot, planned_motion
 from ..rig.plant import COULOMB_SPEED as RIG_COULOMB_SPEED
 from ..rig.simulate import simulate_session
 from ..signals.accuracy import process_session
-
-#: draws of the pooled losses behind the prediction's 95 % band (as the validate stage)
-BAND_DRAWS = 200
+from ..stages.validate import BAND_DRAWS  # the draws behind the prediction's band, as the stage
 
 #: the rig's drive trains of the bench: its config's, none, and others (factors on the config's)
 CASES = {
