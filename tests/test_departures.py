@@ -79,3 +79,29 @@ def test_another_logger_at_100_records_a_second_is_measured_as_well(config, tmp_
     assert e.rel_error_abs.abs().max() <= 0.005
     assert cmp["starts"].start_error_ms.abs().max() <= 10.0
     assert cmp["sync_error_ms"].abs().max() <= 2.0
+
+
+def test_a_cycle_the_log_begins_inside_is_not_counted_when_the_template_sits_off():
+    """A template of another program puts every cycle's start ~480 ms late (the rig's pick-and-place at
+    0.8 of its limits, seed + 2, did); the log begins inside the first cycle's first leg. That cycle
+    must not take its own second leg for its start (it counted, 1.2 s short, before): it is
+    incomplete, and the others keep their own starts."""
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.signals.segment import _place_by_motion
+
+    period, bias = 9000.0, -480.0
+    legs = [(0.0, 800.0), (1220.0, 2520.0), (2940.0, 3760.0), (4180.0, 4980.0), (5400.0, 6690.0), (7110.0, 7900.0)]
+    starts = 10000.0 + period * np.arange(5)  # the robot's starts of motion
+    motions = np.array([(s + a, s + b) for s in starts for a, b in legs])
+    log_start = starts[0] + 450.0  # inside the first leg of the first cycle
+    motions = motions[motions[:, 1] > log_start]
+    motions[0, 0] = np.nan  # the log cuts that leg
+    plan = (59.4, 7182.0)  # the plan's motion in its cycle (shorter: a faster program)
+    cycles = pd.DataFrame({"template_ms": starts - bias - plan[0], "quality": [np.nan] + [0.9] * 4, "k": range(5)})
+    _place_by_motion(cycles, motions, plan, (15.8, 7185.9), period)
+    assert not cycles.complete.iloc[0] and np.isnan(cycles.motion_start_ms.iloc[0])
+    assert cycles.complete.iloc[1:].all()
+    np.testing.assert_allclose(cycles.motion_start_ms.iloc[1:], starts[1:])
+    np.testing.assert_allclose(cycles.motion_end_ms, starts + 7900.0)

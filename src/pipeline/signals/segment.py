@@ -246,22 +246,18 @@ def plan_motion(template: np.ndarray, step_ms: float) -> tuple[float, float]:
     return (0.0 if np.isnan(lo) else max(float(lo), 0.0)), (float(t[-1]) if np.isnan(hi) else float(hi))
 
 
-def _place_by_motion(cycles: pd.DataFrame, motions: np.ndarray, shown: tuple, plan: tuple, period_ms: float):
-    """Edges, clock and motion of every cycle (in place): each cycle takes the run's motion that
-    starts nearest to where the template puts the plan's start of motion (within a tenth of a
-    period), up to the last motion that ends before the next cycle's; edges halfway in the rests.
-    Without motions separated by rests (a path that never rests), the template's boundaries."""
-    n = len(cycles)
-    (move_lo, move_hi), (all_lo, all_hi) = shown, plan  # the plan's motion: of the logged joints, of all
-    plan_rest = period_ms - (all_hi - all_lo)
-    expected = cycles["template_ms"].to_numpy() + move_lo
+def _first_motions(
+    motions: np.ndarray, expected: np.ndarray, plan_length: float, period_ms: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per cycle the index of its first motion and that motion's start (-1 and NaN: none): the
+    motion that starts nearest ``expected`` within a tenth of a period and lasts at least 5 % of
+    the plan's motion (a joint settling after a move is no start); the first cycle of a log that
+    starts inside motion and shows no such start takes the cut motion (begin NaN)."""
+    n = expected.size
     begin = np.full(n, np.nan)
-    end = np.full(n, np.nan)
     first = np.full(n, -1)
-    # a cycle's first motion starts within a tenth of a period of where the template puts it, and
-    # lasts at least 5 % of the plan's motion (a joint settling after a move is no start)
     length = motions[:, 1] - motions[:, 0]
-    usable = np.isfinite(motions[:, 0]) & ~(length < 0.05 * (move_hi - move_lo))
+    usable = np.isfinite(motions[:, 0]) & ~(length < 0.05 * plan_length)
     for i in range(n):
         near = np.where(usable, np.abs(np.nan_to_num(motions[:, 0], nan=np.inf) - expected[i]), np.inf)
         j = int(np.argmin(near)) if motions.size else -1
@@ -271,6 +267,26 @@ def _place_by_motion(cycles: pd.DataFrame, motions: np.ndarray, shown: tuple, pl
             cut = np.flatnonzero(np.isnan(motions[:, 0]))
             if cut.size and i == 0:
                 first[i] = cut[0]
+    return first, begin
+
+
+def _place_by_motion(cycles: pd.DataFrame, motions: np.ndarray, shown: tuple, plan: tuple, period_ms: float):
+    """Edges, clock and motion of every cycle (in place): each cycle takes the run's motion that
+    starts nearest to where the template puts the plan's start of motion (within a tenth of a
+    period), up to the last motion that ends before the next cycle's; edges halfway in the rests.
+    Without motions separated by rests (a path that never rests), the template's boundaries."""
+    n = len(cycles)
+    (move_lo, move_hi), (all_lo, all_hi) = shown, plan  # the plan's motion: of the logged joints, of all
+    plan_rest = period_ms - (all_hi - all_lo)
+    expected = cycles["template_ms"].to_numpy() + move_lo
+    first, begin = _first_motions(motions, expected, move_hi - move_lo, period_ms)
+    # a template of another program than the robot ran puts every start off by one bias (the
+    # cross-correlation centres a longer or shorter motion): matched again with it taken out, so
+    # that a cycle the log cuts cannot take a later motion of its own for its start
+    bias = begin - expected
+    if np.isfinite(bias).sum() >= 2:
+        first, begin = _first_motions(motions, expected + float(np.nanmedian(bias)), move_hi - move_lo, period_ms)
+    end = np.full(n, np.nan)
     for i in range(n):
         if first[i] < 0:
             continue
