@@ -81,21 +81,27 @@ def test_another_logger_at_100_records_a_second_is_measured_as_well(config, tmp_
     assert cmp["sync_error_ms"].abs().max() <= 2.0
 
 
-def test_a_cycle_the_log_begins_inside_is_not_counted_when_the_template_sits_off():
-    """A template of another program puts every cycle's start ~480 ms late (the rig's pick-and-place at
-    0.8 of its limits, seed + 2, did); the log begins inside the first cycle's first leg. That cycle
-    must not take its own second leg for its start (it counted, 1.2 s short, before): it is
-    incomplete, and the others keep their own starts."""
+@pytest.mark.parametrize(
+    "bias, first_leg",
+    [(-480.0, (0.0, 800.0)), (212.0, (0.0, 700.0))],
+    ids=["template late, second leg 1.2 s on", "template early, second leg 0.9 s on"],
+)
+def test_a_cycle_the_log_begins_inside_is_not_counted_when_the_template_sits_off(bias, first_leg):
+    """A template of another program puts every cycle's start off by one bias (the rig's pick-and-place
+    at 0.8 of its limits, seed + 2: 480 ms late; at 1.2, seed + 1: 212 ms early); the log begins
+    inside the first cycle's first leg. That cycle must not take its own second leg for its start
+    (it counted, 1.2 s and 0.98 s short, before): it is incomplete, the others keep their starts."""
     import numpy as np
     import pandas as pd
 
     from pipeline.signals.segment import _place_by_motion
 
-    period, bias = 9000.0, -480.0
-    legs = [(0.0, 800.0), (1220.0, 2520.0), (2940.0, 3760.0), (4180.0, 4980.0), (5400.0, 6690.0), (7110.0, 7900.0)]
+    period = 9000.0
+    legs = [first_leg, (1220.0, 2520.0), (2940.0, 3760.0), (4180.0, 4980.0), (5400.0, 6690.0), (7110.0, 7900.0)]
+    legs[1] = (first_leg[1] + 200.0, 2520.0)  # a 200 ms dwell after the first leg
     starts = 10000.0 + period * np.arange(5)  # the robot's starts of motion
     motions = np.array([(s + a, s + b) for s in starts for a, b in legs])
-    log_start = starts[0] + 450.0  # inside the first leg of the first cycle
+    log_start = starts[0] + 350.0  # inside the first leg of the first cycle
     motions = motions[motions[:, 1] > log_start]
     motions[0, 0] = np.nan  # the log cuts that leg
     plan = (59.4, 7182.0)  # the plan's motion in its cycle (shorter: a faster program)

@@ -246,18 +246,25 @@ def plan_motion(template: np.ndarray, step_ms: float) -> tuple[float, float]:
     return (0.0 if np.isnan(lo) else max(float(lo), 0.0)), (float(t[-1]) if np.isnan(hi) else float(hi))
 
 
+def _rest_before(motions: np.ndarray) -> np.ndarray:
+    """The rest [ms] the log shows before each motion (the first: infinite, the log's start is no
+    motion's end; NaN where a neighbour's edge is cut)."""
+    return np.concatenate([[np.inf], motions[1:, 0] - motions[:-1, 1]]) if len(motions) else np.zeros(0)
+
+
 def _first_motions(
-    motions: np.ndarray, expected: np.ndarray, plan_length: float, period_ms: float
+    motions: np.ndarray, expected: np.ndarray, plan_length: float, period_ms: float, min_rest: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per cycle the index of its first motion and that motion's start (-1 and NaN: none): the
-    motion that starts nearest ``expected`` within a tenth of a period and lasts at least 5 % of
-    the plan's motion (a joint settling after a move is no start); the first cycle of a log that
-    starts inside motion and shows no such start takes the cut motion (begin NaN)."""
+    motion that starts nearest ``expected`` within a tenth of a period, lasts at least 5 % of the
+    plan's motion (a joint settling after a move is no start) and follows a rest of ``min_rest``
+    [ms] at least (a dwell between two legs of a cycle is no rest between cycles); the first cycle
+    of a log that starts inside motion and shows no such start takes the cut motion (begin NaN)."""
     n = expected.size
     begin = np.full(n, np.nan)
     first = np.full(n, -1)
     length = motions[:, 1] - motions[:, 0]
-    usable = np.isfinite(motions[:, 0]) & ~(length < 0.05 * plan_length)
+    usable = np.isfinite(motions[:, 0]) & ~(length < 0.05 * plan_length) & ~(_rest_before(motions) < min_rest)
     for i in range(n):
         near = np.where(usable, np.abs(np.nan_to_num(motions[:, 0], nan=np.inf) - expected[i]), np.inf)
         j = int(np.argmin(near)) if motions.size else -1
@@ -280,12 +287,17 @@ def _place_by_motion(cycles: pd.DataFrame, motions: np.ndarray, shown: tuple, pl
     plan_rest = period_ms - (all_hi - all_lo)
     expected = cycles["template_ms"].to_numpy() + move_lo
     first, begin = _first_motions(motions, expected, move_hi - move_lo, period_ms)
-    # a template of another program than the robot ran puts every start off by one bias (the
-    # cross-correlation centres a longer or shorter motion): matched again with it taken out, so
-    # that a cycle the log cuts cannot take a later motion of its own for its start
+    # matched again, so that a cycle the log begins inside cannot take a later leg of its own for
+    # its start: a template of another program than the robot ran puts every start off by one bias
+    # (the cross-correlation centres a longer or shorter motion), taken out; and a cycle's start
+    # follows a rest like the others' starts do (half their median), not a dwell between legs
     bias = begin - expected
+    rests = _rest_before(motions)[first[np.isfinite(begin)]]
+    rests = rests[np.isfinite(rests)]
     if np.isfinite(bias).sum() >= 2:
-        first, begin = _first_motions(motions, expected + float(np.nanmedian(bias)), move_hi - move_lo, period_ms)
+        shifted = expected + float(np.nanmedian(bias))
+        min_rest = 0.5 * float(np.median(rests)) if rests.size >= 2 else 0.0
+        first, begin = _first_motions(motions, shifted, move_hi - move_lo, period_ms, min_rest)
     end = np.full(n, np.nan)
     for i in range(n):
         if first[i] < 0:
