@@ -111,3 +111,17 @@ def test_a_cycle_the_log_begins_inside_is_not_counted_when_the_template_sits_off
     assert cycles.complete.iloc[1:].all()
     np.testing.assert_allclose(cycles.motion_start_ms.iloc[1:], starts[1:])
     np.testing.assert_allclose(cycles.motion_end_ms, starts + 7900.0)
+
+
+def test_every_departure_combined_on_another_seed_counts_every_cycle(config, tmp_path):
+    """Rig seed + 2, every departure at once, the Cartesian session: the template missed a cycle
+    between two it found (a polling gap in it; two whole cycles were dropped) and a 186 ms gap hid
+    another cycle's start (placed 116 ms late). Every cycle the log holds is counted, no other,
+    and every start stands within 10 ms."""
+    cfg = copy.deepcopy(config)
+    cfg["rig"]["seed"] = int(cfg["rig"]["seed"]) + 2
+    cfg["rig"]["program"].update(DEPARTURES["all combined"])
+    cmp = _measured(cfg, "cartesian", tmp_path)
+    runs = cmp["runs"]
+    assert runs.incomplete_counted.sum() == 0 and runs.complete_dropped.sum() == 0, runs.to_string()
+    assert cmp["starts"].start_error_ms.abs().max() <= 10.0

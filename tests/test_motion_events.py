@@ -78,3 +78,20 @@ def test_a_joint_that_does_not_move_there_has_no_such_event_and_too_few_cycles_k
     assert np.isnan(align_events(t, act, elsewhere, +1)).all()
     two = np.array([starts[0] + 7.0, starts[1] - 5.0])
     np.testing.assert_array_equal(align_events(t, act, two, +1), two)
+
+
+def test_a_start_hidden_by_a_polling_gap_is_extrapolated_into_the_gap():
+    """A jerk-limited start (speed ~ (t - t0)^2) at t0 = 100 ms, sampled every 5 ms, with a polling gap
+    from 60 to 240 ms over it: the square-root law through the samples after the gap puts the start
+    at t0; read as rest, the gap would hold the start back at its far end (240 ms)."""
+    t = np.arange(0.0, 600.0, 5.0)
+    act = np.clip((t - 100.0) / 400.0, 0.0, None) ** 2
+    known = ~((t > 60.0) & (t < 240.0))
+    act = np.where(known, act, 0.0)  # what motion_intervals hands on: a gap's samples as zeros
+    i = int(np.flatnonzero(known & (t >= 240.0))[0])
+    assert zero_speed_time(t, act, i, +1, known) == pytest.approx(100.0, abs=2.0)
+    assert zero_speed_time(t, act, i, +1) >= 235.0
+    # without a gap the bound changes nothing
+    full = np.clip((t - 100.0) / 400.0, 0.0, None) ** 2
+    j = int(np.flatnonzero(full > 0.02)[0])
+    assert zero_speed_time(t, full, j, +1, np.ones(t.size, bool)) == zero_speed_time(t, full, j, +1)

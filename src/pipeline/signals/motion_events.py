@@ -69,11 +69,13 @@ def motion_intervals(t_ms: np.ndarray, act: np.ndarray, min_rest_ms: float) -> n
     for i, (a, b) in enumerate(spans):
         if a > 0:
             out[i, 0] = min(
-                zero_speed_time(t_ms, act[:, c], j, +1) for c, j in _first_above(act, a, min(b - 1, a + reach), +1)
+                zero_speed_time(t_ms, act[:, c], j, +1, known)
+                for c, j in _first_above(act, a, min(b - 1, a + reach), +1)
             )
         if b < moving.size:
             out[i, 1] = max(
-                zero_speed_time(t_ms, act[:, c], j, -1) for c, j in _first_above(act, b - 1, max(a, b - 1 - reach), -1)
+                zero_speed_time(t_ms, act[:, c], j, -1, known)
+                for c, j in _first_above(act, b - 1, max(a, b - 1 - reach), -1)
             )
     return out
 
@@ -89,17 +91,26 @@ def _first_above(act: np.ndarray, i: int, stop: int, direction: int) -> list[tup
     return found or [(int(np.argmax(act[i])), i)]
 
 
-def zero_speed_time(t_ms: np.ndarray, act: np.ndarray, i: int, direction: int) -> float:
+def zero_speed_time(
+    t_ms: np.ndarray, act: np.ndarray, i: int, direction: int, known: np.ndarray | None = None
+) -> float:
     """The time the speed is zero next to the moving sample ``i``, extrapolated from the samples
     after (+1, a start) or before (-1, an end) it between 1 and 15 % of the peak: a square-root
     law (the jerk-limited start of an S-curve or a cosine) or a straight line (a trapezoid's),
     whichever fits better; kept between ``i`` and the instant the speed leaves rest (crosses 0.5 %
-    of the peak, interpolated between the samples on either side)."""
+    of the peak, interpolated between the samples on either side). ``known`` (n,) False in a
+    polling gap: the rest may end anywhere in a gap next to the motion, so the bound goes back to
+    the gap's far side."""
     k = i
     while 0 <= k - direction < act.size and act[k - direction] > REST_LEFT:
         k -= direction
     rest_ms = float(t_ms[k])
-    if 0 <= k - direction < act.size and act[k] > act[k - direction]:
+    gap = k
+    while known is not None and 0 <= gap - direction < act.size and not known[gap - direction]:
+        gap -= direction
+    if gap != k:  # a gap hides where the rest ended: as early as its far side
+        rest_ms = float(t_ms[max(0, min(act.size - 1, gap - direction))])
+    elif 0 <= k - direction < act.size and act[k] > act[k - direction]:
         r = k - direction
         rest_ms = float(t_ms[r] + (REST_LEFT - act[r]) / (act[k] - act[r]) * (t_ms[k] - t_ms[r]))
     lo, hi = sorted((rest_ms, float(t_ms[i])))

@@ -126,6 +126,10 @@ def segment(
             rows.append({"template_ms": s0, "quality": np.nan, "k": kk})
     for s_, q, kk in zip(starts, quality, k):
         rows.append({"template_ms": s_, "quality": q, "k": kk})
+    # a cycle between two found ones that the template missed (a polling gap in it, a move of its
+    # own timing): where the fitted clock puts it, for the data to place or refuse
+    for kk in sorted(set(np.arange(k[0] + 1, k[-1])) - set(k)):
+        rows.append({"template_ms": intercept + slope * kk, "quality": np.nan, "k": kk})
     cycles = pd.DataFrame(rows).sort_values("k").reset_index(drop=True)
     _place_by_motion(cycles, motions, (move_lo, move_hi), (all_lo, all_hi), slope)
     # complete: the log holds the cycle whole, its motion and the rests around it (a resting joint
