@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid, trapezoid
 
-from ..model.drive import ALL_PARAMETERS, DriveTrain, logged_abs_power, motor_torque
+from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DriveTrain, logged_abs_power, motor_torque
 from ..signals.energy import mean_half_width
 
 #: the experiment's cycle total (mean over the cycles) and its 95 % t-interval
@@ -53,6 +53,22 @@ def model_curves_with_drive(model: pd.DataFrame, drive: DriveTrain) -> pd.DataFr
         out[f"tau_{i + 1}"], out[f"power_{i + 1}"] = tau[:, i], P[:, i]
         out[f"energy_{i + 1}"], out[f"energy_abs_{i + 1}"] = E[:, i], Ea[:, i]
     return out
+
+
+#: draws of the losses behind the drive models' 95 % band
+BAND_DRAWS = 200
+
+
+def band_draws(
+    losses: pd.DataFrame, session: str, overrides: dict | None = None, speed: float = COULOMB_SPEED
+) -> list[DriveTrain]:
+    """The :data:`BAND_DRAWS` drive trains behind one session's band: draws of the pooled
+    ``losses`` (:func:`pipeline.analysis.identify.drive_train_draws`, the config's ``overrides``
+    held), seeded by the session's name (same inputs, same bytes)."""
+    from .identify import drive_train_draws
+
+    rng = np.random.default_rng(list(session.encode()))
+    return drive_train_draws(losses, BAND_DRAWS, rng, overrides, speed=speed)
 
 
 def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.ndarray]:

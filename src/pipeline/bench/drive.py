@@ -22,8 +22,8 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.curves import model_curves
-from ..analysis.identify import drive_train_draws, drive_values, identify, measured_curves, pooled
-from ..analysis.validation import validate
+from ..analysis.identify import drive_values, identify, measured_curves, pooled
+from ..analysis.validation import band_draws, validate
 from ..io.config import load_config
 from ..io.session import read_session
 from ..model import Robot
@@ -32,7 +32,6 @@ from ..motion.planned import needs_robot, planned_motion
 from ..rig.plant import COULOMB_SPEED as RIG_COULOMB_SPEED
 from ..rig.simulate import simulate_session
 from ..signals.accuracy import process_session
-from ..stages.validate import BAND_DRAWS  # the draws behind the prediction's band, as the stage
 
 #: the rig's drive trains of the bench: its config's, none, and others (factors on the config's)
 CASES = {
@@ -135,7 +134,7 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
         speed = cfg["drive"]["coulomb_speed"]
         others = pooled([o["drive"] for other, o in sessions.items() if other != name])
         train = DriveTrain.from_values(drive_values(others), speed=speed)
-        draws = drive_train_draws(others, BAND_DRAWS, np.random.default_rng(list(name.encode())), speed=speed)
+        draws = band_draws(others, name, speed=speed)  # as the validate stage draws them
         measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
         v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured, draws)
         # the same model with the session's own losses: a fit, what the model's form explains

@@ -20,10 +20,6 @@ SPEC = Spec(
 )
 
 
-#: draws of the losses behind the drive models' 95 % band
-BAND_DRAWS = 200
-
-
 def run(
     config,
     *,
@@ -41,11 +37,10 @@ def run(
     pooled (leave one session out); the session's own only when it is the only one."""
     import sys
 
-    import numpy as np
     import pandas as pd
 
-    from ..analysis.identify import drive_train_draws, drive_values, measured_curves, pooled
-    from ..analysis.validation import validate
+    from ..analysis.identify import drive_values, measured_curves, pooled
+    from ..analysis.validation import band_draws, validate
     from ..io import layout
     from ..io.parquet import write_parquet
     from ..io.session import read_session
@@ -61,8 +56,7 @@ def run(
     values = drive_values(losses, overrides)
     train = DriveTrain.from_values(values, speed=d["coulomb_speed"])
     # the losses' band: draws of the pooled values (the config's held), seeded by the session's name
-    rng = np.random.default_rng(list(session.encode()))
-    draws = drive_train_draws(losses, BAND_DRAWS, rng, overrides, speed=d["coulomb_speed"])
+    draws = band_draws(losses, session, overrides, d["coulomb_speed"])
     print(
         f"{session}: drive losses from {source}: { ({k: v.round(6).tolist() for k, v in values.items()}) }",
         file=sys.stderr,
