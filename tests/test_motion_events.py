@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.signals.motion_events import align_events, zero_speed_time
+from pipeline.signals.motion_events import align_events, onset_time
 
 PERIOD_MS = 9000.0
 
@@ -31,7 +31,7 @@ def _dense_start(shape, start):
     """The start the definition gives on the motion sampled every millisecond."""
     t = start + np.arange(-300.0, 600.0)
     act = shape(t - start)
-    return zero_speed_time(t, act, int(np.flatnonzero(act > 0.02)[0]), +1)
+    return onset_time(t, act, int(np.flatnonzero(act > 0.02)[0]), +1)
 
 
 def _rise_s(u):
@@ -45,10 +45,18 @@ def _rise_linear(u):
     return np.clip(np.maximum(u, 0.0) / 400.0, 0.0, 1.0)
 
 
+def _rise_rounded(u):
+    """A joint held by friction or rounded by its servo: a 40 ms parabolic foot, then a straight rise
+    (for such a foot the zeros of a square-root law and of a straight one lie ~15 ms apart)."""
+    u = np.maximum(u, 0.0)
+    return np.clip(np.where(u < 40.0, u**2 / 32000.0, 0.05 + (u - 40.0) / 400.0), 0.0, 1.0)
+
+
 #: one move of 2.5 s: rises from rest, cruises, falls back to rest the same way
 SHAPES = {
     "s-curve": lambda u: np.minimum(_rise_s(u), _rise_s(2500.0 - u)),
     "trapezoid": lambda u: np.minimum(_rise_linear(u), _rise_linear(2500.0 - u)),
+    "rounded foot": lambda u: np.minimum(_rise_rounded(u), _rise_rounded(2500.0 - u)),
 }
 
 
@@ -64,9 +72,7 @@ def test_aligned_starts_stand_where_the_dense_motion_starts(name, gap):
     truth = np.array([_dense_start(shape, s) for s in starts])
     assert np.abs(placed - truth).max() <= 3.0, placed - truth  # the issue asks 10 ms
     # one cycle's own samples alone place its start far less well (the log's 16-42 ms steps)
-    alone = np.array(
-        [zero_speed_time(t, act, int(np.flatnonzero((t > s - 100.0) & (act > 0.02))[0]), +1) for s in starts]
-    )
+    alone = np.array([onset_time(t, act, int(np.flatnonzero((t > s - 100.0) & (act > 0.02))[0]), +1) for s in starts])
     assert np.abs(alone - truth).max() > 2.0 * np.abs(placed - truth).max()
 
 
@@ -82,16 +88,32 @@ def test_a_joint_that_does_not_move_there_has_no_such_event_and_too_few_cycles_k
 
 def test_a_start_hidden_by_a_polling_gap_is_extrapolated_into_the_gap():
     """A jerk-limited start (speed ~ (t - t0)^2) at t0 = 100 ms, sampled every 5 ms, with a polling gap
-    from 60 to 240 ms over it: the square-root law through the samples after the gap puts the start
-    at t0; read as rest, the gap would hold the start back at its far end (240 ms)."""
+    from 60 to 240 ms over it: the square-root law through the samples after the gap puts the
+    crossing of 2 % of the peak where it is, t0 + 400 ms * sqrt(0.02); read as rest, the gap would
+    hold the start back at its far end (240 ms)."""
     t = np.arange(0.0, 600.0, 5.0)
     act = np.clip((t - 100.0) / 400.0, 0.0, None) ** 2
     known = ~((t > 60.0) & (t < 240.0))
     act = np.where(known, act, 0.0)  # what motion_intervals hands on: a gap's samples as zeros
     i = int(np.flatnonzero(known & (t >= 240.0))[0])
-    assert zero_speed_time(t, act, i, +1, known) == pytest.approx(100.0, abs=2.0)
-    assert zero_speed_time(t, act, i, +1) >= 235.0
+    assert onset_time(t, act, i, +1, known) == pytest.approx(100.0 + 400.0 * np.sqrt(0.02), abs=2.0)
+    assert onset_time(t, act, i, +1) >= 235.0
     # without a gap the bound changes nothing
     full = np.clip((t - 100.0) / 400.0, 0.0, None) ** 2
     j = int(np.flatnonzero(full > 0.02)[0])
-    assert zero_speed_time(t, full, j, +1, np.ones(t.size, bool)) == zero_speed_time(t, full, j, +1)
+    assert onset_time(t, full, j, +1, np.ones(t.size, bool)) == onset_time(t, full, j, +1)
+
+
+def test_a_rounded_foot_is_placed_alike_on_sparse_and_dense_samples():
+    """A start with a rounded foot (:func:`_rise_rounded`) over ten logs: the pooled 16-42 ms samples
+    and the dense motion give the same crossing (an extrapolated zero would take the square-root
+    law on some logs' samples and the straight one on others': up to 8 ms apart)."""
+    shape = SHAPES["rounded foot"]
+    worst = 0.0
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        starts = 1000.0 + PERIOD_MS * np.arange(6) + rng.normal(0.0, 4.0, 6)
+        t, act = _log(rng, shape, starts)
+        placed = align_events(t, act, starts + rng.uniform(-25.0, 25.0, starts.size), +1)
+        worst = max(worst, np.abs(placed - [_dense_start(shape, s) for s in starts]).max())
+    assert worst <= 3.0

@@ -21,7 +21,7 @@ from ..model import Robot
 from ..motion.blends import moves
 from ..motion.planned import planned_motion
 from ..motion.scurve import Limits
-from ..signals.motion_events import zero_speed_time
+from ..signals.motion_events import onset_time
 
 #: ``rig.program`` when the config says nothing: the robot runs the plan
 PLAN = {
@@ -134,7 +134,7 @@ def cycle_edges(motion: np.ndarray, period: float) -> np.ndarray:
 def joint_starts(t: np.ndarray, qd: np.ndarray, windows: np.ndarray) -> np.ndarray:
     """Each joint's physical start of motion in each cycle (cycles, 3) [rig s], NaN for a joint
     that does not move: its true velocity at the servo rate, its start placed as the signal stages
-    place one (:func:`pipeline.signals.motion_events.zero_speed_time`). A joint held by friction
+    place one (:func:`pipeline.signals.motion_events.onset_time`). A joint held by friction
     starts later than its reference (tens of ms for the shoulder and the elbow on Table I);
     ``windows`` (cycles, 2) bound the search."""
     speed = np.abs(qd)
@@ -149,5 +149,5 @@ def joint_starts(t: np.ndarray, qd: np.ndarray, windows: np.ndarray) -> np.ndarr
             moving = np.flatnonzero(rel > 0.02)
             if moving.size == 0:
                 continue
-            out[c, j] = zero_speed_time(1000.0 * t[inside], rel, int(moving[0]), +1) / 1000.0
+            out[c, j] = onset_time(1000.0 * t[inside], rel, int(moving[0]), +1) / 1000.0
     return out

@@ -1,12 +1,12 @@
 """Where a run moves and rests: motions, their starts and ends, and a repeated event placed by
 equivalent-time alignment over the cycles.
 
-A joint rests while its speed is under :data:`REST_FRACTION` of its peak. A motion's start (end) is
-the zero-speed time extrapolated from the samples just after (before) it. One cycle's samples are
+A joint rests while its speed is under :data:`REST_FRACTION` of its peak, and a motion starts (ends)
+the instant its speed crosses that threshold (:func:`onset_time`). One cycle's samples are
 ~30 ms apart, too few near a start to see its shape; but every cycle repeats the same start at
 another sampling phase, so the samples of all cycles around one event, each cycle shifted by its
 own offset, trace the event's shape densely (equivalent-time sampling). :func:`align_events` finds
-those offsets (each cycle against the others, least squares) and the zero-speed time of the pooled
+those offsets (each cycle against the others, least squares) and the crossing on the pooled
 shape, so that each occurrence's time rests on all its samples, a polling gap at one of them
 included.
 """
@@ -17,8 +17,6 @@ import numpy as np
 
 #: a joint rests while its speed is below this fraction of its peak speed in the run
 REST_FRACTION = 0.02
-#: a joint has left rest once its speed exceeds this fraction of its peak (a start is never before)
-REST_LEFT = 0.005
 #: the least rest [s] between two motions for a boundary to lie in it
 MIN_REST = 0.1
 #: the samples around an event that place it [ms]: (before, after) a start; mirrored for an end
@@ -49,7 +47,7 @@ def motion_intervals(t_ms: np.ndarray, act: np.ndarray, min_rest_ms: float) -> n
     """(start, end) [ms] of each motion (some joint faster than :data:`REST_FRACTION` of its peak),
     the rests between them at least ``min_rest_ms`` long; a start (end) that the log cuts is NaN.
     ``act``: :func:`activity` (n, k). Each start (end) is the earliest (latest) over the joints
-    that move there of the joint's own zero-speed time (:func:`zero_speed_time`)."""
+    that move there of the joint's own crossing of the threshold (:func:`onset_time`)."""
     if act.ndim == 1:
         act = act[:, None]
     known = np.isfinite(act).all(axis=1)
@@ -69,12 +67,11 @@ def motion_intervals(t_ms: np.ndarray, act: np.ndarray, min_rest_ms: float) -> n
     for i, (a, b) in enumerate(spans):
         if a > 0:
             out[i, 0] = min(
-                zero_speed_time(t_ms, act[:, c], j, +1, known)
-                for c, j in _first_above(act, a, min(b - 1, a + reach), +1)
+                onset_time(t_ms, act[:, c], j, +1, known) for c, j in _first_above(act, a, min(b - 1, a + reach), +1)
             )
         if b < moving.size:
             out[i, 1] = max(
-                zero_speed_time(t_ms, act[:, c], j, -1, known)
+                onset_time(t_ms, act[:, c], j, -1, known)
                 for c, j in _first_above(act, b - 1, max(a, b - 1 - reach), -1)
             )
     return out
@@ -91,29 +88,38 @@ def _first_above(act: np.ndarray, i: int, stop: int, direction: int) -> list[tup
     return found or [(int(np.argmax(act[i])), i)]
 
 
-def zero_speed_time(
-    t_ms: np.ndarray, act: np.ndarray, i: int, direction: int, known: np.ndarray | None = None
-) -> float:
-    """The time the speed is zero next to the moving sample ``i``, extrapolated from the samples
-    after (+1, a start) or before (-1, an end) it between 1 and 15 % of the peak: a square-root
-    law (the jerk-limited start of an S-curve or a cosine) or a straight line (a trapezoid's),
-    whichever fits better; kept between ``i`` and the instant the speed leaves rest (crosses 0.5 %
-    of the peak, interpolated between the samples on either side). ``known`` (n,) False in a
-    polling gap: the rest may end anywhere in a gap next to the motion, so the bound goes back to
-    the gap's far side."""
-    k = i
-    while 0 <= k - direction < act.size and act[k - direction] > REST_LEFT:
-        k -= direction
-    rest_ms = float(t_ms[k])
-    gap = k
-    while known is not None and 0 <= gap - direction < act.size and not known[gap - direction]:
+def onset_time(t_ms: np.ndarray, act: np.ndarray, i: int, direction: int, known: np.ndarray | None = None) -> float:
+    """The instant the speed crosses :data:`REST_FRACTION` of its peak next to the moving sample
+    ``i`` (+1: leaving rest, a start; -1: coming to rest, an end; ``i`` the first (last) sample of
+    the motion above the threshold). Seen in the samples: a straight line through those between
+    half and four times the threshold about the crossing (two or more), else through the two
+    samples either side of it. One definition for every blend and foot: an extrapolated zero of
+    speed depends on the law assumed for the foot (square-root or straight), and for a rounded
+    foot (a joint held by friction, a servo's rounding) the two laws' zeros lie 16 ms apart.
+    ``known`` (n,) False in a polling gap: a crossing a gap hides is extrapolated from the samples
+    after (before) it, between 1 and 15 % of the peak, by a square-root law (a jerk-limited
+    S-curve's or a cosine's foot) or a straight one (a trapezoid's), whichever fits better, and
+    kept inside the gap."""
+    prev = i - direction
+    seen = 0 <= prev < act.size and (known is None or known[prev])
+    if seen:
+        lo_i, hi_i = i, i  # the samples near the threshold, contiguous about the crossing
+        while 0 <= lo_i - direction < act.size and REST_FRACTION / 2 <= act[lo_i - direction] <= REST_FRACTION:
+            lo_i -= direction
+        while 0 <= hi_i + direction < act.size and REST_FRACTION <= act[hi_i + direction] <= 4 * REST_FRACTION:
+            hi_i += direction
+        idx = np.arange(min(lo_i, hi_i), max(lo_i, hi_i) + 1)
+        if idx.size < 2:
+            idx = np.sort(np.array([prev, i]))
+        slope, icpt = np.polyfit(t_ms[idx], act[idx], 1)
+        bound = sorted((float(t_ms[prev]), float(t_ms[i])))
+        if slope == 0 or np.sign(slope) != direction:
+            slope, icpt = np.polyfit(t_ms[[prev, i]], act[[prev, i]], 1)
+        return float(np.clip((REST_FRACTION - icpt) / slope, *bound)) if slope else float(t_ms[i])
+    gap = prev  # a gap (or the log's edge) hides the crossing: from its far side on
+    while known is not None and 0 <= gap < act.size and not known[gap]:
         gap -= direction
-    if gap != k:  # a gap hides where the rest ended: as early as its far side
-        rest_ms = float(t_ms[max(0, min(act.size - 1, gap - direction))])
-    elif 0 <= k - direction < act.size and act[k] > act[k - direction]:
-        r = k - direction
-        rest_ms = float(t_ms[r] + (REST_LEFT - act[r]) / (act[k] - act[r]) * (t_ms[k] - t_ms[r]))
-    lo, hi = sorted((rest_ms, float(t_ms[i])))
+    far = float(t_ms[min(max(gap, 0), act.size - 1)])
     j = i  # the samples up to 15 % of the peak, at most 0.3 s on
     while 0 <= j + direction < act.size and act[j] < 0.15 and abs(t_ms[j + direction] - t_ms[i]) <= 300.0:
         j += direction
@@ -130,8 +136,8 @@ def zero_speed_time(
             continue
         resid = float(np.mean((slope * t + icpt - z) ** 2) / max(np.var(z), 1e-300))
         if resid < best:
-            best, t0 = resid, -icpt / slope
-    return float(np.clip(t0, lo, hi))
+            best, t0 = resid, (REST_FRACTION ** (1.0 / power) - icpt) / slope
+    return float(np.clip(t0, *sorted((far, float(t_ms[i])))))
 
 
 def _best_shift(tw: np.ndarray, aw: np.ndarray, x: np.ndarray, y: np.ndarray, lo: float, hi: float) -> float:
@@ -161,11 +167,11 @@ def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction
     on the samples of all its occurrences: ``times`` (k,) first estimates [ms] (NaN: not in the
     log), ``t_ms`` (n,) the sample instants, ``act`` (n,) one joint's activity (:func:`activity`).
     Each occurrence with two moving samples near it is shifted to fit the pooled samples of the
-    others (:func:`_best_shift`; :data:`ALIGN_PASSES` passes); the zero-speed time of all of them pooled, a dense
-    equivalent-time picture of the event (:func:`zero_speed_time`), then places it. With fewer than
+    others (:func:`_best_shift`; :data:`ALIGN_PASSES` passes); the threshold's crossing on all of them
+    pooled, a dense equivalent-time picture of the event (:func:`onset_time`), then places it. With fewer than
     three such occurrences the first estimates are returned; NaN everywhere when no sample near
     them moves (the joint has no such event)."""
-    from scipy.interpolate import make_smoothing_spline  # (the rig's truth needs only zero_speed_time)
+    from scipy.interpolate import make_smoothing_spline  # (the rig's truth needs only onset_time)
 
     times = np.asarray(times, float).copy()
     before, after = EVENT_WINDOW_MS if direction > 0 else EVENT_WINDOW_MS[::-1]
@@ -212,5 +218,5 @@ def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction
     k = int(moving[0] if direction > 0 else moving[-1])
     while 0 <= k - direction < y.size and y[k - direction] > REST_FRACTION:
         k -= direction
-    times[use] += zero_speed_time(x, y, k, direction)
+    times[use] += onset_time(x, y, k, direction)
     return times
