@@ -67,7 +67,7 @@ sweep:
     seed: 7741
     popsize: 20
     maxiter: 300
-    tol: 1.0e-7
+    tol: 1.0e-4                    # stop at a spread of the energies of 1e-4 of their mean (0.15 mJ of 1.5 J)
     mutation: [0.5, 1.0]
     recombination: 0.7
     penalty: 1.0e+6                # objective of an infeasible architecture [J]

@@ -146,7 +146,7 @@ properties:
           seed: {type: integer, minimum: 0, default: 7741, description: "seed of the DE's numpy Generator"}
           popsize: {type: integer, minimum: 1, default: 20, description: "population size multiplier"}
           maxiter: {type: integer, minimum: 1, default: 300, description: "most generations"}
-          tol: {$ref: "#/definitions/nonneg", default: 1.0e-7, description: "relative convergence tolerance"}
+          tol: {$ref: "#/definitions/nonneg", default: 1.0e-4, description: "relative convergence tolerance"}
           mutation: {$ref: "#/definitions/range", default: [0.5, 1.0], description: "dithered mutation constant (low, high)"}
           recombination: {type: number, minimum: 0, maximum: 1, default: 0.7, description: "crossover probability"}
           penalty: {type: number, default: 1.0e+6, description: "objective of an infeasible architecture [J]"}
