@@ -52,3 +52,44 @@ def test_a_figure_that_fails_fails_the_report(tmp_path, workers):
         writer.draw("no_such_figure", path=tmp_path / "x.png")
         writer.wait()
     assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_figure_kept_from_the_same_arguments_is_copied_with_the_bytes_drawing_gives(tmp_path, workers):
+    cache, first, again = tmp_path / "cache", tmp_path / "first", tmp_path / "again"
+    first.mkdir()
+    again.mkdir()
+    with FigureWriter(workers, cache) as writer:
+        writer.draw("landscape", LAND, BEST, "a landscape", path=first / "b.png")
+        writer.draw("refused", "s1", "a reason", path=first / "a.png")
+        writer.wait()
+    assert (writer.drawn, writer.copied) == (2, 0)
+    with FigureWriter(workers, cache) as writer:
+        writer.draw("landscape", LAND, BEST, "a landscape", path=again / "b.png")
+        writer.draw("refused", "s1", "another reason", path=again / "a.png")  # its data changed
+        writer.wait()
+    assert (writer.drawn, writer.copied) == (1, 1)
+    assert (again / "b.png").read_bytes() == (first / "b.png").read_bytes()
+    assert (again / "a.png").read_bytes() != (first / "a.png").read_bytes()
+    # the slot now holds the figure as drawn last: the first arguments draw again, the last copy
+    with FigureWriter(1, cache) as writer:
+        writer.draw("refused", "s1", "another reason", path=first / "a.png")
+        writer.wait()
+    assert (writer.drawn, writer.copied) == (0, 1) and (first / "a.png").read_bytes() == (again / "a.png").read_bytes()
+    assert len(list(cache.iterdir())) == 2  # one slot per figure name, however often it changes
+
+
+def test_a_damaged_slot_is_drawn_again(tmp_path):
+    from pipeline.report import figure_cache
+
+    cache = tmp_path / "cache"
+    with FigureWriter(1, cache) as writer:
+        writer.draw("refused", "s1", "a reason", path=tmp_path / "a.png")
+        writer.wait()
+    good = (tmp_path / "a.png").read_bytes()
+    slot = figure_cache.slot(cache, tmp_path / "a.png")
+    slot.write_bytes(slot.read_bytes()[:200])  # its key intact, the PNG cut short
+    with FigureWriter(1, cache) as writer:
+        writer.draw("refused", "s1", "a reason", path=tmp_path / "a.png")
+        writer.wait()
+    assert (writer.drawn, writer.copied) == (1, 0) and (tmp_path / "a.png").read_bytes() == good

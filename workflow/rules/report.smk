@@ -43,6 +43,7 @@ rule report:
     params:
         **stage_params("report"),
         refused=REFUSED,
+        cache=layout.FIGURE_CACHE,
     script:
         "../scripts/stage.py"
 

@@ -33,6 +33,8 @@ LANDSCAPE = "data/processed/sweep/{trajectory}/landscape.parquet"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
 #: where the sweep keeps its primary part between runs (pipeline.analysis.sweep_cache)
 SWEEP_CACHE = ".snakemake/r3energy/sweep"
+#: where the report keeps each figure between runs (pipeline.report.figure_cache)
+FIGURE_CACHE = ".snakemake/r3energy/figures"
 #: the log of the local run's job server (pipeline.jobserver)
 JOBSERVER_LOG = ".snakemake/r3energy/jobserver.log"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"

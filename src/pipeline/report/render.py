@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import multiprocessing
+import sys
 from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 
@@ -41,28 +42,52 @@ class Image:
 
 
 class FigureWriter:
-    """Draws the report's figures, in ``workers`` processes or (one) in this one."""
+    """Draws the report's figures, in ``workers`` processes or (one) in this one; with a
+    ``cache`` folder, a figure drawn before from the same arguments and code is copied from it
+    instead (:mod:`pipeline.report.figure_cache`)."""
 
-    def __init__(self, workers: int = 1):
-        self._pending: list[Future] = []
+    def __init__(self, workers: int = 1, cache: str | Path | None = None):
+        self._pending: list[tuple[Future | None, str, str | None]] = []
         self._pool = None
+        self._cache = cache
+        self.drawn = self.copied = 0
         if workers > 1:
             self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
             self._pool.submit(_started).result()
 
     def draw(self, name: str, *args, path: str | Path) -> Image:
         """Figure ``name`` (a function of :mod:`pipeline.report.figures`) of ``args``, written to ``path``."""
+        digest = None
+        if self._cache is not None:
+            from . import figure_cache
+
+            digest = figure_cache.key(name, args)
+            png = figure_cache.load(self._cache, path, digest)
+            if png is not None:
+                Path(path).write_bytes(png)
+                self.copied += 1
+                return Image(path)
+        self.drawn += 1
         if self._pool is None:
             _draw(name, args, str(path))
+            self._pending.append((None, str(path), digest))
         else:
-            self._pending.append(self._pool.submit(_draw, name, args, str(path)))
+            self._pending.append((self._pool.submit(_draw, name, args, str(path)), str(path), digest))
         return Image(path)
 
     def wait(self) -> None:
-        """Every figure asked for is written (a worker's error raised here)."""
+        """Every figure asked for is written (a worker's error raised here) and kept in the cache."""
         pending, self._pending = self._pending, []
-        for future in pending:
-            future.result()
+        for future, path, digest in pending:
+            if future is not None:
+                future.result()
+            if digest is not None:
+                from . import figure_cache
+
+                try:
+                    figure_cache.store(self._cache, path, digest)
+                except OSError as exc:  # the figure stands without its copy
+                    print(f"report: figure {Path(path).name} not kept in {self._cache} ({exc})", file=sys.stderr)
 
     def close(self) -> None:
         if self._pool is not None:

@@ -25,7 +25,9 @@ SPEC = Spec(
     },
     config=("robot", "trajectories", "sweep", "path"),  # report.build.SECTIONS
     data=("report/templates",),
-    params=("refused",),  # {session folder: the one-line reason it was refused before any job ran}
+    # refused: {session folder: the one-line reason it was refused before any job ran}; cache: a
+    # folder that keeps each figure between runs (pipeline.report.figure_cache), or none
+    params=("refused", "cache"),
     threads=True,  # the figures are drawn by that many worker processes
 )
 
@@ -37,17 +39,23 @@ def run(
     figures: list[str],
     truth_cycles: list[str],
     refused: dict | None = None,
+    cache: str | None = None,
     threads: int = 1,
     **files: list[str],
 ) -> None:
     """Build the report from the files it is given, grouped by session, run and trajectory (no
-    globs); ``threads`` worker processes draw the figures."""
+    globs); ``threads`` worker processes draw the figures, those a ``cache`` folder holds for the
+    same arguments copied from it."""
+    import sys
+
     import pandas  # noqa: F401 (imported before the workers fork: they inherit it)
 
     from ..report.render import FigureWriter
 
-    with FigureWriter(threads) as writer:  # the workers forked before anything is read
+    with FigureWriter(threads, cache) as writer:  # the workers forked before anything is read
         _build(config, html, figures, truth_cycles, refused, files, writer)
+    if cache is not None:
+        print(f"report: {writer.drawn} figures drawn, {writer.copied} unchanged copied from {cache}", file=sys.stderr)
 
 
 def _build(config, html: str, figures: list[str], truth_cycles: list[str], refused, files: dict, writer) -> None:
