@@ -42,6 +42,8 @@ PAPER = {
 }
 #: the config sections the report reads (and shows at its end)
 SECTIONS = ("robot", "trajectories", "sweep", "path")
+#: de.parquet's columns that bound a DE's search (a cell of Fig. 18)
+CELL_BOUNDS = ("alpha1_lo", "alpha1_hi", "alpha2_lo", "alpha2_hi")
 PACKAGES = ("r3energy", "numpy", "scipy", "pandas", "pyarrow", "numba", "matplotlib", "jinja2", "snakemake")
 
 
@@ -278,7 +280,9 @@ def build_report(
         land = pd.read_parquet(files["landscape"])
         de = pd.read_parquet(files["de"])
         meta = read_metadata(files["de"])["params"]
-        first = de[de.objective == de.objective.iloc[0]]
+        # the figure's columns only: the optimum's interval follows the sessions' losses, the
+        # figure does not (kept while the landscape and the optima stand: report.figure_cache)
+        first = de.loc[de.objective == de.objective.iloc[0], ["start", "alpha1", "alpha2", *CELL_BOUNDS]]
         fig17 = draw(
             "landscape", land, first, f"{t}: cycle energy over the architectures", path=fig_dir / f"fig17_{t}.png"
         )
