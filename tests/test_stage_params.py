@@ -128,14 +128,17 @@ def _jobs(root: Path, out: Path):
     validate = _job("validate", src, out)
     yield validate[0], {"session": "orthogonal"}, validate[2]
     for t in trajectories:
+        part = {"landscape": str(out / f"{t}.landscape"), "landscape_timing": str(out / f"{t}.landscape_timing")}
+        yield "landscape", {"trajectory": t}, {"programs": [], "drives": [], "session_yamls": [], **part}
         yield (
             "sweep",
             {"trajectory": t},
             {
                 "programs": [],
+                **part,
                 "drives": src["drives"],
                 "session_yamls": src["session_yamls"],
-                **{k: str(out / f"{t}.{k}") for k in ("landscape", "de", "timing")},
+                **{k: str(out / f"{t}.{k}") for k in ("de", "timing")},
             },
         )
     sweep = {

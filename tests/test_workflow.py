@@ -160,14 +160,14 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
 
 
 def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workflow, tmp_path):
-    """path.max_step is read by every sweep and by the model of a session on a Cartesian trajectory
+    """path.max_step is read by every landscape and sweep and by the model of a session on a Cartesian trajectory
     (not by a joint-space session's model or its signal stages); signal.max_lag_s by the
     synchronisation and what depends on it."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     sweeps = [f"data/processed/sweep/{t}/de.parquet" for t in ("table_i", "pick_and_place")]
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.3))
     counts, _ = _planned(snakemake(workdir, "-n", *sweeps, "data/processed/orthogonal/model.parquet"))
-    assert counts == {"sweep": 2, "total": 2}
+    assert counts == {"landscape": 2, "sweep": 2, "total": 4}
     # a signal setting: the synchronisation and what depends on it, nothing upstream (the
     # validation predicts with the other sessions' losses: here there is none)
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.25) or cfg["signal"].update(max_lag_s=0.4))

@@ -71,13 +71,46 @@ rule validate:
         "../scripts/stage.py"
 
 
+# The sweep on sweep.objective (the landscape, the DE from the domain and the cells, Table VI):
+# on a mechanical objective it reads no session, so it runs while the signal stages do (at a lower
+# priority: it fills the cores they leave) and a new session leaves it alone.
+rule landscape:
+    input:
+        programs=program_files,
+        drives=every_session(layout.DRIVE) if landscape_reads_sessions else [],
+        session_yamls=(
+            every_session(layout.SESSION_YAML) if landscape_reads_sessions else []
+        ),
+    output:
+        landscape=layout.LANDSCAPE,
+        landscape_timing=layout.LANDSCAPE_TIMING,
+    log:
+        "logs/landscape/{trajectory}.log",
+    benchmark:
+        "benchmarks/landscape/{trajectory}.tsv"
+    wildcard_constraints:
+        trajectory="|".join(TRAJECTORIES),
+    priority: -1
+    conda:
+        "../envs/r3energy.yaml"
+    threads: sweep_threads()
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        **stage_params("landscape"),
+    script:
+        "../scripts/stage.py"
+
+
 rule sweep:
     input:
         programs=program_files,
+        landscape=layout.LANDSCAPE,
+        landscape_timing=layout.LANDSCAPE_TIMING,
         drives=every_session(layout.DRIVE),
         session_yamls=every_session(layout.SESSION_YAML),
     output:
-        landscape=layout.LANDSCAPE,
         de=layout.DE,
         timing=layout.TIMING,
     log:
@@ -94,6 +127,5 @@ rule sweep:
         runtime=10,
     params:
         **stage_params("sweep"),
-        cache=layout.SWEEP_CACHE,
     script:
         "../scripts/stage.py"

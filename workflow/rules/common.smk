@@ -13,6 +13,7 @@ from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
 from pipeline.stages import job_fields, rule_config
+from pipeline.stages.landscape import reads_sessions
 
 # a bad config stops everything before any job, in one line naming the field: the schema (the
 # same file Snakemake's validate reads, defaults filled), then the rules across fields
@@ -28,6 +29,8 @@ CODE = stage_hashes(cache=IMPORTS_CACHE)
 RUNS = [f"run{r:02d}" for r in range(1, len(config["rig"]["signal_sets"]) + 1)]
 SIMULATED = sorted(config["rig"]["sessions"])
 TRAJECTORIES = list(config["trajectories"])
+# the landscape's objective has losses: it pools every session's (else it reads none)
+landscape_reads_sessions = reads_sessions(config)
 
 
 def sweep_threads():

@@ -30,9 +30,8 @@ VALIDATION = "data/processed/{session}/validation.parquet"
 DRIVE = "data/processed/{session}/drive.parquet"
 ENERGY_SUMMARY = "data/processed/{session}/energy_summary.parquet"
 LANDSCAPE = "data/processed/sweep/{trajectory}/landscape.parquet"
+LANDSCAPE_TIMING = "data/processed/sweep/{trajectory}/landscape_timing.json"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
-#: where the sweep keeps its primary part between runs (pipeline.analysis.sweep_cache)
-SWEEP_CACHE = ".snakemake/r3energy/sweep"
 #: where the report keeps each figure between runs (pipeline.report.figure_cache)
 FIGURE_CACHE = ".snakemake/r3energy/figures"
 #: the log of the local run's job server (pipeline.jobserver)

@@ -306,7 +306,6 @@ def build_report(
                 "compare": meta["compare"],
                 "grid_seconds": timing["grid_seconds"],
                 "de_seconds": float(sum(timing["de_seconds"].values())),
-                "cached": bool(timing.get("cached", False)),
                 "paper": PAPER["optimum"].get(t),
             }
         )

@@ -1,5 +1,6 @@
-"""Rule ``sweep``: one trajectory's energy landscape over (alpha1, alpha2), its DE optima per
-objective and Table VI."""
+"""Rule ``sweep``: one trajectory's DE optimum of every objective (the rule ``landscape``'s on
+``sweep.objective``, then each of ``sweep.objectives`` with the sessions' losses pooled), each
+optimum's energy interval and what it saves."""
 
 from __future__ import annotations
 
@@ -7,21 +8,20 @@ from ..errors import ConfigError
 from ._spec import PROGRAMS, File, Spec
 
 SPEC = Spec(
-    help="energy landscape and DE optimum over (alpha1, alpha2) for one trajectory, per objective",
+    help="the DE optimum over (alpha1, alpha2) of every objective for one trajectory, with the losses pooled",
     inputs={
         **PROGRAMS,
+        "landscape": File("the trajectory's landscape.parquet (rule landscape: the DE on sweep.objective)"),
+        "landscape_timing": File("the trajectory's landscape_timing.json (the times of those searches)"),
         "drives": File("every session's drive.parquet (the losses, pooled)", many=True, optional=True),
         "session_yamls": File("every session's session.yaml (torque constants, gear ratios)", many=True, optional=True),
     },
     outputs={
-        "landscape": File("landscape.parquet: the energy on the alpha grid"),
         "de": File("de.parquet: the DE optimum over the domain and from each cell, and per objective"),
         "timing": File("timing.json: wall-clock times of the grid and of each DE"),
     },
     config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
     wildcards=("trajectory",),
-    # a folder that keeps the primary part between runs (pipeline.analysis.sweep_cache), or none
-    params=("cache",),
 )
 
 
@@ -77,55 +77,29 @@ def energy_interval(energy, alpha, table, overrides, rng) -> tuple[float, float]
     return float(low), float(high)
 
 
-def _primary_key(config, trajectory: str, programs: list[str], energy, train) -> str:
-    """The digest of what the sweep's primary part reads (:func:`pipeline.analysis.sweep_cache.key`):
-    the robot, the trajectory and its program file, the sweep and path settings, the drive train
-    where the primary objective has losses, the code and the numeric libraries' versions."""
-    import numba
-    import numpy as np
-    import scipy
-
-    from .. import __version__
-    from ..analysis import sweep_cache
-    from ..source_hash import stage_hash
-
-    uses_drive = energy.measure.startswith(("drive", "electrical"))
-    parts = {
-        "robot": config["robot"],
-        "trajectory": [trajectory, config["trajectories"][trajectory]],
-        "programs": [sweep_cache.file_digest(p) for p in programs],
-        "sweep": config["sweep"],
-        "path": config["path"],
-        "measure": energy.measure,
-        "drive": {k: np.asarray(v).tolist() for k, v in train.values().items()} if uses_drive else None,
-        "code": stage_hash("sweep"),
-        "versions": [__version__, np.__version__, scipy.__version__, numba.__version__],
-    }
-    return sweep_cache.key(parts)
-
-
 def run(
     config,
     *,
     trajectory: str,
     programs: list[str],
+    landscape: str,
+    landscape_timing: str,
     drives: list[str],
     session_yamls: list[str],
-    landscape: str,
     de: str,
     timing: str,
-    cache: str | None = None,
 ) -> None:
-    """Sweep one trajectory (:func:`pipeline.analysis.sweep.sweep`); DE progress to stderr (the job
-    log). ``cache``: a folder where the primary part is kept between runs and read back when
-    nothing it reads changed (:mod:`pipeline.analysis.sweep_cache`)."""
+    """The DE optimum of every objective of ``sweep.objectives`` on one trajectory, beside the
+    searches on ``sweep.objective`` that ``landscape`` holds (:func:`pipeline.analysis.sweep.sweep`),
+    each with the interval the losses' uncertainty gives its energy; DE progress to stderr (the
+    job log)."""
     import json
     import sys
 
     import numpy as np
 
-    from ..analysis import sweep_cache
-    from ..analysis.sweep import ComputedEnergy, measure, primary_sweep, sweep
+    from ..analysis import primary_part
+    from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
     from ..io.session import read_session
@@ -158,13 +132,10 @@ def run(
         print(msg, file=sys.stderr)
 
     energy = computed(sw["objective"])
-    part, cached = None, False
-    if cache:
-        digest = _primary_key(config, trajectory, programs, energy, train)
-        compute = lambda: primary_sweep(energy, sw, progress)  # noqa: E731
-        part, cached = sweep_cache.kept(cache, trajectory, digest, compute, progress)
-    land, table, compare, times = sweep(energy, sw, progress, others, primary=part)
-    times["cached"] = cached
+    *part, read_measure = primary_part.read(landscape, landscape_timing)
+    if read_measure != energy.measure:
+        raise ConfigError(f"{landscape}: holds the sweep on {read_measure}, not on sweep.objective's {energy.measure}")
+    _, table, compare, times = sweep(energy, sw, progress, others, primary=tuple(part))
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
     # the energy of every objective's optimum with the interval the losses' uncertainty gives it
     rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2]))
@@ -198,7 +169,5 @@ def run(
         "references": references,
         "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
     }
-    units = {"alpha1": "rad", "alpha2": "rad", "energy": "J"}
-    write_parquet(land, landscape, "sweep", meta, units)
-    write_parquet(table, de, "sweep", meta, units)
+    write_parquet(table, de, "sweep", meta, primary_part.UNITS)
     write_text_atomic(timing, json.dumps(times, indent=1, sort_keys=True) + "\n")

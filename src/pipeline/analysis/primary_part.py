@@ -1,0 +1,53 @@
+"""A trajectory's sweep on ``sweep.objective`` as files: landscape.parquet holds the landscape
+table and, in its metadata, the DE searches from the domain and the cells and Table VI; their
+wall-clock times go beside it (landscape_timing.json: same config, same Parquet bytes).
+
+The ``landscape`` rule writes them (:func:`write`); the ``sweep`` rule reads them back
+(:func:`read`) and adds the DE optimum of each other objective, so that de.parquet holds every
+search.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..io.atomic import write_text_atomic
+from ..io.parquet import read_metadata, write_parquet
+from .sweep import SearchResult
+
+#: the landscape's column units
+UNITS = {"alpha1": "rad", "alpha2": "rad", "energy": "J"}
+
+
+def write(
+    path: str | Path,
+    timing_path: str | Path,
+    land,
+    results: list[SearchResult],
+    compare: dict,
+    timing: dict,
+    trajectory: str,
+    measure: str,
+) -> None:
+    """landscape.parquet: the table ``land``, the ``results`` of its searches (their times apart)
+    and Table VI; the times (``timing``: the grid's and each search's) to ``timing_path``."""
+    searches = [{k: v for k, v in vars(r).items() if k != "seconds"} for r in results]
+    meta = {"trajectory": trajectory, "measure": measure, "searches": searches, "compare": compare}
+    write_parquet(land, path, "landscape", meta, UNITS)
+    write_text_atomic(timing_path, json.dumps(timing, indent=1, sort_keys=True) + "\n")
+
+
+def read(path: str | Path, timing_path: str | Path) -> tuple:
+    """(landscape, searches, compare, timing, measure) of the files :func:`write` wrote."""
+    import pandas as pd
+
+    meta = read_metadata(path)["params"]
+    timing = json.loads(Path(timing_path).read_text())
+    results = [
+        SearchResult(
+            **{**r, "bounds": tuple(tuple(b) for b in r["bounds"]), "seconds": timing["de_seconds"][r["start"]]}
+        )
+        for r in meta["searches"]
+    ]
+    return pd.read_parquet(path), results, meta["compare"], timing, meta["measure"]

@@ -1,0 +1,85 @@
+"""Rule ``landscape``: one trajectory's sweep on ``sweep.objective`` (Sec. 7, 8.3): the energy
+landscape over (alpha1, alpha2), DE from the whole domain and from each of its cells, Table VI.
+
+On a mechanical objective it reads no session at all (the robot, the trajectory, the sweep and
+path settings): it runs once per trajectory and setting, while the signal stages run, and a new
+session leaves it as it is. The ``sweep`` rule adds the objectives with losses, which pool every
+session's. Its searches and Table VI travel in the file's metadata
+(:mod:`pipeline.analysis.primary_part`), their times beside it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from ..errors import ConfigError
+from ._spec import PROGRAMS, File, Spec
+
+#: the objectives whose energy has the drive-train losses (the sessions' identified ones)
+WITH_LOSSES = ("drive", "electrical")
+
+
+def reads_sessions(config: Mapping) -> bool:
+    """Whether the landscape's objective has losses: then it reads every session's drive.parquet."""
+    return config.get("sweep", {}).get("objective") in WITH_LOSSES
+
+
+def _config_paths(config: Mapping, fields: dict) -> tuple[str, ...]:
+    sweep = tuple(f"sweep.{k}" for k in ("alpha1", "alpha2", "grid", "objective", "cells", "de", "compare"))
+    return ("robot", "trajectories.{trajectory}", *sweep, "path") + (("drive",) if reads_sessions(config) else ())
+
+
+SPEC = Spec(
+    help="energy landscape, DE from the domain and from each cell, and Table VI for one trajectory (sweep.objective)",
+    inputs={
+        **PROGRAMS,
+        "drives": File("every session's drive.parquet, when sweep.objective has losses", many=True, optional=True),
+        "session_yamls": File("every session's session.yaml, with the drives", many=True, optional=True),
+    },
+    outputs={
+        "landscape": File("landscape.parquet: the energy on the alpha grid, the DE searches in its metadata"),
+        "landscape_timing": File("landscape_timing.json: wall-clock times of the grid and of each DE"),
+    },
+    config=_config_paths,
+    wildcards=("trajectory",),
+)
+
+
+def run(
+    config,
+    *,
+    trajectory: str,
+    programs: list[str],
+    drives: list[str],
+    session_yamls: list[str],
+    landscape: str,
+    landscape_timing: str,
+) -> None:
+    """The primary part of ``trajectory``'s sweep (:func:`pipeline.analysis.sweep.primary_sweep`);
+    DE progress to stderr (the job log)."""
+    import sys
+
+    from ..analysis import primary_part
+    from ..analysis.sweep import ComputedEnergy, primary_sweep
+    from ..model import Robot
+    from ..motion.trajectory import build_trajectory
+    from .sweep import sweep_drive
+
+    if trajectory not in config["trajectories"]:
+        raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
+    sw, path = config["sweep"], config["path"]
+    robot = Robot.from_config(config["robot"])
+    traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
+    train, regen = None, False
+    if reads_sessions(config):
+        train = sweep_drive(config["drive"], drives, session_yamls)[0]
+        regen = bool(config["drive"]["regenerative"])
+        if sw["objective"] == "electrical" and train.copper is None:
+            raise ConfigError(
+                "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
+                "or winding_resistance in the sessions' axes)"
+            )
+    energy = ComputedEnergy(robot, traj, sw["objective"], path["max_step"], path["min_condition"], train, regen)
+    land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
+    print(f"Table VI: {compare}", file=sys.stderr)
+    primary_part.write(landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure)

@@ -1,0 +1,88 @@
+"""The sweep in two rules: ``landscape`` (the landscape and the DE on sweep.objective, which reads
+no session on a mechanical objective) and ``sweep`` (every other objective with the pooled
+losses), whose de.parquet holds the same searches as one sweep computed at once."""
+
+from __future__ import annotations
+
+import copy
+
+import pandas as pd
+import pytest
+
+from pipeline.analysis import primary_part
+from pipeline.analysis.sweep import ComputedEnergy, sweep
+from pipeline.io.config import REPO_ROOT, load_config
+from pipeline.model import Robot
+from pipeline.motion.trajectory import build_trajectory
+from pipeline.stages import rule_config, stage
+from pipeline.stages.sweep import sweep_drive
+
+LOSSES = {"rotor_inertia": [0.02, 0.02, 0.005], "coulomb": [0.3, 0.3, 0.1], "viscous": [0.1, 0.1, 0.02]}
+LOSSES |= {"efficiency": [0.9, 0.9, 0.85], "coulomb_speed": [0.02, 0.02, 0.04]}
+
+
+@pytest.fixture(scope="module")
+def config():
+    cfg = load_config(REPO_ROOT / ".test" / "config" / "config.yaml")
+    cfg["drive"]["parameters"] = copy.deepcopy(LOSSES)  # a drive without sessions: the config's losses
+    return cfg
+
+
+def _two_rules(config, out):
+    out.mkdir(parents=True, exist_ok=True)
+    part = {"landscape": str(out / "landscape.parquet"), "landscape_timing": str(out / "landscape_timing.json")}
+    common = {"trajectory": "table_i", "programs": [], "drives": [], "session_yamls": []}
+    stage("landscape").run(rule_config("landscape", config, {"trajectory": "table_i"}), **common, **part)
+    de, timing = str(out / "de.parquet"), str(out / "timing.json")
+    stage("sweep").run(rule_config("sweep", config, {"trajectory": "table_i"}), **common, **part, de=de, timing=timing)
+    land = part["landscape"]
+    return pd.read_parquet(land), pd.read_parquet(de)
+
+
+def test_the_two_rules_give_the_searches_of_one_sweep_computed_at_once(config, tmp_path):
+    land, de = _two_rules(config, tmp_path)
+    sw, path = config["sweep"], config["path"]
+    robot = Robot.from_config(config["robot"])
+    traj = build_trajectory("table_i", config["trajectories"]["table_i"], robot)
+    train = sweep_drive(config["drive"], [], [])[0]
+
+    def computed(objective):
+        return ComputedEnergy(robot, traj, objective, path["max_step"], path["min_condition"], train)
+
+    others = {o: computed(o) for o in sw["objectives"] if o not in ("mechanical", "electrical")}
+    once_land, once_de, _, _ = sweep(computed(sw["objective"]), sw, others=others)
+    pd.testing.assert_frame_equal(land, once_land)
+    pd.testing.assert_frame_equal(de.drop(columns=["energy_ci_low", "energy_ci_high"]), once_de)
+    assert (
+        set(de.objective) == {sw["objective"], "drive"}
+        and (de.objective == sw["objective"]).sum() == 1 + sw["cells"] ** 2
+    )
+
+
+def test_the_file_carries_the_searches_and_table_vi(config, tmp_path):
+    _two_rules(config, tmp_path)
+    land, results, compare, timing, measure = primary_part.read(
+        tmp_path / "landscape.parquet", tmp_path / "landscape_timing.json"
+    )
+    assert measure == "absolute" and len(results) == 1 + config["sweep"]["cells"] ** 2 and results[0].start == "domain"
+    assert set(compare) >= {"energy_a", "energy_b", "percent_difference"}
+    assert set(timing["de_seconds"]) == {r.start for r in results}
+    assert all(r.seconds == timing["de_seconds"][r.start] for r in results)
+
+
+def test_the_landscape_holds_no_time_same_config_same_bytes(config, tmp_path):
+    _two_rules(config, tmp_path / "a")
+    _two_rules(config, tmp_path / "b")
+    for name in ("landscape.parquet", "de.parquet"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+
+
+def test_a_mechanical_landscape_reads_no_loss_and_a_drive_one_does(config):
+    mechanical = rule_config("landscape", config, {"trajectory": "table_i"})
+    assert "drive" not in mechanical and "objectives" not in mechanical["sweep"]
+    other = copy.deepcopy(config)
+    other["drive"]["parameters"]["coulomb"] = [0.5, 0.4, 0.2]  # what a new session changes: the losses
+    other["sweep"]["objectives"] = ["mechanical"]
+    assert rule_config("landscape", other, {"trajectory": "table_i"}) == mechanical  # the same params: no rerun
+    other["sweep"]["objective"] = "drive"
+    assert rule_config("landscape", other, {"trajectory": "table_i"})["drive"] == other["drive"]
