@@ -86,3 +86,22 @@ def test_a_mechanical_landscape_reads_no_loss_and_a_drive_one_does(config):
     assert rule_config("landscape", other, {"trajectory": "table_i"}) == mechanical  # the same params: no rerun
     other["sweep"]["objective"] = "drive"
     assert rule_config("landscape", other, {"trajectory": "table_i"})["drive"] == other["drive"]
+
+
+def test_an_electrical_landscape_without_a_winding_resistance_is_refused_in_one_line(config, tmp_path):
+    from pipeline.errors import ConfigError
+
+    other = copy.deepcopy(config)
+    other["sweep"]["objective"] = "electrical"
+    other["drive"].pop("winding_resistance", None)
+    with pytest.raises(ConfigError, match=r"^sweep.objective: electrical needs a winding resistance") as err:
+        stage("landscape").run(
+            rule_config("landscape", other, {"trajectory": "table_i"}),
+            trajectory="table_i",
+            programs=[],
+            drives=[],
+            session_yamls=[],
+            landscape=str(tmp_path / "landscape.parquet"),
+            landscape_timing=str(tmp_path / "landscape_timing.json"),
+        )
+    assert "\n" not in str(err.value) and not list(tmp_path.iterdir())  # nothing written

@@ -63,7 +63,7 @@ def run(
     from ..analysis.sweep import ComputedEnergy, primary_sweep
     from ..model import Robot
     from ..motion.trajectory import build_trajectory
-    from .sweep import sweep_drive
+    from .sweep import require_copper, sweep_drive
 
     if trajectory not in config["trajectories"]:
         raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
@@ -74,11 +74,7 @@ def run(
     if reads_sessions(config):
         train = sweep_drive(config["drive"], drives, session_yamls)[0]
         regen = bool(config["drive"]["regenerative"])
-        if sw["objective"] == "electrical" and train.copper is None:
-            raise ConfigError(
-                "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
-                "or winding_resistance in the sessions' axes)"
-            )
+        require_copper(sw["objective"], train)
     energy = ComputedEnergy(robot, traj, sw["objective"], path["max_step"], path["min_condition"], train, regen)
     land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
     print(f"Table VI: {compare}", file=sys.stderr)

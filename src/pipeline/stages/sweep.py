@@ -54,6 +54,15 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str])
     return train, table, source
 
 
+def require_copper(objective: str, train) -> None:
+    """Refuse (one line) a landscape objective that needs a winding resistance ``train`` lacks."""
+    if objective == "electrical" and train.copper is None:
+        raise ConfigError(
+            "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
+            "or winding_resistance in the sessions' axes)"
+        )
+
+
 #: the orthogonal architecture (alpha1, alpha2) [rad], the reference the optima are set against
 ORTHOGONAL = (-1.5707963268, 3.1415926536)
 
@@ -113,11 +122,7 @@ def run(
     traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
     train, pooled_table, source = sweep_drive(dc, drives, session_yamls)
     regen = bool(dc["regenerative"])
-    if sw["objective"] == "electrical" and train.copper is None:
-        raise ConfigError(
-            "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
-            "or winding_resistance in the sessions' axes)"
-        )
+    require_copper(sw["objective"], train)
 
     def computed(objective):
         return ComputedEnergy(robot, traj, objective, path["max_step"], path["min_condition"], train, regen)
