@@ -72,8 +72,9 @@ rule validate:
 
 
 # The sweep on sweep.objective (the landscape, the DE from the domain and the cells, Table VI):
-# on a mechanical objective it reads no session, so it runs while the signal stages do (at a lower
-# priority: it fills the cores they leave) and a new session leaves it alone.
+# on a mechanical objective it reads no session, so it starts with the first jobs, beside the
+# simulations, and a new session leaves it alone. (priority -1 made it wait for the signal stages
+# and run in the tail: a cold run 33.0 s against 28.5-29.7 s with none, 2026-12-15.)
 rule landscape:
     input:
         programs=program_files,
@@ -90,7 +91,6 @@ rule landscape:
         "benchmarks/landscape/{trajectory}.tsv"
     wildcard_constraints:
         trajectory="|".join(TRAJECTORIES),
-    priority: -1
     conda:
         "../envs/r3energy.yaml"
     threads: sweep_threads()
