@@ -239,3 +239,18 @@ def test_no_place_for_a_server_leaves_the_jobs_to_their_own_processes(tmp_path, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["not-a-folder"]
     assert jobserver.start(None, False, str(tmp_path / "server.log")) is None  # a cluster run: none
     assert jobserver.ENV not in os.environ
+
+
+def test_a_stale_address_whose_number_a_live_process_took_is_not_waited_for(tmp_path):
+    """A server that stopped removed its folder; its number may belong to another process since
+    (here this test's): the job runs on its own at once, not after the client's WAIT_S."""
+    code = (
+        "import time; from pipeline import jobclient; t = time.monotonic(); "
+        "print(jobclient.submit({'rule': 'ingest'}), round(time.monotonic() - t, 1))"
+    )
+    stale = f"{os.getpid()}:{tmp_path / 'gone' / 'socket'}"
+    env = {**os.environ, jobserver.ENV: stale, jobserver.PREFIX_ENV: sys.prefix}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    assert out.returncode == 0, out.stderr
+    result, seconds = out.stdout.split()
+    assert result == "None" and float(seconds) < 1.0

@@ -53,6 +53,7 @@ def _connect(address: str) -> socket.socket | None:
     pid, _, path = address.partition(":")
     if not pid.isdigit() or not path:
         return None
+    folder = os.path.dirname(path)
     deadline = time.monotonic() + WAIT_S
     while True:
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -62,7 +63,9 @@ def _connect(address: str) -> socket.socket | None:
             return sock
         except (FileNotFoundError, ConnectionRefusedError):
             sock.close()
-            if time.monotonic() > deadline or not _alive(int(pid)):
+            # the server's folder is made before it is named and removed when it stops: without
+            # it the address is stale, whatever process took the number since (no wait)
+            if time.monotonic() > deadline or not os.path.isdir(folder) or not _alive(int(pid)):
                 return None
             time.sleep(0.02)
         except OSError:
