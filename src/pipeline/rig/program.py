@@ -21,7 +21,7 @@ from ..model import Robot
 from ..motion.blends import moves
 from ..motion.planned import planned_motion
 from ..motion.scurve import Limits
-from ..signals.motion_events import onset_time
+from ..signals.motion_events import REST_FRACTION, onset_time
 
 #: ``rig.program`` when the config says nothing: the robot runs the plan
 PLAN = {
@@ -146,7 +146,7 @@ def joint_starts(t: np.ndarray, qd: np.ndarray, windows: np.ndarray) -> np.ndarr
             if peak[j] <= 0:
                 continue
             rel = speed[inside, j] / peak[j]
-            moving = np.flatnonzero(rel > 0.02)
+            moving = np.flatnonzero(rel > REST_FRACTION)
             if moving.size == 0:
                 continue
             out[c, j] = onset_time(1000.0 * t[inside], rel, int(moving[0]), +1) / 1000.0

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from ..errors import ConfigError
 from ._spec import PROGRAMS, File, Spec
 
 #: the objectives whose energy has the drive-train losses (the sessions' identified ones)
@@ -57,19 +56,15 @@ def run(
 ) -> None:
     """The primary part of ``trajectory``'s sweep (:func:`pipeline.analysis.sweep.primary_sweep`);
     DE progress to stderr (the job log)."""
+    import json
     import sys
 
     from ..analysis import primary_part
     from ..analysis.sweep import ComputedEnergy, primary_sweep
-    from ..model import Robot
-    from ..motion.trajectory import build_trajectory
-    from .sweep import require_copper, sweep_drive
+    from .sweep import require_copper, robot_and_trajectory, sweep_drive
 
-    if trajectory not in config["trajectories"]:
-        raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
     sw, path = config["sweep"], config["path"]
-    robot = Robot.from_config(config["robot"])
-    traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
+    robot, traj = robot_and_trajectory(config, trajectory)
     train, regen = None, False
     if reads_sessions(config):
         train = sweep_drive(config["drive"], drives, session_yamls)[0]
@@ -77,5 +72,5 @@ def run(
         require_copper(sw["objective"], train)
     energy = ComputedEnergy(robot, traj, sw["objective"], path["max_step"], path["min_condition"], train, regen)
     land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
-    print(f"Table VI: {compare}", file=sys.stderr)
+    print("Table VI: " + json.dumps(compare), file=sys.stderr)
     primary_part.write(landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure)

@@ -54,6 +54,17 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str])
     return train, table, source
 
 
+def robot_and_trajectory(config, trajectory: str):
+    """The config's robot and its trajectory ``trajectory`` (one line if the config has none)."""
+    from ..model import Robot
+    from ..motion.trajectory import build_trajectory
+
+    if trajectory not in config["trajectories"]:
+        raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
+    robot = Robot.from_config(config["robot"])
+    return robot, build_trajectory(trajectory, config["trajectories"][trajectory], robot)
+
+
 def require_copper(objective: str, train) -> None:
     """Refuse (one line) a landscape objective that needs a winding resistance ``train`` lacks."""
     if objective == "electrical" and train.copper is None:
@@ -112,14 +123,9 @@ def run(
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
     from ..io.session import read_session
-    from ..model import Robot
-    from ..motion.trajectory import build_trajectory
 
-    if trajectory not in config["trajectories"]:
-        raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
     sw, path, dc = config["sweep"], config["path"], config["drive"]
-    robot = Robot.from_config(config["robot"])
-    traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
+    robot, traj = robot_and_trajectory(config, trajectory)
     train, pooled_table, source = sweep_drive(dc, drives, session_yamls)
     regen = bool(dc["regenerative"])
     require_copper(sw["objective"], train)
@@ -141,7 +147,6 @@ def run(
     if read_measure != energy.measure:
         raise ConfigError(f"{landscape}: holds the sweep on {read_measure}, not on sweep.objective's {energy.measure}")
     _, table, compare, times = sweep(energy, sw, progress, others, primary=tuple(part))
-    print("Table VI: " + json.dumps(compare), file=sys.stderr)
     # the energy of every objective's optimum with the interval the losses' uncertainty gives it
     rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2]))
     low, high = [], []
