@@ -14,20 +14,28 @@ import pytest
 from conftest import REPO, copy_workdir, snakemake_command
 
 from pipeline import jobserver
+from pipeline.jobclient import PEAK_LINE
 
-#: a job's own process, as Snakemake's script preamble and workflow/scripts/stage.py make it: load
-#: the pickled job, run it, say whether this process imported pandas (it does when it runs the stage)
+#: the snakemake process of a local run, as far as a job goes: the rule's run: block
+#: (run_rule(locals())) in a thread that is not the main one; exit 1 when the stage failed
 CLIENT = """
-import pickle, sys
-from snakemake.iocontainers import Snakemake
-from pipeline.jobclient import run
+import pickle, sys, threading
+from pipeline.jobclient import run_rule
 
 with open(sys.argv[1], "rb") as f:
-    job = pickle.load(f)
-try:
-    run(job)
-finally:
-    print("pandas" in sys.modules)
+    context = pickle.load(f)
+failed = []
+
+def job():
+    try:
+        run_rule(context)
+    except RuntimeError as exc:
+        failed.append(exc)
+
+thread = threading.Thread(target=job)
+thread.start()
+thread.join()
+sys.exit(1 if failed else 0)
 """
 
 
@@ -42,27 +50,29 @@ def _client(job: Path, env_value: str | None) -> subprocess.Popen:
 
 
 def _ingest_job(raw: Path, out: Path, log: Path | None = None, rule: str = "ingest") -> Path:
-    """An ingest job of session orthogonal's run01 writing to ``out``, pickled as Snakemake does."""
+    """An ingest job of session orthogonal's run01 writing to ``out``: the names of its run: block
+    as Snakemake gives them, pickled."""
     from snakemake.iocontainers import Namedlist
-    from snakemake.script import Snakemake
 
     out.mkdir(exist_ok=True)
-    job = Snakemake(
-        Namedlist(fromdict={"log": str(log or raw / "run01.csv"), "session_yaml": str(raw / "session.yaml")}),
-        Namedlist(fromdict={"parsed": str(out / "parsed.parquet")}),
-        Namedlist(fromdict={"config": {"signal": {"max_log_records": 1000000}}}),
-        Namedlist(fromdict={"session": "orthogonal", "run": "run01"}),
-        1,
-        Namedlist(),
-        Namedlist(toclone=[str(out / "job.log")]),
-        {},
-        rule,
-        0,
-        ".",
-    )
+    context = {
+        "rule": rule,
+        "input": Namedlist(fromdict={"log": str(log or raw / "run01.csv"), "session_yaml": str(raw / "session.yaml")}),
+        "output": Namedlist(fromdict={"parsed": str(out / "parsed.parquet")}),
+        "params": Namedlist(fromdict={"config": {"signal": {"max_log_records": 1000000}}}),
+        "wildcards": Namedlist(fromdict={"session": "orthogonal", "run": "run01"}),
+        "threads": 1,
+        "log": Namedlist(toclone=[str(out / "job.log")]),
+    }
     path = out / f"{rule}.pickle"
-    path.write_bytes(pickle.dumps(job, protocol=4))
+    path.write_bytes(pickle.dumps(context, protocol=4))
     return path
+
+
+def _ran_in_own_process(out: Path) -> bool:
+    """The job's log ends with the line only a job in a process of its own writes."""
+    lines = (out / "job.log").read_text().splitlines()
+    return bool(lines) and lines[-1].startswith(PEAK_LINE)
 
 
 @pytest.fixture
@@ -94,10 +104,12 @@ def test_a_job_the_server_runs_writes_the_same_bytes_as_its_own_process(small_wo
     raw = small_workflow / "data" / "raw" / "orthogonal"
     own = _client(_ingest_job(raw, tmp_path / "own"), None)
     served = _client(_ingest_job(raw, tmp_path / "served"), server)
-    for proc, imported in ((own, "True"), (served, "False")):
+    for proc in (own, served):
         out, err = proc.communicate(timeout=120)
         assert proc.returncode == 0, err
-        assert out.strip() == imported  # the served job's process never ran the stage itself
+    assert _ran_in_own_process(tmp_path / "own") and not _ran_in_own_process(tmp_path / "served")
+    peak = float((tmp_path / "own" / "job.log").read_text().split()[-2])
+    assert 20.0 < peak < 1024.0  # [MiB] the job's own process: an interpreter with pandas
     assert (tmp_path / "own" / "parsed.parquet").read_bytes() == (tmp_path / "served" / "parsed.parquet").read_bytes()
 
 
@@ -130,7 +142,7 @@ def test_a_stopped_job_stops_the_child_running_it(small_workflow, tmp_path, serv
     (child,) = _children(server_pid)
     proc.send_signal(signal.SIGTERM)
     proc.communicate(timeout=30)
-    assert proc.returncode == 128 + signal.SIGTERM
+    assert proc.returncode == -signal.SIGTERM  # no handler in a thread: the process ends, its socket closes
     deadline = time.monotonic() + 10
     while child in _children(server_pid) and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -144,7 +156,7 @@ def test_without_a_server_to_reach_a_job_runs_in_its_own_process(small_workflow,
     for n, env in enumerate(("0", f"{gone.pid}:{tmp_path}/no-socket", "nonsense")):
         proc = _client(_ingest_job(raw, tmp_path / str(n)), env)
         out, err = proc.communicate(timeout=120)
-        assert proc.returncode == 0 and out.strip() == "True", err
+        assert proc.returncode == 0 and _ran_in_own_process(tmp_path / str(n)), err
 
 
 def test_a_job_of_another_python_environment_runs_itself(small_workflow, tmp_path, server):
@@ -152,7 +164,7 @@ def test_a_job_of_another_python_environment_runs_itself(small_workflow, tmp_pat
     job = _ingest_job(small_workflow / "data" / "raw" / "orthogonal", tmp_path / "other")
     env = {**os.environ, jobserver.ENV: server, jobserver.PREFIX_ENV: str(tmp_path / "another-env")}
     proc = subprocess.run([sys.executable, "-c", CLIENT, str(job)], env=env, capture_output=True, text=True)
-    assert proc.returncode == 0 and proc.stdout.strip() == "True", proc.stderr
+    assert proc.returncode == 0 and _ran_in_own_process(tmp_path / "other"), proc.stderr
 
 
 def test_the_server_ends_with_the_process_that_started_it(tmp_path):

@@ -231,10 +231,12 @@ def test_the_recorder_catches_a_read_outside_the_declaration():
 
 def test_the_rule_wrapper_is_the_same_for_every_rule():
     repo = Path(__file__).resolve().parents[1]
-    assert sorted(p.name for p in (repo / "workflow" / "scripts").iterdir() if p.suffix == ".py") == ["stage.py"]
+    assert not (repo / "workflow" / "scripts").exists()
     text = "".join(p.read_text() for p in (repo / "workflow" / "rules").glob("*.smk"))
-    # every rule runs `script:`, none `shell:`: no user-named string reaches a shell
-    assert text.count('"../scripts/stage.py"') == len(rules()) and "shell:" not in text
+    # every rule's run: block is the one call, none `shell:` or `script:`: no user-named string
+    # reaches a shell (pipeline.jobclient quotes the one command it may run)
+    assert text.count("    run:\n        run_rule(locals())\n") == len(rules())
+    assert "shell:" not in text and "script:" not in text
 
 
 @pytest.mark.parametrize("before", [False, True])

@@ -1,9 +1,13 @@
 """The job's side of the job server (:mod:`pipeline.jobserver`): hand the job to a warm child.
 
-``workflow/scripts/stage.py`` calls :func:`run`: the job goes to the server that the local run's
-``onstart`` hook started (:func:`submit`), or, with none to take it, runs here
-(:func:`pipeline.stages.run_job`). This module imports nothing but the standard library (and the
-package's light ``__init__``), so that a served job's own process stays light.
+Every rule's ``run:`` block is ``run_rule(locals())`` (:func:`run_rule`). A local run executes it
+in a thread of the snakemake process (the default profile's ``force-use-threads``), so a job costs
+no interpreter of its own: the job goes to the server that the run's ``onstart`` hook started
+(:func:`submit`), or, with none to take it (a cluster job, ``--sdm conda``, the server switched
+off), to a process of its own, ``python -m pipeline.jobclient JOB`` started by Snakemake's
+``shell()`` with the rule's software deployment (:func:`main`). The stage never runs in
+Snakemake's process. This module imports nothing but the standard library (and the package's
+light ``__init__``).
 """
 
 from __future__ import annotations
@@ -14,7 +18,10 @@ import signal
 import socket
 import struct
 import sys
+import tempfile
+import threading
 import time
+from types import SimpleNamespace
 
 #: the environment variable naming the server to jobs (``<pid>:<socket path>``), or ``0``: off
 ENV = "R3ENERGY_JOBSERVER"
@@ -106,8 +113,9 @@ def submit(job) -> int | None:
                     pass
             raise SystemExit(128 + signum)
 
-        for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
-            signal.signal(signum, forward)
+        if threading.current_thread() is threading.main_thread():  # a job's process of its own
+            for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+                signal.signal(signum, forward)
         sock.settimeout(None)
         try:  # the child runs the job only on this word, which brings it this process's stdout and
             # stderr: a job given up above never runs twice, and holds no stream of its process open
@@ -121,13 +129,92 @@ def submit(job) -> int | None:
     return _INT.unpack(status)[0]
 
 
-def run(job) -> None:
-    """Run a Snakemake job's stage: in a child of the job server if there is one, else here; the
-    job's process ends with the stage's exit status either way."""
+#: what Snakemake's ``shell()`` reads of a rule's ``run:`` block to run a command in the rule's
+#: software deployment (conda environment, container, modules) and log it as the job's
+SHELL_CONTEXT = (
+    "jobid",
+    "threads",
+    "resources",
+    "conda_env",
+    "conda_base_path",
+    "container_img",
+    "singularity_args",
+    "env_modules",
+    "shadow_dir",
+    "runtime_paths",
+)
+#: the job's log line that says it ran in a process of its own, with that process's peak memory
+PEAK_LINE = "r3energy: own process, peak memory"
+
+
+def job_of(context: dict) -> SimpleNamespace:
+    """The job of a ``run:`` block's names (rule, input, output, params, wildcards, threads, log)
+    in plain types: named files and params as attributes, wildcards a dict, the log a list."""
+
+    def named(values):
+        return SimpleNamespace(**{k: v if isinstance(v, str) else list(v) for k, v in values.items()})
+
+    return SimpleNamespace(
+        rule=str(context["rule"]),
+        input=named(context["input"]),
+        output=named(context["output"]),
+        params=SimpleNamespace(**dict(context["params"].items())),
+        wildcards={k: str(v) for k, v in context["wildcards"].items()},
+        threads=int(context["threads"]),
+        log=[str(p) for p in context["log"]],
+    )
+
+
+def run_rule(context: dict) -> None:
+    """A rule's ``run:`` block, ``run_rule(locals())``: its stage in a child of the job server, or
+    with none to take it in a process of its own (see the module); a failed stage fails the job."""
+    job = job_of(context)
     status = submit(job)
     if status is None:
-        from .stages import run_job
+        status = _own_process(job, context)
+    if status:
+        raise RuntimeError(f"{job.rule}: the stage failed (exit status {status}); its log: {job.log[0]}")
 
+
+def _own_process(job, context: dict) -> int:
+    """Run ``job`` in ``python -m pipeline.jobclient`` through Snakemake's ``shell()`` (with the
+    rule's deployment); its exit status."""
+    import shlex
+    import subprocess
+
+    from snakemake.shell import shell
+
+    fd, path = tempfile.mkstemp(prefix="r3energy-job-", suffix=".pickle")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(job, f, protocol=pickle.HIGHEST_PROTOCOL)
+        # the environment's own python under a deployment, else this one; braces doubled: shell() formats
+        python = "python" if context.get("conda_env") or context.get("container_img") else sys.executable
+        command = f"{shlex.quote(python)} -m pipeline.jobclient {shlex.quote(path)}"
+        shell(command.replace("{", "{{").replace("}", "}}"), **{k: context[k] for k in SHELL_CONTEXT if k in context})
+        return 0
+    except subprocess.CalledProcessError as exc:
+        return exc.returncode or 1
+    finally:
+        os.unlink(path)
+
+
+def main(argv: list[str]) -> None:
+    """``python -m pipeline.jobclient JOB``: run the pickled job (:func:`job_of`) in this process;
+    its log ends with this process's peak memory (:data:`PEAK_LINE`)."""
+    import resource
+
+    from .stages import run_job
+
+    with open(argv[0], "rb") as f:
+        job = pickle.load(f)
+    try:
         run_job(job)
-    elif status:
-        raise SystemExit(status)
+    finally:
+        peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        with open(job.log[0], "a") as log:
+            print(f"{PEAK_LINE} {peak_mib:.1f} MiB", file=log)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -6,18 +6,18 @@ for the lightest job, 1–2 s for one that models or draws, most of the work of 
 150 small jobs. For a local run the workflow's ``onstart`` hook starts one server
 (:func:`start`); it imports all of that once and loads the kernels the disk cache holds (it never
 compiles: a kernel not cached yet is compiled by the first job that needs it, as without the
-server), and then forks a child per job. The job's own process (``workflow/scripts/stage.py``)
-sends the server its Snakemake job object, working directory, environment and its stdout and
-stderr (:func:`pipeline.jobclient.submit`), waits and exits with the child's status. The child
-runs :func:`pipeline.stages.run_job` exactly as the job's process would have (same files, same log,
-same one-line errors, same bytes).
+server), and then forks a child per job. The job's ``run:`` block, in a thread of the snakemake
+process (:func:`pipeline.jobclient.run_rule`), sends the server the job, working directory,
+environment and its stdout and stderr (:func:`pipeline.jobclient.submit`) and waits for the
+child's status. The child runs :func:`pipeline.stages.run_job` exactly as a process of the job's
+own would have (same files, same log, same one-line errors, same bytes).
 
 Bounded and private: the socket sits in a fresh 0700 folder and the server serves only its own
 user (``SO_PEERCRED``); it exits with the snakemake process that started it (checked every
-second) or when told (``onsuccess``/``onerror``); a job whose process is stopped (Ctrl-C, a
-runtime limit) stops its child and the child's workers, and a child whose job process vanished
-stops itself. Whatever goes wrong before a child starts (no server, one still warming for more
-than :data:`pipeline.jobclient.WAIT_S`, one gone) makes the job run in its own process as before.
+second) or when told (``onsuccess``/``onerror``), and stops the children still running then; a
+child whose job's connection closed (the snakemake process ended) stops itself and its workers.
+Whatever goes wrong before a child starts (no server, one still warming for more than
+:data:`pipeline.jobclient.WAIT_S`, one gone) makes the job run in a process of its own.
 Cluster jobs never use it: the hook starts it only for local execution without a software
 deployment (``--sdm conda``/``apptainer`` jobs run their own interpreter), and a job whose Python
 environment is not the server's runs itself. ``R3ENERGY_JOBSERVER=0`` switches it off.
@@ -120,7 +120,7 @@ def _peer_uid(conn: socket.socket) -> int:
 
 
 #: what every job needs before the server forks the first: the stage machinery and the tables
-_FIRST = ("pandas", "pyarrow.parquet", "snakemake.script", "pipeline.stages", "pipeline.io.parquet")
+_FIRST = ("pandas", "pyarrow.parquet", "snakemake.iocontainers", "jsonschema", "pipeline.stages", "pipeline.io.parquet")
 #: modules the stages import inside their functions (the package's modules are imported whole)
 _LAZY = ("scipy.signal", "scipy.optimize", "scipy.interpolate")
 
@@ -198,6 +198,7 @@ def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
         raise SystemExit(0)
 
     signal.signal(signal.SIGTERM, stop)
+    children: set[int] = set()
     try:
         steps = warm_steps(config)
         next(steps)  # what every job needs, before the first is forked
@@ -206,10 +207,12 @@ def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
         while _alive(watch_pid):
             while True:  # reap the children that ended
                 try:
-                    if os.waitpid(-1, os.WNOHANG)[0] == 0:
-                        break
+                    pid = os.waitpid(-1, os.WNOHANG)[0]
                 except ChildProcessError:
                     break
+                if pid == 0:
+                    break
+                children.discard(pid)
             # a job waiting is forked at once; while none is, the warm-up goes on a step at a time
             if not select.select([listener], [], [], 0.0 if warming else 1.0)[0]:
                 try:
@@ -224,11 +227,20 @@ def serve(path: str, watch_pid: int, config: dict | None = None) -> None:
                 continue
             sys.stdout.flush()  # nothing of the server's own output may reach a job's streams
             sys.stderr.flush()
-            if os.fork() == 0:
+            pid = os.fork()
+            if pid == 0:
                 _serve_forked(conn, listener)
+            children.add(pid)
             conn.close()
     finally:
         listener.close()
+        for pid in children:  # the run stopped (or was stopped): so do its jobs, with their workers
+            for kill in (os.killpg, os.kill):
+                try:
+                    kill(pid, signal.SIGTERM)
+                    break
+                except (ProcessLookupError, PermissionError):
+                    continue
         Path(path).unlink(missing_ok=True)
 
 

@@ -19,8 +19,8 @@ rule model:
         runtime=2,
     params:
         **stage_params("model"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule identify:
@@ -42,8 +42,8 @@ rule identify:
         runtime=2,
     params:
         **stage_params("identify"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule validate:
@@ -67,8 +67,8 @@ rule validate:
         runtime=2,
     params:
         **stage_params("validate"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 # The sweep on sweep.objective (the landscape, the DE from the domain and the cells, Table VI):
@@ -99,8 +99,8 @@ rule landscape:
         runtime=10,
     params:
         **stage_params("landscape"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule sweep:
@@ -127,5 +127,5 @@ rule sweep:
         runtime=10,
     params:
         **stage_params("sweep"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())

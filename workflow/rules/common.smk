@@ -12,6 +12,7 @@ from pipeline.io.config import check_config, validate_config
 from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
+from pipeline.jobclient import run_rule
 from pipeline.stages import job_fields, rule_config
 from pipeline.stages.landscape import reads_sessions
 

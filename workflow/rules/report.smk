@@ -44,8 +44,8 @@ rule report:
         **stage_params("report"),
         refused=REFUSED,
         cache=layout.FIGURE_CACHE,
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 # The report job writes reports/.build/index.html; publish copies it over reports/index.html
@@ -68,5 +68,5 @@ rule publish:
         "../envs/r3energy.yaml"
     params:
         **stage_params("publish"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())

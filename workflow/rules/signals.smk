@@ -22,8 +22,8 @@ rule ingest:
         runtime=scaled(2, 0.5),
     params:
         **stage_params("ingest"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule resample:
@@ -45,8 +45,8 @@ rule resample:
         runtime=scaled(2, 0.5),
     params:
         **stage_params("resample"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule segment:
@@ -72,8 +72,8 @@ rule segment:
         runtime=scaled(2, 1),
     params:
         **stage_params("segment"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule synchronise:
@@ -96,8 +96,8 @@ rule synchronise:
         runtime=5,
     params:
         **stage_params("synchronise"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())
 
 
 rule energy:
@@ -122,5 +122,5 @@ rule energy:
         runtime=5,
     params:
         **stage_params("energy"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())

@@ -23,5 +23,5 @@ rule simulate:
         runtime=5,
     params:
         **stage_params("simulate"),
-    script:
-        "../scripts/stage.py"
+    run:
+        run_rule(locals())

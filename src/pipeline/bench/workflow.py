@@ -24,11 +24,12 @@ import time
 from pathlib import Path
 
 from ..io.config import REPO_ROOT
+from ..jobclient import PEAK_LINE
 
 #: no-op reruns timed, the least reported
 NOOP_REPEATS = 3
 #: what every job's process imports before its stage runs: the baseline a job's time is read against
-JOB_FLOOR = "import snakemake.script, pandas, pyarrow.parquet, pipeline.stages"
+JOB_FLOOR = "import pandas, pyarrow.parquet, jsonschema, pipeline.stages"
 
 
 def job_floor(env: dict, repeats: int = 5) -> float:
@@ -58,7 +59,8 @@ def run(out=sys.stdout) -> dict:
     copies, with DE times, job memory and job time per rule; print and return. The cold and the
     new-session runs are timed twice, with the job server (:mod:`pipeline.jobserver`, the default
     of a local run) and with every job in its own process (``R3ENERGY_JOBSERVER=0``: the baseline,
-    and the jobs' peak memory, which ``benchmark:`` measures only for a job's own process)."""
+    and the jobs' peak memory, which each job's own process writes at the end of its log:
+    ``benchmark:`` measures a ``run:`` job with the snakemake process it runs in)."""
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-") as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
         first = _run(_copy(Path(tmp) / "first"), env)  # the kernels compile in the jobs
@@ -69,12 +71,13 @@ def run(out=sys.stdout) -> dict:
         compiled = time.perf_counter() - t0
         own = _copy(Path(tmp) / "own")
         cold_own = _run(own, own_env)  # on the kernels `pipeline compile` cached, every job its own process
-        memory, seconds_own = _job_benchmarks(own)
+        seconds_own = _job_benchmarks(own)
+        memory = _peak_memory(own)
         work = _copy(Path(tmp) / "work")
         cold = _run(work, env)
         noops = [_run(work, env) for _ in range(NOOP_REPEATS)]  # the same work each time: the least is its cost
         noop = min(noops)
-        seconds = _job_benchmarks(work)[1]
+        seconds = _job_benchmarks(work)
         de = {}
         for timing in sorted((work / "data" / "processed" / "sweep").glob("*/timing.json")):
             t = json.loads(timing.read_text())
@@ -88,7 +91,7 @@ def run(out=sys.stdout) -> dict:
             _new_session(folder, "bench_new")  # after the cold run's benchmark files are read
             since = time.time()
             added[name] = _run(folder, e)
-            rerun[name] = _job_benchmarks(folder, since)[1]  # the jobs the new session ran
+            rerun[name] = _job_benchmarks(folder, since)  # the jobs the new session ran
         floor = job_floor(env)
     worst = max(memory, key=memory.get)
     w = out.write
@@ -148,18 +151,27 @@ def run(out=sys.stdout) -> dict:
     }
 
 
-def _job_benchmarks(work: Path, since: float = 0.0) -> tuple[dict[str, float], dict[str, float]]:
-    """Peak memory [MiB] and wall time [s] of every job whose ``benchmark:`` file was written after
-    ``since`` (a time stamp; 0: every job), by the file's name under benchmarks/."""
-    memory, seconds = {}, {}
+def _job_benchmarks(work: Path, since: float = 0.0) -> dict[str, float]:
+    """Wall time [s] of every job whose ``benchmark:`` file was written after ``since`` (a time
+    stamp; 0: every job), by the file's name under benchmarks/."""
+    seconds = {}
     for bench in sorted((work / "benchmarks").rglob("*.tsv")):
         if bench.stat().st_mtime < since:
             continue
         header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
-        name = str(bench.relative_to(work / "benchmarks"))
-        memory[name] = float(row[header.index("max_rss")])
-        seconds[name] = float(row[header.index("s")])
-    return memory, seconds
+        seconds[str(bench.relative_to(work / "benchmarks"))] = float(row[header.index("s")])
+    return seconds
+
+
+def _peak_memory(work: Path) -> dict[str, float]:
+    """Peak memory [MiB] of every job that ran in a process of its own, from the last line of its
+    log (:data:`pipeline.jobclient.PEAK_LINE`), by the log's name under logs/."""
+    memory = {}
+    for log in sorted((work / "logs").rglob("*.log")):
+        last = (log.read_text().splitlines() or [""])[-1]
+        if last.startswith(PEAK_LINE):
+            memory[str(log.relative_to(work / "logs"))] = float(last[len(PEAK_LINE) :].split()[0])
+    return memory
 
 
 def _per_rule(seconds: dict[str, float]) -> str:

@@ -2,10 +2,11 @@
 
 Each module declares ``SPEC`` (:class:`~pipeline.stages._spec.Spec`: its files, the config paths
 it reads, its wildcards) and ``run(config, **wildcards, **files)``, its file-to-file function: the
-only code that reads or writes stage files. Every rule calls its stage the same way, through
-``workflow/scripts/stage.py`` (:func:`run_job`); the CLI is generated from the same declarations
-(:mod:`pipeline.cli`). Modules import their heavy dependencies inside ``run``: the workflow imports
-this package when it parses, and a job starts in a fraction of a second.
+only code that reads or writes stage files. Every rule calls its stage the same way, its ``run:``
+block ``run_rule(locals())`` (:mod:`pipeline.jobclient`, then :func:`run_job`); the CLI is
+generated from the same declarations (:mod:`pipeline.cli`). Modules import their heavy
+dependencies inside ``run``: the workflow imports this package when it parses, and a job starts in
+a fraction of a second.
 """
 
 from __future__ import annotations
@@ -92,7 +93,7 @@ def use_threads(threads: int) -> None:
 
 
 def run_job(smk) -> None:
-    """Run the stage of a Snakemake job (``script:`` object ``snakemake``): its named files, its
+    """Run the stage of a Snakemake job (:func:`pipeline.jobclient.job_of`): its named files, its
     wildcards and its ``config`` param in, stderr to the job's log.
 
     An input error is one line on the console and in the log. In a job of one session
@@ -105,11 +106,11 @@ def run_job(smk) -> None:
     spec = module.SPEC
     inputs, outputs = _files(spec.inputs, smk.input), _files(spec.outputs, smk.output)
     kwargs = {**inputs, **outputs}
-    kwargs.update({w: str(getattr(smk.wildcards, w)) for w in spec.wildcards})
+    kwargs.update({w: str(smk.wildcards[w]) for w in spec.wildcards})
     kwargs.update({p: getattr(smk.params, p) for p in spec.params})
     if spec.threads:
         kwargs["threads"] = int(smk.threads)
-    session = dict(smk.wildcards).get("session") if smk.rule in SESSION_RULES else None
+    session = smk.wildcards.get("session") if smk.rule in SESSION_RULES else None
     console = sys.stderr
     with open(smk.log[0], "w") as log:
         sys.stderr = log
