@@ -125,3 +125,35 @@ def test_every_departure_combined_on_another_seed_counts_every_cycle(config, tmp
     runs = cmp["runs"]
     assert runs.incomplete_counted.sum() == 0 and runs.complete_dropped.sum() == 0, runs.to_string()
     assert cmp["starts"].start_error_ms.abs().max() <= 10.0
+
+
+def test_the_sampling_floor_is_the_truth_on_dense_records_and_what_stands_under_the_trapezoid_blend(config, tmp_path):
+    """``sampling_floor`` reads the true signals at the logs' record times: read at every servo
+    tick it integrates to the truth's own |E| within 0.2 % (the truth sums each tick's work with
+    the torque held over the tick, the floor the trapezoid of the tick samples: a half-tick lag
+    between torque and velocity on the elbow's fast torque); at the logs' 16-42 ms it is the
+    floor under the stages' per-cycle error, and on the trapezoidal blend, whose torque steps at
+    every acceleration corner, that floor alone is over the 0.5 % target on the base."""
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.signals.accuracy import sampling_floor
+
+    cfg = copy.deepcopy(config)
+    cfg["rig"]["program"].update(DEPARTURES["trapezoid blend"])
+    cfg["rig"]["sessions"] = {"arbitrary": cfg["rig"]["sessions"]["arbitrary"]}
+    simulate_session(cfg, "arbitrary", tmp_path / "raw" / "arbitrary", tmp_path / "truth" / "arbitrary")
+    sig = cfg["signal"]
+    res = process_session(cfg, tmp_path / "raw" / "arbitrary", sig["interpolation"])
+    truth = tmp_path / "truth" / "arbitrary"
+    floor = sampling_floor(res, truth, sig["interpolation"], sig["resample_hz"])
+    dense = pd.read_parquet(truth / "truth.parquet")
+    ticks = {run: dense[dense.run == int(run[3:])].host_ms.to_numpy(float) for run in res["record_ms"]}
+    exact = sampling_floor({**res, "record_ms": ticks}, truth, sig["interpolation"], 1000.0)
+    assert len(exact) == len(floor) > 0 and set(exact.axis) == {1, 2, 3}
+    assert np.abs(exact.rel_error_abs).max() < 2e-3
+    worst = floor.groupby("axis").rel_error_abs.apply(lambda x: x.abs().max())
+    assert worst[1] > 0.005  # the base: the sampling alone misses the target
+    stage = compare_with_truth(res, truth)["energy"]
+    stage = stage[stage.method == "resampled"].groupby("axis").rel_error_abs.apply(lambda x: x.abs().max())
+    assert worst[1] > 0.5 * stage[1]  # the stage's miss is mostly the floor's

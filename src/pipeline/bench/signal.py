@@ -20,7 +20,7 @@ import pandas as pd
 from ..errors import SegmentError, SyncError
 from ..io.config import load_config
 from ..rig.simulate import simulate_session
-from ..signals.accuracy import compare_with_truth, process_session
+from ..signals.accuracy import compare_with_truth, process_session, sampling_floor
 from ..signals.resample import METHODS
 
 
@@ -166,7 +166,7 @@ DEPARTURES = {
 def departures(config: dict, kind: dict, seeds: int, root: Path) -> dict:
     """The signal stages' errors on the rig's sessions run with the program departure ``kind``,
     pooled over the default seed and ``seeds`` more."""
-    energy, starts, runs, sync, refused = [], [], [], [], []
+    energy, floor, starts, runs, sync, refused = [], [], [], [], [], []
     for k in range(seeds + 1):
         cfg = copy.deepcopy(config)
         cfg["rig"]["seed"] = int(config["rig"]["seed"]) + k
@@ -181,15 +181,18 @@ def departures(config: dict, kind: dict, seeds: int, root: Path) -> dict:
                 continue
             cmp = compare_with_truth(result, base / "truth" / session)
             energy.append(cmp["energy"][cmp["energy"].method == "resampled"])
+            sig = cfg["signal"]
+            floor.append(sampling_floor(result, base / "truth" / session, sig["interpolation"], sig["resample_hz"]))
             starts.append(cmp["starts"])
             runs.append(cmp["runs"])
             sync.append(cmp["sync_error_ms"])
     if not energy:
         return {"refused": refused}
-    e, st, rn = pd.concat(energy), pd.concat(starts), pd.concat(runs)
+    e, fl, st, rn = pd.concat(energy), pd.concat(floor), pd.concat(starts), pd.concat(runs)
     mean_cycle = e.groupby(["axis"]).rel_error_abs.mean()
     return {
         "max_per_axis": [float(e[e.axis == a].rel_error_abs.abs().max()) for a in (1, 2, 3)],
+        "floor_max_per_axis": [float(fl[fl.axis == a].rel_error_abs.abs().max()) for a in (1, 2, 3)],
         "mean_per_axis": [float(mean_cycle.get(a, float("nan"))) for a in (1, 2, 3)],
         "start_ms": float(st.start_error_ms.abs().max()),
         "start_ms_p95": float(st.start_error_ms.abs().quantile(0.95)),
@@ -213,9 +216,12 @@ def run_program(config_path: str, seeds: int = 0, out=sys.stdout, kinds: list[st
     w(
         f"program departures, the rig's sessions ({', '.join(config['rig']['sessions'])}), seeds: default + {seeds}; "
         "targets: |E| <= 0.5 % a cycle, <= 0.3 % mean; start <= 10 ms; sync <= 2 ms; period unbiased within 0.01 %\n"
+        "  floor: the max |E| error per axis of the true torque and velocity read exactly at the logs' own record\n"
+        "  times, interpolated and integrated between the true boundaries (what the sampling alone allows)\n"
     )
     w(
-        f"  {'departure':20s} {'max |E| err % (axes 1-3)':>26s} {'mean E err %':>22s} {'start ms':>9s} {'p95':>6s} "
+        f"  {'departure':20s} {'max |E| err % (axes 1-3)':>26s} {'floor %':>22s} {'mean E err %':>22s} "
+        f"{'start ms':>9s} {'p95':>6s} "
         f"{'period %':>9s} {'bias %':>8s} {'sync ms':>8s} {'counted/present':>16s} {'bad':>5s}\n"
     )
     result = {}
@@ -229,10 +235,11 @@ def run_program(config_path: str, seeds: int = 0, out=sys.stdout, kinds: list[st
                 w(f"  {name:20s} every session refused: {'; '.join(r['refused'])}\n")
                 continue
             mx = " ".join(f"{100 * x:7.3f}" for x in r["max_per_axis"])
+            fl = " ".join(f"{100 * x:6.3f}" for x in r["floor_max_per_axis"])
             mn = " ".join(f"{100 * x:+6.3f}" for x in r["mean_per_axis"])
             bad = r["incomplete_counted"] + r["complete_dropped"]
             w(
-                f"  {name:20s} {mx:>26s} {mn:>22s} {r['start_ms']:9.1f} {r['start_ms_p95']:6.1f} "
+                f"  {name:20s} {mx:>26s} {fl:>22s} {mn:>22s} {r['start_ms']:9.1f} {r['start_ms_p95']:6.1f} "
                 f"{r['period_pct']:9.4f} {r['period_bias_pct']:+8.4f} {r['sync_ms']:8.2f} "
                 f"{r['counted']:>7d}/{r['present']:<8d} {bad:5d}\n"
             )

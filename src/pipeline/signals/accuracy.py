@@ -15,7 +15,7 @@ from ..io.session import read_session
 from ..motion.planned import session_template
 from .energy import run_energy
 from .ingest import ingest, reading_delays_ms
-from .resample import resample
+from .resample import interpolate, resample
 from .segment import segment
 from .synchronise import synchronise
 
@@ -26,9 +26,10 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
     sig = config["signal"]
     step = 1.0 / sig["resample_hz"]
     template, period = session_template(session, config, step)
-    runs, energies, powers = {}, [], []
+    runs, energies, powers, records = {}, [], [], {}
     for log in session.runs:
         parsed, _ = ingest(session, log)
+        records[run_of(log)] = parsed["time_ms"].to_numpy(float)
         delays = reading_delays_ms(session, parsed.columns)
         res = resample(parsed, sig["resample_hz"], method, sig["max_gap_ms"], delays)
         samples, cycles = segment(res, template, period, sig["min_quality"], str(log), parsed, delays)
@@ -43,7 +44,40 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
         "power": pd.concat(powers, ignore_index=True),
         "offsets": offsets,
         "synced": synced,
+        "record_ms": records,
     }
+
+
+def sampling_floor(result: dict, truth: str | Path, method: str, rate_hz: float) -> pd.DataFrame:
+    """What the logs' sampling alone allows: each complete true cycle's |E| (Eq. 17) from the true
+    torque and velocity read exactly at the log's own record times (no noise, no counts, no
+    reading lag), interpolated by ``method`` onto a ``rate_hz`` grid and integrated between the
+    true boundaries. Its relative error per (run, cycle, axis) against the truth is the floor
+    under any per-cycle error of the stages, which see the same instants and less."""
+    truth = Path(truth)
+    signals = pd.read_parquet(truth / "truth.parquet")
+    cycles = pd.read_parquet(truth / "cycles.parquet")
+    logged = result["energy"][["run", "axis"]].drop_duplicates()
+    rows = []
+    for run, axes in logged.groupby("run").axis:
+        number = int(run.removeprefix("run"))
+        dense = signals[signals.run == number]
+        host = dense.host_ms.to_numpy(float)
+        t = result["record_ms"][run]
+        for c in cycles[(cycles.run == number) & cycles.complete_in_log].itertuples():
+            grid = np.arange(c.start_host_ms, c.end_host_ms, 1000.0 / rate_hz)
+            for axis in axes:
+                tau, qd = (interpolate(t, np.interp(t, host, dense[f"{q}{axis}"]), grid, method) for q in ("tau", "qd"))
+                e = float(np.trapezoid(np.abs(tau * qd), grid / 1000.0))
+                rows.append(
+                    {
+                        "run": run,
+                        "cycle": int(c.cycle),
+                        "axis": int(axis),
+                        "rel_error_abs": e / getattr(c, f"energy_abs_{axis}") - 1.0,
+                    }
+                )
+    return pd.DataFrame(rows, columns=["run", "cycle", "axis", "rel_error_abs"])
 
 
 #: how close to the log's start or end a cycle's edge may lie and the cycle count either way [ms]
