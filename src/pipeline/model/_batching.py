@@ -31,15 +31,15 @@ def flatten(robot: Robot, arrays, core_ndims):
     batch = lead + rest
     n_p = int(np.prod(lead, dtype=np.int64))
     n_q = int(np.prod(rest, dtype=np.int64))
-    P = _kernel_argument(np.broadcast_to(robot.packed(), lead + (N_PARAMS,)).reshape(n_p, N_PARAMS))
+    P = kernel_argument(np.broadcast_to(robot.packed(), lead + (N_PARAMS,)).reshape(n_p, N_PARAMS))
     flat = []
     for x, nc in zip(arrays, core_ndims):
         core = x.shape[x.ndim - nc :]
-        flat.append(_kernel_argument(np.broadcast_to(x, batch + core).reshape((n_p, n_q) + core)))
+        flat.append(kernel_argument(np.broadcast_to(x, batch + core).reshape((n_p, n_q) + core)))
     return P, flat, batch, nr
 
 
-def _kernel_argument(x: np.ndarray) -> np.ndarray:
+def kernel_argument(x: np.ndarray) -> np.ndarray:
     """``x`` C-contiguous and read-only, however it was broadcast: numba compiles a kernel for each
     layout and writability it is called with, so one form means one compiled specialisation per
     kernel (the one ``pipeline compile`` caches), not one per call pattern."""

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import kernels as K
-from ._batching import flatten
+from ._batching import flatten, kernel_argument
 from .robot import Robot
 
 DEFAULT_MAX_STEP = 0.25  # rad a joint may deviate from its predicted position at the next sample
@@ -103,7 +103,7 @@ def follow_path(
     if np.any((branches < 0) | (branches > 3)):
         raise ValueError("branch must be 0, 1, 2 or 3")
     n_p, n_t = pf.shape[:2]
-    t = np.zeros(n_t) if t is None else np.ascontiguousarray(t, dtype=float).reshape(-1)
+    t = kernel_argument(np.zeros(n_t) if t is None else np.asarray(t, dtype=float).reshape(-1))
     if t.shape != (n_t,):
         raise ValueError(f"t has {t.size} sample times, the path {n_t} samples")
     q, qd, qdd, tau = (np.empty((n_p, len(branches), n_t, 3)) for _ in range(4))

@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import kernels as K
+from ._batching import kernel_argument
 from .drive import DriveTrain
 from .energy import Energy
 from .path import DEFAULT_MAX_STEP, DEFAULT_MIN_CONDITION, Status, ik_along
@@ -121,8 +122,10 @@ def sweep_energy(
     energy too (every one of :data:`MEASURES`; without a drive only the first three)."""
     measures_out = MEASURES if drive is not None else MEASURES[:3]
     drive = DriveTrain() if drive is None else drive
-    P = np.ascontiguousarray(robot.packed().reshape(-1, robot.packed().shape[-1]))
-    t, p, v, a = (np.ascontiguousarray(x, dtype=float) for x in (t, p, v, a))
+    # read-only, as the model's public functions pass them: the IK, path and RNEA helpers the
+    # two share compile once (numba specialises on writability)
+    P = kernel_argument(robot.packed().reshape(-1, robot.packed().shape[-1]))
+    t, p, v, a = (kernel_argument(np.asarray(x, dtype=float)) for x in (t, p, v, a))
     n = P.shape[0]
     E = np.empty((n, 4, len(measures_out), 3))
     status = np.empty((n, 4), dtype=np.int64)

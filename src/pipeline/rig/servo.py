@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..model._batching import kernel_argument
 from .plant import joint_acceleration
 
 
@@ -137,7 +138,7 @@ def simulate_servo(
     filt = 1.0 - math.exp(-2.0 * math.pi * filter_hz * dt)
     tfilt = 1.0 - math.exp(-2.0 * math.pi * torque_filter_hz * dt)
     out = _servo_loop(
-        P=P,
+        P=kernel_argument(P),  # read-only, as the model passes it: the DH helpers they share compile once
         drive=drive,
         cpr=cpr.astype(float),
         q_ref=q_ref,
