@@ -310,10 +310,22 @@ def main(argv: list[str]) -> None:
     folder, watch_pid = Path(argv[0]), int(argv[1])
     config_file = folder / "config.json"
     config = json.loads(config_file.read_text()) if config_file.exists() else None
+    code = 1
     try:
         serve(str(folder / "socket"), watch_pid, config)
+        code = 0
+    except SystemExit as exc:  # SIGTERM: stop() of the run's hook
+        code = _exit_status(exc)
+    except BaseException:  # noqa: BLE001 - said in the server's log, then the exit status
+        import traceback
+
+        traceback.print_exc()
     finally:
         shutil.rmtree(folder, ignore_errors=True)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        # no interpreter teardown (numba, LLVM, matplotlib: 0.3-0.4 s the run's hook would wait)
+        os._exit(code)
 
 
 if __name__ == "__main__":
