@@ -81,8 +81,8 @@ def _connect(address: str) -> socket.socket | None:
 
 
 def submit(job) -> int | None:
-    """Run ``job`` (a Snakemake script's ``snakemake`` object) in a child of the server named by
-    :data:`ENV`; its exit status, or None when no server took it (run it here, then)."""
+    """Run ``job`` (:func:`job_of`) in a child of the server named by :data:`ENV`; its exit
+    status, or None when no server took it (then it runs in a process of its own)."""
     address = os.environ.get(ENV, "")
     if address in ("", "0") or os.environ.get(PREFIX_ENV) != sys.prefix:
         return None  # none, or one of another Python environment (a conda or container job)
