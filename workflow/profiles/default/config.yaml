@@ -3,5 +3,5 @@ printshellcmds: true
 rerun-incomplete: true
 # the rules' run: blocks (pipeline.jobclient.run_rule) run in threads of the snakemake process and
 # hand the stage to the job server (or a process of its own): no interpreter a job. Without this
-# Snakemake starts a snakemake process per job (right, ~2 s a job slower).
+# Snakemake starts a snakemake process per job (the same results, ~1.5 s a job slower).
 force-use-threads: true
