@@ -12,6 +12,7 @@ timestamp); any other is drawn and replaces the slot, so the store holds one fil
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import pickle
 from pathlib import Path
@@ -22,7 +23,10 @@ from ..io.atomic import atomic_path
 _CODE = tuple(Path(__file__).with_name(n) for n in ("figures.py", "render.py"))
 
 
+@functools.cache
 def _code_digest() -> bytes:
+    """The digest of the drawing code and the plotting libraries' versions (once a process: a
+    job's figures share it)."""
     import matplotlib
     import numpy
     import pandas
