@@ -78,3 +78,29 @@ def test_the_drive_models_band_spans_the_losses_uncertainty(tmp_path):
     own, wide = band(table), band(table.assign(spread=0.2 * table.value.abs()))
     assert ((own.model_high - own.model_low) > 0).all()
     assert ((wide.model_high - wide.model_low) > (own.model_high - own.model_low)).all()
+
+
+def test_the_rigs_true_losses_at_the_sessions_friction_explain_its_energy(tmp_path):
+    """The bench's floor (pipeline.bench.drive.true_train): the rig's own losses at the friction
+    level of the cycles logged explain the measured |E| per axis within 0.5 %; a friction level
+    10 % higher adds about a tenth of what the friction adds to |E| (what a session's friction
+    level does to a prediction from other sessions: |E| is convex in the level, |a + s b| is, so
+    at least a tenth, and a little more where the friction turns the power's sign)."""
+    from pipeline.bench.drive import true_train
+
+    cfg = load_config()
+    raw, truth_dir = tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal"
+    simulate_session(cfg, "orthogonal", raw, truth_dir)
+    s = session_result(cfg, raw, truth_dir)
+    measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
+
+    def abs_total(level):
+        train = true_train(cfg["rig"]["axes"], level, pooled([s["drive"]]), cfg["drive"]["coulomb_speed"])
+        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+        return v[(v.model == "drive_measured") & (v.quantity == "energy_abs")].set_index("axis")
+
+    own = abs_total(s["scale"])
+    assert len(own) == 3 and (own.rel_error.abs() < 0.005).all(), own.to_string()
+    friction = own.model_total - abs_total(0.0 * s["scale"]).model_total
+    tenth = (abs_total(1.1 * s["scale"]).model_total - own.model_total) / friction
+    assert (friction > 0).all() and tenth.between(0.099, 0.15).all(), tenth.to_string()

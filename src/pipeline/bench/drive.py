@@ -43,6 +43,11 @@ CASES = {
 }
 
 
+#: the validation rows the bench keeps: the leave-one-out prediction on the plan and on the measured
+#: motion, the session's own losses (a fit) and the floor (the true losses at the others' friction)
+MODELS = ("drive", "drive_measured", "own_losses", "floor")
+
+
 def rig_axes(config: dict, case: dict) -> dict:
     """The rig's ``axes`` of a case: each named loss times its factor; efficiency set (None: 1)."""
     axes = copy.deepcopy(config["rig"]["axes"])
@@ -66,6 +71,12 @@ def true_values(axes: dict, friction: np.ndarray) -> dict[str, np.ndarray]:
         "viscous": N**2 * np.asarray(axes["viscous_friction"], float) * friction,
         "efficiency": np.asarray(axes["gear_efficiency"], float),
     }
+
+
+def true_train(axes: dict, friction: np.ndarray, losses: pd.DataFrame, speed: float) -> DriveTrain:
+    """The rig's true drive train at the friction scale ``friction`` (3,) (:func:`true_values`),
+    with the servo's holding dither, which has no truth, of the identified ``losses``."""
+    return DriveTrain.from_values({**drive_values(losses), **true_values(axes, friction)}, speed=speed)
 
 
 def friction_scale(synced: pd.DataFrame, truth_cycles: pd.DataFrame) -> np.ndarray:
@@ -141,8 +152,14 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
         own = DriveTrain.from_values(drive_values(pooled([s["drive"]])), speed=speed)
         fit = validate(s["model"], s["result"]["synced"], s["result"]["power"], own, measured)
         fit = fit[fit.model == "drive_measured"].assign(model="own_losses")
-        v = pd.concat([v, fit], ignore_index=True)
-        v = v[v.model.isin(["drive", "drive_measured", "own_losses"]) & v.quantity.isin(["energy", "energy_abs"])]
+        # the floor: the rig's true losses at the other sessions' friction level, what a perfect
+        # identification on the others predicts (the dither, which has no truth, theirs)
+        level = np.nanmean([o["scale"] for other, o in sessions.items() if other != name], axis=0)
+        exact = true_train(cfg["rig"]["axes"], level, others, speed)
+        floor = validate(s["model"], s["result"]["synced"], s["result"]["power"], exact, measured)
+        floor = floor[floor.model == "drive_measured"].assign(model="floor")
+        v = pd.concat([v, fit, floor], ignore_index=True)
+        v = v[v.model.isin(MODELS) & v.quantity.isin(["energy", "energy_abs"])]
         for r in v.itertuples():
             checks.append(
                 {
@@ -216,7 +233,8 @@ def _print_case(w, name: str, r: dict) -> None:
         "  drive model vs measured, leave one session out (relative error of the cycle total, %, axes 1-3;"
         " then the error as a share of the axis' |E|; then per axis + where the measured total's 95 % interval"
         " meets the prediction's band; drive: on the plan, drive_measured: on the measured motion; own_losses: the"
-        " session's own identified losses, a fit):\n"
+        " session's own identified losses, a fit; floor: the rig's true losses at the other sessions' friction level,"
+        " what a perfect identification on them predicts):\n"
     )
     for (session, model, quantity), d in v.groupby(["session", "model", "quantity"]):
         w(
@@ -237,8 +255,8 @@ def _print_summary(w, results: dict[str, list[dict]], seed: int) -> None:
     w(f"\nover {n_seeds} rig seeds ({seed}..{seed + n_seeds - 1}), the three sessions each:\n")
     w(
         f"  {'case':12s} {'intervals hold':>15s} {'calibrated 95 %':>16s}   |E| error, %, axes 1-3 (max |.| over"
-        " sessions and seeds / mean |.|): leave one out (measured motion) | own losses | in the 95 % band"
-        " | signed E, leave one out, max |relative error| %\n"
+        " sessions and seeds / mean |.|): leave one out (measured motion) | own losses | floor (true losses at the"
+        " others' friction) | in the 95 % band | signed E, max |relative error| %: leave one out | floor\n"
     )
     for name, runs in results.items():
         p = pd.concat([r["parameters"] for r in runs], ignore_index=True)
@@ -247,15 +265,18 @@ def _print_summary(w, results: dict[str, list[dict]], seed: int) -> None:
         lo, hi = binom.ppf([0.025, 0.975], n, 0.95).astype(int)
         every = pd.concat([r["validation"] for r in runs], ignore_index=True)
         v = every[every.quantity == "energy_abs"]
-        signed = every[(every.quantity == "energy") & (every.model == "drive_measured")]
-        signed = " ".join(f"{100 * x:.1f}" for x in signed.groupby("axis").rel_error.agg(lambda x: np.abs(x).max()))
+        signed = every[every.quantity == "energy"]
+        signed = " | ".join(
+            " ".join(f"{100 * x:.1f}" for x in d.groupby("axis").rel_error.agg(lambda x: np.abs(x).max()))
+            for d in (signed[signed.model == m] for m in ("drive_measured", "floor"))
+        )
         cells = []
-        for model in ("drive_measured", "own_losses"):
+        for model in ("drive_measured", "own_losses", "floor"):
             e = v[v.model == model].groupby("axis").rel_error.agg(lambda x: (np.abs(x).max(), np.abs(x).mean()))
             cells.append(" ".join(f"{100 * a:.2f}/{100 * b:.2f}" for a, b in e))
         band = v[v.model == "drive_measured"].groupby("axis").in_band.agg(lambda x: f"{int(x.sum())}/{len(x)}")
         w(
-            f"  {name:12s} {f'{held}/{n}':>15s} {f'{lo}..{hi}':>16s}   {cells[0]} | {cells[1]} | "
+            f"  {name:12s} {f'{held}/{n}':>15s} {f'{lo}..{hi}':>16s}   {' | '.join(cells)} | "
             + " ".join(band)
             + f" | {signed}\n"
         )
