@@ -39,6 +39,30 @@ def test_sweep_kernel_is_deterministic():
     assert a.status.tobytes() == b.status.tobytes()
 
 
+def test_sweep_kernel_gives_the_same_bytes_on_any_number_of_threads(monkeypatch):
+    """The architectures split over threads (one, two, more threads than architectures): every
+    energy and status bit as on one thread, with and without a drive train."""
+    from pipeline.model import sweep_kernel
+    from pipeline.model.drive import DriveTrain
+
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    tr = build_trajectory("pick_and_place", cfg["trajectories"]["pick_and_place"], robot, samples=60)
+    drive = DriveTrain.from_values({"coulomb": np.full(3, 0.1), "efficiency": np.full(3, 0.9)})
+    for batch in (
+        robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 7), np.linspace(-3, 3, 5))),
+        robot.with_alpha(0.3, 1.2),
+    ):
+        runs = []
+        for n in (1, 2, 11):
+            monkeypatch.setattr(sweep_kernel, "threads", lambda n=n: n)
+            runs.append(sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=drive))
+        for r in runs[1:]:
+            assert r.status.tobytes() == runs[0].status.tobytes()
+            for m in runs[0].measures:
+                assert r.measures[m].tobytes() == runs[0].measures[m].tobytes(), m
+
+
 def test_sweep_kernel_drive_energies_match_the_drive_model():
     """The kernel's drive and electrical energies equal pipeline.model.drive on the staged motion."""
     from pipeline.model.drive import DriveTrain, cycle_energy, power_flow

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from . import kernels as K
 from ._batching import flatten, kernel_argument
@@ -62,11 +62,13 @@ def ik_along(P, p, CALL, T):
         K.inverse_kinematics_cs(P, p[n, 0], p[n, 1], p[n, 2], CALL[n], T)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _follow_loop(P, t, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau, status):
+    # serial: its callers follow one or a few architectures (the model stage, the report), the
+    # sweep's many go through the sweep kernel; numba's parallel=True here cost 2.8 s of compile
     n_arch = P.shape[0]
     n_t = p.shape[1]
-    for i in prange(n_arch):
+    for i in range(n_arch):
         CALL = np.empty((n_t, 4, 6))
         T = np.empty(8)
         ik_along(P[i], p[i], CALL, T)

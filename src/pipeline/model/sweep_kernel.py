@@ -4,15 +4,21 @@ For every architecture and every start branch it computes, without storing the t
 the per-axis signed, absolute and motoring energy of one cycle of a task path (Algorithm 3's
 COMPUTED_ENERGY). It is the same computation as :func:`~pipeline.model.path.follow_path`,
 :func:`~pipeline.model.dynamics.inverse_dynamics` and :func:`~pipeline.model.energy.energy`
-(tested to agree), in one compiled pass that runs in parallel over architectures.
+(tested to agree), in one compiled pass that runs in parallel over architectures: the loop
+releases the GIL and each of :func:`threads` Python threads runs it on a share of them (numba's
+``parallel=True`` did the same at a compile cost of about 1 s more, for the same speed).
 """
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
-from numba import njit, prange
+from numba import config as numba_config
+from numba import njit
 
 from . import kernels as K
 from ._batching import kernel_argument
@@ -33,21 +39,21 @@ MEASURES = (
 )
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, status):
-    n_arch = P.shape[0]
     n_t = t.shape[0]
     n_m = E.shape[2]  # 3: the link's energies only; 7: also through the drive train D
-    for k in prange(n_arch):
+    # one thread's scratch, overwritten for every architecture
+    CALL = np.empty((n_t, 4, 6))
+    T = np.empty(8)
+    q = np.empty((n_t, 3))
+    qd = np.empty((n_t, 3))
+    qdd = np.empty((n_t, 3))
+    tau = np.empty((n_t, 3))
+    prev = np.empty((n_m, 3))  # every measure's power at the previous sample
+    cur = np.empty((n_m, 3))
+    for k in range(order.shape[0]):
         i = order[k]  # a fixed shuffle spreads the feasible (costly) architectures over threads
-        CALL = np.empty((n_t, 4, 6))
-        T = np.empty(8)
-        q = np.empty((n_t, 3))
-        qd = np.empty((n_t, 3))
-        qdd = np.empty((n_t, 3))
-        tau = np.empty((n_t, 3))
-        prev = np.empty((n_m, 3))  # every measure's power at the previous sample
-        cur = np.empty((n_m, 3))
         ik_along(P[i], p, CALL, T)
         for b in range(4):
             st = K.follow_path(P[i], CALL, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
@@ -93,6 +99,29 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
                         prev[m, j] = cur[m, j]
 
 
+def threads() -> int:
+    """The threads the kernel runs on: numba's ``NUMBA_NUM_THREADS`` (the machine's cores unless
+    the user sets it)."""
+    return max(1, int(numba_config.NUMBA_NUM_THREADS))
+
+
+@cache
+def _pool(pid: int) -> ThreadPoolExecutor:
+    """This process's threads for the kernel (keyed by the process: a forked job has none of its
+    parent's threads)."""
+    return ThreadPoolExecutor(threads(), thread_name_prefix=f"r3energy-sweep-{pid}")
+
+
+def _run_loop(P: np.ndarray, order: np.ndarray, *rest) -> None:
+    """:func:`_sweep_loop` over the architectures ``order``, split over :func:`threads` threads."""
+    shares = np.array_split(order, max(1, min(threads(), order.size)))
+    if len(shares) == 1:
+        _sweep_loop(P, order, *rest)
+        return
+    for f in [_pool(os.getpid()).submit(_sweep_loop, P, share, *rest) for share in shares]:
+        f.result()
+
+
 @dataclass(frozen=True)
 class SweepResult:
     """Energies per architecture and start branch (*shape, 4, 3) and the status (*shape, 4);
@@ -132,7 +161,7 @@ def sweep_energy(
     order = np.random.default_rng(0).permutation(n)
     # a fresh writable (3,) array whether the drive gives one speed or three: one specialisation
     speed = np.array(np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,)), dtype=float, order="C")
-    _sweep_loop(P, order, t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
+    _run_loop(P, order, t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
     shape = robot.shape
     E = E.reshape(shape + (4, len(measures_out), 3))
     measures = {m: E[..., k, :] for k, m in enumerate(measures_out)}

@@ -16,9 +16,10 @@ Topics: :mod:`.vector` (3-tuple algebra), :mod:`.frames` (DH frames, Jacobian, s
 :mod:`.rnea` (motion recursion, J', Newton-Euler torques), :mod:`.ik` (closed-form inverse
 kinematics), :mod:`.tracking` (path following along a branch).
 
-Only the 3-tuple algebra of :mod:`.vector` is inlined at numba's level (``inline="always"``);
-the larger helpers are left to LLVM, which inlines what pays: inlining them too cost 37 s of
-compilation instead of 22 s for the same sweep-kernel speed (``pipeline bench model``, issue 13).
+Nothing is inlined at numba's level (``inline="always"``): LLVM inlines what pays. Inlining the
+larger helpers too cost 37 s of compilation instead of 22 s, and the 3-tuple algebra of
+:mod:`.vector` 18.4 s instead of 13.1 s (every kernel group in one process), each for the same
+sweep-kernel speed (issue 13).
 """
 
 from .frames import frames, frames_cs, inverse_condition, jacobian, solve3
