@@ -183,7 +183,6 @@ def test_the_server_ends_with_the_process_that_started_it(tmp_path):
 def test_the_server_loads_cached_kernels_and_leaves_the_others(tmp_path, monkeypatch):
     """Warming never compiles: with an empty kernel cache it says so and goes on."""
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "empty-cache"))
-    monkeypatch.setenv("NUMBA_THREADING_LAYER", "workqueue")
     code = (
         "import sys, time; from pipeline import jobserver; from pipeline.io.config import load_config; "
         f"t = time.perf_counter(); jobserver.preload(load_config({str(REPO / 'config' / 'config.yaml')!r})); "

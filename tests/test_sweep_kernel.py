@@ -94,3 +94,42 @@ def test_sweep_kernel_drive_energies_match_the_drive_model():
     assert set(sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).measures) == {"signed", "absolute", "motoring"}
     np.testing.assert_allclose(free.measures["drive_signed"][ok], free.energy.signed[ok], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(free.measures["drive_motoring"][ok], free.energy.motoring[ok], rtol=1e-12, atol=1e-12)
+
+
+def test_a_forked_process_runs_the_threaded_kernel(monkeypatch):
+    """The job server forks its jobs after it loaded the kernels: the kernel's threads are
+    stopped before the fork, and the child (threads of its own) gives the parent's bytes."""
+    import os
+    import threading
+
+    from pipeline.model import sweep_kernel
+
+    monkeypatch.setattr(sweep_kernel, "threads", lambda: 2)
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=40)
+    batch = robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 6), np.linspace(-3, 3, 4)))
+    before = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes()
+    assert any(t.name.startswith("r3energy-sweep") for t in threading.enumerate())
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: exit status 0 only for the parent's bytes
+        try:
+            ok = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes() == before
+            os.write(write, b"1" if ok else b"0")
+        finally:
+            os._exit(0)
+    os.close(write)
+    assert not any(t.name.startswith("r3energy-sweep") for t in threading.enumerate())
+    import signal
+    import time
+
+    deadline = time.monotonic() + 120.0  # a deadlocked child fails the test, it does not hang it
+    while (done := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if done[0] == 0:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    assert done[0] == pid and done[1] == 0 and os.read(read, 1) == b"1"
+    os.close(read)
+    assert sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes() == before

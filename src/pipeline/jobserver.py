@@ -22,10 +22,9 @@ Cluster jobs never use it: the hook starts it only for local execution without a
 deployment (``--sdm conda``/``apptainer`` jobs run their own interpreter), and a job whose Python
 environment is not the server's runs itself. ``R3ENERGY_JOBSERVER=0`` switches it off.
 
-Numba's OpenMP threading layer cannot live in a process that forks; the server and its children
-use numba's own ``workqueue`` layer (the same results: every parallel loop of the package writes
-per-architecture slots), unless the user chose a layer, in which case the server loads no
-parallel kernel.
+No kernel of the package uses a numba threading layer (OpenMP's cannot live in a process that
+forks): the sweep kernel runs on Python threads of its own, stopped before any fork
+(:mod:`pipeline.model.sweep_kernel`), so the server loads every kernel group the cache holds.
 """
 
 from __future__ import annotations
@@ -169,8 +168,7 @@ def _kernel_steps(config: dict, out):
         def on_end(self, event):
             pass
 
-    forkable = os.environ.get("NUMBA_THREADING_LAYER") == "workqueue"
-    for group in ("rig", "model", "sweep") if forkable else ("rig",):  # the others hold parallel kernels
+    for group in ("rig", "model", "sweep"):
         try:
             with event.install_listener("numba:compile", NoCompile()):
                 compile_group(config, group)
@@ -255,7 +253,6 @@ def start(config: dict, local: bool, log_path: str) -> str | None:
     if not local or os.environ.get(ENV) == "0" or not hasattr(os, "fork"):
         return None
     env = dict(os.environ)
-    env.setdefault("NUMBA_THREADING_LAYER", "workqueue")
     env.pop(ENV, None)
     folder = None
     try:

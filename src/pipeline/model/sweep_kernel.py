@@ -14,7 +14,6 @@ from __future__ import annotations
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 from numba import config as numba_config
@@ -105,11 +104,26 @@ def threads() -> int:
     return max(1, int(numba_config.NUMBA_NUM_THREADS))
 
 
-@cache
-def _pool(pid: int) -> ThreadPoolExecutor:
-    """This process's threads for the kernel (keyed by the process: a forked job has none of its
-    parent's threads)."""
-    return ThreadPoolExecutor(threads(), thread_name_prefix=f"r3energy-sweep-{pid}")
+_POOL: dict[int, ThreadPoolExecutor] = {}  # this process's threads for the kernel, by its pid
+
+
+def _pool() -> ThreadPoolExecutor:
+    """This process's threads for the kernel (a forked process has none of its parent's)."""
+    pid = os.getpid()
+    if pid not in _POOL:
+        _POOL.clear()
+        _POOL[pid] = ThreadPoolExecutor(threads(), thread_name_prefix="r3energy-sweep")
+    return _POOL[pid]
+
+
+def _stop_pool() -> None:
+    """Before a fork (the job server forks its jobs): no thread of the kernel may be running."""
+    for pool in _POOL.values():
+        pool.shutdown(wait=True)
+    _POOL.clear()
+
+
+os.register_at_fork(before=_stop_pool)
 
 
 def _run_loop(P: np.ndarray, order: np.ndarray, *rest) -> None:
@@ -118,7 +132,7 @@ def _run_loop(P: np.ndarray, order: np.ndarray, *rest) -> None:
     if len(shares) == 1:
         _sweep_loop(P, order, *rest)
         return
-    for f in [_pool(os.getpid()).submit(_sweep_loop, P, share, *rest) for share in shares]:
+    for f in [_pool().submit(_sweep_loop, P, share, *rest) for share in shares]:
         f.result()
 
 
