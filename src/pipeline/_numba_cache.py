@@ -29,3 +29,19 @@ def configure() -> None:
         sys.modules["numba"].config.CACHE_DIR = folder
     else:
         os.environ["NUMBA_CACHE_DIR"] = folder
+
+
+def folder() -> Path:
+    """The kernel cache folder of this process (``NUMBA_CACHE_DIR`` after :func:`configure`)."""
+    if "numba" in sys.modules:
+        return Path(sys.modules["numba"].config.CACHE_DIR)
+    return Path(os.environ.get("NUMBA_CACHE_DIR", ""))
+
+
+def holds(kernel: str) -> bool:
+    """Whether the cache folder holds compiled code of ``kernel`` ("module.function", the module's
+    last name: ``"servo._servo_loop"``): numba's index file and one machine-code file of it."""
+    root = folder()
+    if not str(root) or not root.is_dir():
+        return False
+    return any(root.glob(f"*/{kernel}-*.nbi")) and any(root.glob(f"*/{kernel}-*.nbc"))

@@ -97,6 +97,7 @@ rule landscape:
     resources:
         mem_mb=1000,
         runtime=10,
+        compile_sweep=compile_slot("sweep_kernel._sweep_loop"),
     params:
         **stage_params("landscape"),
     run:

@@ -6,6 +6,7 @@ from pathlib import Path
 from snakemake.logging import logger
 from snakemake.utils import validate
 
+from pipeline import _numba_cache
 from pipeline.io import layout
 from pipeline.errors import ConfigError
 from pipeline.io.config import check_config, validate_config
@@ -32,6 +33,14 @@ SIMULATED = sorted(config["rig"]["sessions"])
 TRAJECTORIES = list(config["trajectories"])
 # the landscape's objective has losses: it pools every session's (else it reads none)
 landscape_reads_sessions = reads_sessions(config)
+
+
+def compile_slot(kernel):
+    """1 while the kernel cache lacks ``kernel`` (the run's first jobs compile it), else 0: the
+    default profile allows one such job of a rule at a time (resources compile_rig and
+    compile_sweep), so two jobs never compile the same kernels side by side while the other core
+    could do something else (a first report in a fresh clone: 33.1 -> 28.9 s)."""
+    return 0 if _numba_cache.holds(kernel) else 1
 
 
 def sweep_threads():

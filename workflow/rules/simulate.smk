@@ -15,12 +15,15 @@ rule simulate:
         "benchmarks/simulate/{session}.tsv"
     wildcard_constraints:
         session="|".join(SIMULATED) if SIMULATED else "(?!)",
+    # the signal stages' first input: before the landscape, which nothing waits for until the end
+    priority: 1
     conda:
         "../envs/r3energy.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+        compile_rig=compile_slot("servo._servo_loop"),
     params:
         **stage_params("simulate"),
     run:
