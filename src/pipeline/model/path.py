@@ -55,26 +55,33 @@ class PathResult:
 
 
 @njit(cache=True)
-def ik_along(P, p, CALL, T):
-    """IK solutions (cosines and sines, (T, 4, 6)) of every sample of p (T, 3) for one
-    architecture; T is scratch of shape (8,)."""
-    for n in range(p.shape[0]):
-        K.inverse_kinematics_cs(P, p[n, 0], p[n, 1], p[n, 2], CALL[n], T)
-
-
-@njit(cache=True)
 def _follow_loop(P, t, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau, status):
     # serial: its callers follow one or a few architectures (the model stage, the report), the
     # sweep's many go through the sweep kernel; numba's parallel=True here cost 2.8 s of compile
     n_arch = P.shape[0]
     n_t = p.shape[1]
+    CALL = np.empty((n_t, 4, 6))
+    T = np.empty(8)
+    solved = np.zeros(1, dtype=np.int64)
     for i in range(n_arch):
-        CALL = np.empty((n_t, 4, 6))
-        T = np.empty(8)
-        ik_along(P[i], p[i], CALL, T)
+        solved[0] = 0  # a new architecture: no sample's IK solved yet
         for b in range(branches.shape[0]):
             status[i, b] = K.follow_path(
-                P[i], CALL, t, v[i], a[i], branches[b], max_step, min_condition, q[i, b], qd[i, b], qdd[i, b], tau[i, b]
+                P[i],
+                CALL,
+                solved,
+                p[i],
+                T,
+                t,
+                v[i],
+                a[i],
+                branches[b],
+                max_step,
+                min_condition,
+                q[i, b],
+                qd[i, b],
+                qdd[i, b],
+                tau[i, b],
             )
 
 

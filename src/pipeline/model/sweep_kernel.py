@@ -23,7 +23,7 @@ from . import kernels as K
 from ._batching import kernel_argument
 from .drive import DriveTrain
 from .energy import Energy
-from .path import DEFAULT_MAX_STEP, DEFAULT_MIN_CONDITION, Status, ik_along
+from .path import DEFAULT_MAX_STEP, DEFAULT_MIN_CONDITION, Status
 from .robot import Robot
 
 #: the energies the kernel integrates per axis, in the order of its output's measure axis
@@ -51,11 +51,12 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
     tau = np.empty((n_t, 3))
     prev = np.empty((n_m, 3))  # every measure's power at the previous sample
     cur = np.empty((n_m, 3))
+    solved = np.zeros(1, dtype=np.int64)
     for k in range(order.shape[0]):
         i = order[k]  # a fixed shuffle spreads the feasible (costly) architectures over threads
-        ik_along(P[i], p, CALL, T)
+        solved[0] = 0  # a new architecture: no sample's IK solved yet
         for b in range(4):
-            st = K.follow_path(P[i], CALL, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
+            st = K.follow_path(P[i], CALL, solved, p, T, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
             status[i, b] = st
             for m in range(n_m):
                 for j in range(3):
