@@ -220,3 +220,29 @@ def test_the_sweeps_share_the_cores_side_by_side(small_workflow):
     _, two = _planned(snakemake(small_workflow, "-n", "--forcerun", "sweep", cores=2))
     _, four = _planned(snakemake(small_workflow, "-n", "--forcerun", "sweep", cores=4))
     assert _sweep_threads(two) == {1} and _sweep_threads(four) == {2}
+
+
+def test_only_a_cold_kernel_cache_makes_the_compiling_jobs_wait_for_each_other(tmp_path, monkeypatch):
+    """The default profile's compile slots (workflow/rules/common.smk, compile_slot): a job of the
+    simulations or of the landscape claims its slot while the cache lacks the rule's kernels, none
+    once it holds them; the simulations go first (priority)."""
+    from conftest import new_workdir
+
+    def planned(cache: Path) -> str:
+        monkeypatch.setenv("NUMBA_CACHE_DIR", str(cache))
+        work = new_workdir(tmp_path / f"work-{cache.name}")
+        proc = snakemake(work, "-n")
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        return proc.stdout + proc.stderr
+
+    cold = planned(tmp_path / "cold")
+    assert re.search(r"rule simulate:(?:(?!\n\n).)*compile_rig=1", cold, re.S)
+    assert re.search(r"rule landscape:(?:(?!\n\n).)*compile_sweep=1", cold, re.S)
+    warm = tmp_path / "warm" / "numba" / "kernels_0123"
+    warm.mkdir(parents=True)
+    for kernel in ("servo._servo_loop", "sweep_kernel._sweep_loop"):  # the files numba writes for a kernel
+        (warm / f"{kernel}-34.py311.nbi").write_bytes(b"index")
+        (warm / f"{kernel}-34.py311.1.nbc").write_bytes(b"code")
+    hot = planned(warm.parent)
+    assert re.search(r"rule simulate:(?:(?!\n\n).)*compile_rig=0", hot, re.S)
+    assert re.search(r"rule landscape:(?:(?!\n\n).)*compile_sweep=0", hot, re.S)
