@@ -171,7 +171,7 @@ def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction
     pooled, a dense equivalent-time picture of the event (:func:`onset_time`), then places it. With fewer than
     three such occurrences the first estimates are returned; NaN everywhere when no sample near
     them moves (the joint has no such event)."""
-    from scipy.interpolate import make_smoothing_spline  # (the rig's truth needs only onset_time)
+    from .smoothing_spline import smoothing_spline  # scipy's make_smoothing_spline, its loops vectorised
 
     times = np.asarray(times, float).copy()
     before, after = EVENT_WINDOW_MS if direction > 0 else EVENT_WINDOW_MS[::-1]
@@ -201,7 +201,7 @@ def align_events(t_ms: np.ndarray, act: np.ndarray, times: np.ndarray, direction
             grid = np.arange(np.ceil(x[0]), np.floor(x[-1]) + 1.0)
             density = x.size / max(x[-1] - x[0], 1.0)
             lam = density * max(SMOOTH_MIN_MS, 2.0 / density) ** 4
-            y = make_smoothing_spline(x, y, lam=lam)(grid) if x.size >= 5 else np.interp(grid, x, y)
+            y = smoothing_spline(x, y, lam)(grid) if x.size >= 5 else np.interp(grid, x, y)
             # fitted up to where the others' motion first peaks: how the event begins, not what follows
             side = (direction * grid >= 0) & (direction * grid <= (after if direction > 0 else before))
             top = grid[side][np.argmax(y[side])] if side.any() else (after if direction > 0 else -before)
