@@ -133,3 +133,22 @@ def test_a_forked_process_runs_the_threaded_kernel(monkeypatch):
     assert done[0] == pid and done[1] == 0 and os.read(read, 1) == b"1"
     os.close(read)
     assert sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes() == before
+
+
+def test_the_kernel_runs_on_no_more_threads_than_the_process_may_use():
+    """A cluster job allotted one core of a large node runs one thread, not one per node core."""
+    import os
+    import subprocess
+    import sys
+
+    import pytest
+
+    if not hasattr(os, "sched_setaffinity"):
+        pytest.skip("no CPU affinity on this platform")
+    code = (
+        "import os; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+        "from pipeline.model.sweep_kernel import threads; print(threads())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "1"

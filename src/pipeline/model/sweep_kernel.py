@@ -101,8 +101,9 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
 
 def threads() -> int:
     """The threads the kernel runs on: numba's ``NUMBA_NUM_THREADS`` (the machine's cores unless
-    the user sets it)."""
-    return max(1, int(numba_config.NUMBA_NUM_THREADS))
+    the user sets it), at most the cores this process may run on (a cluster job's allocation)."""
+    allowed = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, min(int(numba_config.NUMBA_NUM_THREADS), allowed))
 
 
 _POOL: dict[int, ThreadPoolExecutor] = {}  # this process's threads for the kernel, by its pid
