@@ -48,11 +48,11 @@ def track_branch(CALL, k, pred, max_chord):
 
 
 @njit(cache=True)
-def follow_path(P, CALL, solved, p, T, t, v, acc, branch, max_step, min_condition, q, qd, qdd, tau):
+def follow_path(P, CALL, solved, p, work, t, v, acc, branch, max_step, min_condition, q, qd, qdd, tau):
     """Algorithms 1 and 2: track one IK branch along the path; theta', theta'' and the torques.
 
     CALL (T, 4, 6) are the IK solutions (cosines and sines) of the samples p (T, 3), solved as the
-    tracking reaches them (``solved`` (1,): how many rows hold them; T (8,) the IK's scratch): the
+    tracking reaches them (``solved`` (1,): how many rows hold them; ``work`` (8,) the IK's scratch): the
     branches of one architecture share them, and no sample after the last any branch reaches is
     solved (half of an alpha grid's IK: the infeasible architectures stop early). t (T,) are the
     sample times, v and acc (T, 3) the Cartesian velocity and acceleration. Starting from solution
@@ -71,7 +71,7 @@ def follow_path(P, CALL, solved, p, T, t, v, acc, branch, max_step, min_conditio
     qhat = np.empty(3)
     for k in range(n):
         if k >= solved[0]:
-            inverse_kinematics_cs(P, p[k, 0], p[k, 1], p[k, 2], CALL[k], T)
+            inverse_kinematics_cs(P, p[k, 0], p[k, 1], p[k, 2], CALL[k], work)
             solved[0] = k + 1
         if k == 0:
             status = STATUS_UNREACHABLE if math.isnan(CALL[0, branch, 0]) else STATUS_OK
