@@ -106,21 +106,20 @@ def threads() -> int:
     return max(1, min(int(numba_config.NUMBA_NUM_THREADS), allowed))
 
 
-_POOL: dict[int, ThreadPoolExecutor] = {}  # this process's threads for the kernel, by its pid
+_POOL: list[ThreadPoolExecutor] = []  # this process's threads for the kernel, once started
 
 
 def _pool() -> ThreadPoolExecutor:
-    """This process's threads for the kernel (a forked process has none of its parent's)."""
-    pid = os.getpid()
-    if pid not in _POOL:
-        _POOL.clear()
-        _POOL[pid] = ThreadPoolExecutor(threads(), thread_name_prefix="r3energy-sweep")
-    return _POOL[pid]
+    """This process's threads for the kernel, started on first use (and again after a fork:
+    :func:`_stop_pool` leaves none behind)."""
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(threads(), thread_name_prefix="r3energy-sweep"))
+    return _POOL[0]
 
 
 def _stop_pool() -> None:
     """Before a fork (the job server forks its jobs): no thread of the kernel may be running."""
-    for pool in _POOL.values():
+    for pool in _POOL:
         pool.shutdown(wait=True)
     _POOL.clear()
 
