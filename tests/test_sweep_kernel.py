@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from pipeline.io.config import load_config
 from pipeline.model import Robot
 from pipeline.model.energy import energy
 from pipeline.model.path import follow_path
+from pipeline.model.drive import DriveTrain
 from pipeline.model.sweep_kernel import sweep_energy
 from pipeline.motion.trajectory import build_trajectory
 
@@ -96,59 +98,43 @@ def test_sweep_kernel_drive_energies_match_the_drive_model():
     np.testing.assert_allclose(free.measures["drive_motoring"][ok], free.energy.motoring[ok], rtol=1e-12, atol=1e-12)
 
 
-def test_a_forked_process_runs_the_threaded_kernel(monkeypatch):
-    """The job server forks its jobs after it loaded the kernels: the kernel's threads are
-    stopped before the fork, and the child (threads of its own) gives the parent's bytes."""
-    import os
+def _kernel_inputs():
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=40)
+    return robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 6), np.linspace(-3, 3, 4))), tr
+
+
+def test_the_kernel_gives_the_same_bits_on_any_number_of_threads():
+    batch, tr = _kernel_inputs()
+    one = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=DriveTrain(), threads=1)
+    for n in (2, 3, 7):
+        many = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=DriveTrain(), threads=n)
+        assert all(many.measures[m].tobytes() == one.measures[m].tobytes() for m in one.measures)
+        assert many.status.tobytes() == one.status.tobytes()
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_the_kernel_runs_exactly_the_threads_it_is_given(monkeypatch, threads):
+    """Each share of the architectures runs in a thread of its own, all at once: a barrier of
+    ``threads`` parties is passed only if that many run side by side (a timeout fails it)."""
     import threading
 
     from pipeline.model import sweep_kernel
 
-    monkeypatch.setattr(sweep_kernel, "threads", lambda: 2)
-    cfg = load_config()
-    robot = Robot.from_config(cfg["robot"])
-    tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=40)
-    batch = robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 6), np.linspace(-3, 3, 4)))
-    before = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes()
-    assert any(t.name.startswith("r3energy-sweep") for t in threading.enumerate())
-    read, write = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: exit status 0 only for the parent's bytes
-        try:
-            ok = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes() == before
-            os.write(write, b"1" if ok else b"0")
-        finally:
-            os._exit(0)
-    os.close(write)
-    assert not any(t.name.startswith("r3energy-sweep") for t in threading.enumerate())
-    import signal
-    import time
+    batch, tr = _kernel_inputs()
+    barrier = threading.Barrier(threads, timeout=60)
+    seen = []
+    loop = sweep_kernel._sweep_loop
 
-    deadline = time.monotonic() + 120.0  # a deadlocked child fails the test, it does not hang it
-    while (done := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    if done[0] == 0:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
-    assert done[0] == pid and done[1] == 0 and os.read(read, 1) == b"1"
-    os.close(read)
-    assert sweep_energy(batch, tr.t, tr.p, tr.v, tr.a).energy.absolute.tobytes() == before
+    def counted(*args):
+        seen.append(threading.get_ident())
+        barrier.wait()
+        loop(*args)
 
-
-def test_the_kernel_runs_on_no_more_threads_than_the_process_may_use():
-    """A cluster job allotted one core of a large node runs one thread, not one per node core."""
-    import os
-    import subprocess
-    import sys
-
-    import pytest
-
-    if not hasattr(os, "sched_setaffinity"):
-        pytest.skip("no CPU affinity on this platform")
-    code = (
-        "import os; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
-        "from pipeline.model.sweep_kernel import threads; print(threads())"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "1"
+    monkeypatch.setattr(sweep_kernel, "_sweep_loop", counted)
+    sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, threads=threads)
+    assert len(seen) == len(set(seen)) == threads
+    if threads == 1:
+        assert seen == [threading.get_ident()]  # in the calling thread, no pool
+    assert not any(t.name.startswith("r3energy-sweep") for t in threading.enumerate())  # none left running

@@ -27,57 +27,85 @@ def _option(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def _add_stage(sub, rule: str) -> None:
+def _add_stage(sub, name: str) -> None:
     from .stages import stage
 
-    spec = stage(rule).SPEC
-    p = sub.add_parser(rule, help=spec.help, description=f"rule {rule}: {spec.help}")
-    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
+    spec = stage(name).SPEC
+    p = sub.add_parser(name, help=spec.help, description=f"stage {name}: {spec.help}")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
+    source.add_argument(
+        "--job-config",
+        type=json.loads,
+        default=None,
+        metavar="JSON",
+        help="the config values the stage reads, as the workflow validated them (its rule's config param)",
+    )
+    p.add_argument(
+        "--job-log",
+        default=None,
+        metavar="PATH",
+        help="run as a workflow job: stderr to this log, a session's input error refuses the session",
+    )
     for w in spec.wildcards:
         p.add_argument(_option(w), required=True, help=f"the job's {w}")
-    for name in spec.params:
-        p.add_argument(_option(name), dest=name, type=json.loads, default={}, help=f"the rule's {name} param (JSON)")
+    for param in spec.params:
+        p.add_argument(_option(param), dest=param, type=json.loads, default={}, help=f"the rule's {param} param (JSON)")
     if spec.threads:
-        p.add_argument("--threads", type=int, default=1, help="worker processes (default: %(default)s)")
+        p.add_argument("--threads", type=int, default=1, help="threads or worker processes (default: %(default)s)")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
-        for name, f in files.items():
+        for file, f in files.items():
             p.add_argument(
-                _option(name),
-                dest=name,
+                _option(file),
+                dest=file,
                 required=not f.optional,
                 default=[] if f.optional else None,
                 nargs=("*" if f.optional else "+") if f.many else None,
                 metavar="PATH",
                 help=f"{kind}: {f.help}",
             )
-    p.set_defaults(stage=rule)
+    p.set_defaults(stage=name)
 
 
-def run_stage(rule: str, args: argparse.Namespace) -> None:
-    """Run stage ``rule`` as its rule would: the config's values at the stage's paths, nothing else."""
-    from .io.config import load_config
-    from .stages import config_subset, job_fields, stage
+def run_stage(name: str, args: argparse.Namespace) -> int:
+    """Run stage ``name`` as its rule does: with ``--job-config`` the values the workflow passed
+    (validated when it parsed), else the config file's values at the stage's paths, nothing else;
+    with ``--job-log`` as a workflow job (:func:`pipeline.stages.run_job`). The exit status."""
+    from . import stages
 
-    module = stage(rule)
-    spec = module.SPEC
-    config = load_config(args.config)
+    spec = stages.stage(name).SPEC
     wildcards = {w: getattr(args, w) for w in spec.wildcards}
-    fields = job_fields(config, wildcards, getattr(args, "session_yaml", None))
-    files = {name: getattr(args, name) for name in (*spec.inputs, *spec.outputs, *spec.params)}
+    files = {f: getattr(args, f) for f in (*spec.inputs, *spec.outputs)}
+    values = {**wildcards, **{p: getattr(args, p) for p in spec.params}}
     if spec.threads:
-        files["threads"] = max(1, args.threads)
-    module.run(config_subset(config, spec.config_paths(config, fields)), **wildcards, **files)
+        values["threads"] = max(1, args.threads)
+    if args.job_config is not None:
+        config = args.job_config
+    else:
+        from .io.config import load_config
+
+        full = load_config(args.config)
+        fields = stages.job_fields(full, wildcards, getattr(args, "session_yaml", None))
+        config = stages.config_subset(full, spec.config_paths(full, fields))
+    if args.job_log is not None:
+        return stages.run_job(name, config, files, values, args.job_log)
+    stages.run_stage(name, config, files, values)
+    return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``pipeline``."""
-    from .stages import rules
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``pipeline``; with ``only`` a stage's name, that stage's command alone
+    (a workflow job parses its own command line, not every stage's)."""
+    from .stages import stages
 
     parser = argparse.ArgumentParser(prog="pipeline", description="r3energy: energy of an adaptive 3R robot")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for rule in rules():
-        _add_stage(sub, rule)
+    for name in stages():
+        if only is None or name == only:
+            _add_stage(sub, name)
+    if only is not None:
+        return parser
 
     bench = sub.add_parser("bench", help="speed, memory and accuracy benchmarks")
     bench_sub = bench.add_subparsers(dest="target", required=True)
@@ -87,6 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     bm.add_argument("--samples", type=int, default=300, help="samples of the cycle (default: %(default)s)")
     bm.add_argument("--trajectory", default="table_i", help="trajectory of the config (default: %(default)s)")
     bm.add_argument("--subset", type=int, default=4, help="architectures timed for baseline (a) (default: %(default)s)")
+    bm.add_argument("--threads", type=int, default=2, help="threads of the sweep kernel (default: %(default)s)")
     br = bench_sub.add_parser("rig", help="time to simulate one session")
     br.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
     br.add_argument("--session", default="orthogonal", help="simulated session of the config (default: %(default)s)")
@@ -127,14 +156,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _run(args: argparse.Namespace) -> None:
+def _run(args: argparse.Namespace) -> int:
     if getattr(args, "stage", None):
-        run_stage(args.stage, args)
-    elif args.command == "bench":
+        return run_stage(args.stage, args)
+    if args.command == "bench":
         if args.target == "model":
             from .bench.model import run
 
-            run(args.config, args.grid, args.samples, args.trajectory, args.subset)
+            run(args.config, args.grid, args.samples, args.trajectory, args.subset, max(1, args.threads))
         elif args.target == "rig":
             from .bench.rig import run
 
@@ -178,9 +207,13 @@ def _run(args: argparse.Namespace) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``pipeline``; an input error is one line on stderr and exit status 2."""
-    args = build_parser().parse_args(argv)
+    from .stages import stages
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    only = argv[0] if argv and argv[0] in stages() else None
+    args = build_parser(only).parse_args(argv)
     try:
-        _run(args)
+        status = _run(args)
     except (*INPUT_ERRORS, OSError, MemoryError) as exc:
         reason = refusal(exc)
         if reason is None:
@@ -190,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyError as exc:
         print(f"pipeline: no such entry in the config: {exc.args[0]}", file=sys.stderr)
         return 2
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -24,11 +24,11 @@ IMPORTS_CACHE = ".snakemake/r3energy/source-imports.json"
 
 
 def stage_entries() -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
-    """Per workflow rule: the package module it enters (its stage module) and the package data
-    files it reads besides its code (:attr:`Spec.data`)."""
-    from .stages import rules, stage
+    """Per stage (a workflow rule runs one): the package module it enters (its stage module) and
+    the package data files it reads besides its code (:attr:`Spec.data`)."""
+    from .stages import stage, stages
 
-    return {rule: ((f"{PACKAGE}.stages.{rule}",), stage(rule).SPEC.data) for rule in rules()}
+    return {name: ((f"{PACKAGE}.stages.{name}",), stage(name).SPEC.data) for name in stages()}
 
 
 def module_file(name: str, root: Path = ROOT) -> Path | None:

@@ -1,80 +1,37 @@
-# Analytic model, validation and the architecture sweep.
+# Validation (the losses of the other sessions of each one) and the architecture sweep.
 
 
-rule model:
+# every session's validation in one job: each is predicted by the other sessions' losses, so any
+# new or changed session reruns them all anyway
+rule validate_sessions:
     input:
-        programs=program_files,
-        session_yaml=layout.SESSION_YAML,
+        models=every_session(layout.MODEL),
+        synced=every_session(layout.SYNCED),
+        powers=every_session(layout.POWER),
+        drives=every_session(layout.DRIVE),
+        session_yamls=every_session(layout.SESSION_YAML),
     output:
-        model=layout.MODEL,
+        validations=every_session(layout.VALIDATION),
     log:
-        "logs/model/{session}.log",
+        "logs/validate_sessions.log",
     benchmark:
-        "benchmarks/model/{session}.tsv"
-    conda:
-        "../envs/r3energy.yaml"
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=2,
-    params:
-        **stage_params("model"),
-    run:
-        run_rule(locals())
-
-
-rule identify:
-    input:
-        synced=layout.SYNCED,
-        model=layout.MODEL,
-        session_yaml=layout.SESSION_YAML,
-    output:
-        drive=layout.DRIVE,
-    log:
-        "logs/identify/{session}.log",
-    benchmark:
-        "benchmarks/identify/{session}.tsv"
+        "benchmarks/validate_sessions.tsv"
     conda:
         "../envs/r3energy.yaml"
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=2,
+        runtime=lambda wildcards: 2 + len(SESSIONS),
     params:
-        **stage_params("identify"),
-    run:
-        run_rule(locals())
-
-
-rule validate:
-    input:
-        model=layout.MODEL,
-        synced=layout.SYNCED,
-        power=layout.POWER,
-        drives=every_session(layout.DRIVE),
-        session_yaml=layout.SESSION_YAML,
-    output:
-        validation=layout.VALIDATION,
-    log:
-        "logs/validate/{session}.log",
-    benchmark:
-        "benchmarks/validate/{session}.tsv"
-    conda:
-        "../envs/r3energy.yaml"
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=2,
-    params:
-        **stage_params("validate"),
-    run:
-        run_rule(locals())
+        **stage_params("validate_sessions", sessions=SESSIONS),
+    shell:
+        command("validate_sessions")
 
 
 # The sweep on sweep.objective (the landscape, the DE from the domain and the cells, Table VI):
 # on a mechanical objective it reads no session, so it starts with the first jobs, beside the
-# simulations, and a new session leaves it alone. (priority -1 made it wait for the signal stages
-# and run in the tail: a cold run 33.0 s against 28.5-29.7 s with none, 2026-12-15.)
+# simulations and the session jobs (which go first, priority 1: their chain to the report through
+# validate is the longer), and a new session leaves it alone.
 rule landscape:
     input:
         programs=program_files,
@@ -100,8 +57,8 @@ rule landscape:
         compile_sweep=compile_slot("sweep_kernel._sweep_loop"),
     params:
         **stage_params("landscape"),
-    run:
-        run_rule(locals())
+    shell:
+        command("landscape")
 
 
 rule sweep:
@@ -128,5 +85,5 @@ rule sweep:
         runtime=10,
     params:
         **stage_params("sweep"),
-    run:
-        run_rule(locals())
+    shell:
+        command("sweep")

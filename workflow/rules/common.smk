@@ -1,6 +1,9 @@
 # Config validation, session discovery, the rules' params and the input functions of the workflow.
 # Every path comes from pipeline.io.layout, the one layout the rules and the stages share.
 
+import json
+import os
+import sys
 from pathlib import Path
 
 from snakemake.logging import logger
@@ -13,9 +16,16 @@ from pipeline.io.config import check_config, validate_config
 from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
-from pipeline.jobclient import run_rule
-from pipeline.stages import job_fields, rule_config
+from pipeline.stages import command, job_fields, rule_config_json
 from pipeline.stages.landscape import reads_sessions
+
+# every rule's shell command is `pipeline <stage> ...` (pipeline.stages.command): the Python
+# environment that runs this workflow comes first on the jobs' PATH, so that its `pipeline` runs
+# whether or not the environment was activated (under --sdm conda a job's own environment is
+# put before it)
+os.environ["PATH"] = os.pathsep.join(
+    [str(Path(sys.executable).parent), os.environ.get("PATH", "")]
+)
 
 # a bad config stops everything before any job, in one line naming the field: the schema (the
 # same file Snakemake's validate reads, defaults filled), then the rules across fields
@@ -53,12 +63,14 @@ def sweep_threads():
     return max(1, min(2, cores // max(1, len(TRAJECTORIES))))
 
 
-def stage_params(rule):
-    """A rule's params: the hash of its stage's code, and as ``config`` exactly the config values
-    its stage reads for the job (pipeline.stages: each stage declares them)."""
+def stage_params(stage, **values):
+    """A rule's params: the hash of its stage's code, as ``config`` (JSON) exactly the config values
+    its stage reads for the job (pipeline.stages: each stage declares them), and ``values`` as
+    JSON, the form the stage's command line takes them in."""
     return {
-        "code": CODE[rule],
-        "config": lambda wildcards: rule_config(rule, config, wildcards),
+        "code": CODE[stage],
+        "config": lambda wildcards: rule_config_json(stage, config, wildcards),
+        **{k: json.dumps(v, sort_keys=True) for k, v in values.items()},
     }
 
 
@@ -109,6 +121,16 @@ def run_files(pattern):
     return lambda wc: [
         pattern.format(session=wc.session, run=r) for r in run_names(wc.session)
     ]
+
+
+#: the per-run files of a session's job, inside its folder output layout.RUNS (the rule cannot
+#: name them as outputs: their number is the session's); the report reads them by name
+RUN_OUTPUTS = {
+    "parsed": run_files(layout.PARSED),
+    "resampled": run_files(layout.RESAMPLED),
+    "cycles": run_files(layout.CYCLES),
+    "cycle_tables": run_files(layout.CYCLE_TABLE),
+}
 
 
 def every_run(pattern):

@@ -11,9 +11,7 @@ rule report:
         offsets=every_session(layout.OFFSETS),
         drive=every_session(layout.DRIVE),
         energy_summary=every_session(layout.ENERGY_SUMMARY),
-        parsed=every_run(layout.PARSED),
-        resampled=every_run(layout.RESAMPLED),
-        cycle_tables=every_run(layout.CYCLE_TABLE),
+        runs=every_session(layout.RUNS),
         landscape=every_trajectory(layout.LANDSCAPE),
         de=every_trajectory(layout.DE),
         timing=every_trajectory(layout.TIMING),
@@ -41,11 +39,13 @@ rule report:
         mem_mb=1000,
         runtime=5,
     params:
-        **stage_params("report"),
-        refused=REFUSED,
-        cache=layout.FIGURE_CACHE,
-    run:
-        run_rule(locals())
+        **stage_params("report", refused=REFUSED, cache=layout.FIGURE_CACHE),
+        # every run's files, inside the sessions' folders (input runs)
+        parsed=every_run(layout.PARSED),
+        resampled=every_run(layout.RESAMPLED),
+        cycle_tables=every_run(layout.CYCLE_TABLE),
+    shell:
+        command("report", from_params=("parsed", "resampled", "cycle_tables"))
 
 
 # The report job writes reports/.build/index.html; publish copies it over reports/index.html
@@ -68,5 +68,5 @@ rule publish:
         "../envs/r3energy.yaml"
     params:
         **stage_params("publish"),
-    run:
-        run_rule(locals())
+    shell:
+        command("publish")

@@ -1,126 +1,36 @@
-# Signal stages: per run ingest -> resample -> segment (group "runs": one cluster job per run, or
-# per session with --group-components runs=6), then per session synchronise and energy.
+# The signal stages and what else a session's own files give, in one job per session
+# (analyse_session: every run through ingest, resample, segment; then synchronise, energy, model,
+# identify). Each part is its own stage, module and `pipeline` command.
 
 
-rule ingest:
+rule analyse_session:
     input:
-        log=layout.RUN_LOG,
+        logs=run_files(layout.RUN_LOG),
         session_yaml=layout.SESSION_YAML,
-    output:
-        parsed=layout.PARSED,
-    log:
-        "logs/ingest/{session}/{run}.log",
-    benchmark:
-        "benchmarks/ingest/{session}/{run}.tsv"
-    group:
-        "runs"
-    conda:
-        "../envs/r3energy.yaml"
-    threads: 1
-    resources:
-        mem_mb=scaled(500, 40),
-        runtime=scaled(2, 0.5),
-    params:
-        **stage_params("ingest"),
-    run:
-        run_rule(locals())
-
-
-rule resample:
-    input:
-        parsed=layout.PARSED,
-    output:
-        resampled=layout.RESAMPLED,
-    log:
-        "logs/resample/{session}/{run}.log",
-    benchmark:
-        "benchmarks/resample/{session}/{run}.tsv"
-    group:
-        "runs"
-    conda:
-        "../envs/r3energy.yaml"
-    threads: 1
-    resources:
-        mem_mb=scaled(500, 60),
-        runtime=scaled(2, 0.5),
-    params:
-        **stage_params("resample"),
-    run:
-        run_rule(locals())
-
-
-rule segment:
-    input:
-        parsed=layout.PARSED,
         programs=program_files,
-        resampled=layout.RESAMPLED,
-        session_yaml=layout.SESSION_YAML,
     output:
-        cycles=layout.CYCLES,
-        cycle_table=layout.CYCLE_TABLE,
-    log:
-        "logs/segment/{session}/{run}.log",
-    benchmark:
-        "benchmarks/segment/{session}/{run}.tsv"
-    group:
-        "runs"
-    conda:
-        "../envs/r3energy.yaml"
-    threads: 1
-    resources:
-        mem_mb=scaled(500, 60),
-        runtime=scaled(2, 1),
-    params:
-        **stage_params("segment"),
-    run:
-        run_rule(locals())
-
-
-rule synchronise:
-    input:
-        cycles=run_files(layout.CYCLES),
-        cycle_tables=run_files(layout.CYCLE_TABLE),
-        session_yaml=layout.SESSION_YAML,
-    output:
+        runs=directory(layout.RUNS),
         synced=layout.SYNCED,
         offsets=layout.OFFSETS,
-    log:
-        "logs/synchronise/{session}.log",
-    benchmark:
-        "benchmarks/synchronise/{session}.tsv"
-    conda:
-        "../envs/r3energy.yaml"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    params:
-        **stage_params("synchronise"),
-    run:
-        run_rule(locals())
-
-
-rule energy:
-    input:
-        parsed=run_files(layout.PARSED),
-        resampled=run_files(layout.RESAMPLED),
-        cycle_tables=run_files(layout.CYCLE_TABLE),
-        session_yaml=layout.SESSION_YAML,
-    output:
         energy=layout.ENERGY,
         power=layout.POWER,
         summary=layout.ENERGY_SUMMARY,
+        model=layout.MODEL,
+        drive=layout.DRIVE,
     log:
-        "logs/energy/{session}.log",
+        "logs/analyse_session/{session}.log",
     benchmark:
-        "benchmarks/energy/{session}.tsv"
+        "benchmarks/analyse_session/{session}.tsv"
+    # on the way to the report (validate, sweep): before the landscape, which only the sweep reads
+    priority: 1
     conda:
         "../envs/r3energy.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=scaled(1000, 60),
+        runtime=scaled(5, 2),
     params:
-        **stage_params("energy"),
-    run:
-        run_rule(locals())
+        **stage_params("analyse_session"),
+        **RUN_OUTPUTS,
+    shell:
+        command("analyse_session", from_params=tuple(RUN_OUTPUTS))

@@ -26,5 +26,5 @@ rule simulate:
         compile_rig=compile_slot("servo._servo_loop"),
     params:
         **stage_params("simulate"),
-    run:
-        run_rule(locals())
+    shell:
+        command("simulate")

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import cumulative_trapezoid
 
 from ..model import Robot, coriolis_centrifugal, gravity, inverse_dynamics, mass_matrix
+from ..model.quadrature import cumulative_trapezoid
 
 
 def model_curves(robot: Robot, phase: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> pd.DataFrame:

@@ -37,12 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
 
 from ..model import Robot, inverse_dynamics
 from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, SMOOTHING, UNITS, smooth_sign
+from ..model.quadrature import cumulative_trapezoid
 from ..signals.energy import mean_half_width
 
 #: the Savitzky-Golay window of theta'' [s] and its polynomial order

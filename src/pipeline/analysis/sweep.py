@@ -58,6 +58,7 @@ class ComputedEnergy:
         min_condition: float = 1e-3,
         drive: DriveTrain | None = None,
         regenerative: bool = False,
+        threads: int = 1,
     ):
         if objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
@@ -66,12 +67,20 @@ class ComputedEnergy:
         self.robot, self.traj, self.objective = robot, traj, objective
         self.measure, self.regenerative = measure(objective, regenerative), regenerative
         self.max_step, self.min_condition, self.drive = max_step, min_condition, drive
+        self.threads = max(1, int(threads))  # the sweep kernel's threads: the job's
         self.evaluations = 0
 
     def with_drive(self, drive: DriveTrain) -> ComputedEnergy:
         """The same objective on the same trajectory through another drive train."""
         return ComputedEnergy(
-            self.robot, self.traj, self.objective, self.max_step, self.min_condition, drive, self.regenerative
+            self.robot,
+            self.traj,
+            self.objective,
+            self.max_step,
+            self.min_condition,
+            drive,
+            self.regenerative,
+            self.threads,
         )
 
     def __call__(self, alpha1, alpha2) -> Evaluation:
@@ -85,6 +94,7 @@ class ComputedEnergy:
             self.max_step,
             self.min_condition,
             self.drive if self.measure.startswith(("drive", "electrical")) else None,  # the link's: no drive pass
+            threads=self.threads,
         )
         self.evaluations += a1.size
         per_branch = res.measures[self.measure].sum(-1)  # (..., 4)

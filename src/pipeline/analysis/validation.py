@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import cumulative_trapezoid, trapezoid
 
 from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DriveTrain, logged_abs_power, motor_torque
+from ..model.quadrature import cumulative_trapezoid, trapezoid
 from ..signals.energy import mean_half_width
 
 #: the experiment's cycle total (mean over the cycles) and its 95 % t-interval

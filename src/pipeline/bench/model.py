@@ -51,21 +51,26 @@ def make_setup(config_path: str, grid: tuple[int, int] | None, samples: int, tra
     return BenchSetup(robot, traj, a1, a2, cfg["path"]["max_step"], cfg["path"]["min_condition"])
 
 
-def _ours_worker(args, queue) -> None:
-    """Child process: warm up (compile or load the cache), then time the full grid."""
+def _ours_worker(args, threads, queue) -> None:
+    """Child process: warm up (compile or load the cache), then time the full grid on 1 and on
+    ``threads`` threads (the median of three each)."""
     setup = make_setup(*args)
     tr = setup.trajectory
     batch = setup.robot.with_alpha(setup.alpha1, setup.alpha2)
     small = setup.robot.with_alpha(setup.alpha1[:2, :2], setup.alpha2[:2, :2])
     sweep_energy(small, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_condition)
-    times = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        res = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_condition)
-        times.append(time.perf_counter() - t0)
+    seconds = {}
+    for n in dict.fromkeys((1, threads)):
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            res = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, setup.max_step, setup.min_condition, threads=n)
+            times.append(time.perf_counter() - t0)
+        seconds[n] = float(np.median(times))
     queue.put(
         {
-            "seconds": float(np.median(times)),
+            "seconds": seconds[threads],
+            "seconds_1": seconds[1],
             "feasible_architectures": float(res.feasible.any(-1).mean()),
             "feasible_branches": float(res.feasible.mean()),
             "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
@@ -154,8 +159,16 @@ def _rtb_batched_rne(setup: BenchSetup) -> float:
     return time.perf_counter() - t0
 
 
-def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str, subset: int, out=sys.stdout) -> dict:
-    """Measure everything and print the table; returns the figures."""
+def run(
+    config: str,
+    grid: tuple[int, int] | None,
+    samples: int,
+    trajectory: str,
+    subset: int,
+    threads: int = 2,
+    out=sys.stdout,
+) -> dict:
+    """Measure everything and print the table (ours on one thread and on ``threads``); returns the figures."""
     args = (config, grid, samples, trajectory)
     setup = make_setup(*args)
     try:
@@ -167,7 +180,7 @@ def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str
 
     ctx = mp.get_context("spawn")
     queue = ctx.Queue()
-    proc = ctx.Process(target=_ours_worker, args=(args, queue))
+    proc = ctx.Process(target=_ours_worker, args=(args, threads, queue))
     proc.start()
     ours = queue.get()
     proc.join()
@@ -180,7 +193,9 @@ def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str
         "grid": list(setup.alpha1.shape),
         "samples": samples,
         "trajectory": trajectory,
+        "threads": threads,
         "ours_s": ours["seconds"],
+        "ours_1_thread_s": ours["seconds_1"],
         "ours_rate": work / ours["seconds"],
         "ours_peak_rss_mib": ours["peak_rss_mib"],
         "feasible_architectures": ours["feasible_architectures"],
@@ -192,6 +207,7 @@ def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str
         "rtb_rne_rate": work / rne_s,
         "ratio_vs_user": user_scaled / ours["seconds"],
         "ratio_vs_rne": rne_s / ours["seconds"],
+        "ratio_vs_rne_1_thread": rne_s / ours["seconds_1"],
         "rtb_tau_max_abs_diff": tau_diff,
     }
     w = out.write
@@ -206,9 +222,10 @@ def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str
     )
     w(f"  {'method':58s} {'seconds':>10s} {'arch*samples/s':>15s}\n")
     w(
-        f"  {'ours: IK + path following (4 branches) + dynamics + energy':58s} {ours['seconds']:10.3f} "
-        f"{figures['ours_rate']:15,.0f}\n"
+        f"  {f'ours: IK + path following (4 branches) + dynamics + energy, {threads} threads':58s} "
+        f"{ours['seconds']:10.3f} {figures['ours_rate']:15,.0f}\n"
     )
+    w(f"  {'ours, 1 thread':58s} {ours['seconds_1']:10.3f} {work / ours['seconds_1']:15,.0f}\n")
     w(
         f"  {'(a) rtb ikine_LM + jacob0/jacob0_dot + rne per sample':58s} {user_scaled:10.1f} "
         f"{figures['rtb_user_rate']:15,.0f}"
@@ -216,7 +233,10 @@ def run(config: str, grid: tuple[int, int] | None, samples: int, trajectory: str
     )
     w(f"  {'(b) rtb batched rne only (no IK)':58s} {rne_s:10.3f} {figures['rtb_rne_rate']:15,.0f}\n")
     w(f"  ratio ours/(a): {figures['ratio_vs_user']:,.0f}x   (target >= 100x)\n")
-    w(f"  ratio ours/(b): {figures['ratio_vs_rne']:.2f}x   (target >= 3x)\n")
+    w(
+        f"  ratio ours/(b): {figures['ratio_vs_rne']:.2f}x on {threads} threads, "
+        f"{figures['ratio_vs_rne_1_thread']:.2f}x on 1   (target >= 3x)\n"
+    )
     w(f"  peak memory of the kernel process: {ours['peak_rss_mib']:.0f} MiB   (target < 1024 MiB)\n")
     w(f"  rtb and our torques agree to {tau_diff:.1e} N m\n")
     w("json: " + json.dumps(figures) + "\n")

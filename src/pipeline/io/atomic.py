@@ -16,6 +16,7 @@ from pathlib import Path
 def atomic_path(path: str | Path):
     """A temporary path to write instead of ``path``; renamed to ``path`` when the block succeeds."""
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)  # a run's folder inside a session's folder output
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
         yield tmp

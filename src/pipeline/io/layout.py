@@ -17,10 +17,12 @@ RUN_LOG = "data/raw/{session}/{run}.csv"
 SIMULATED_MARKER = ".simulated"
 TRUTH = "data/truth/{session}/truth.parquet"
 TRUTH_CYCLES = "data/truth/{session}/cycles.parquet"
-PARSED = "data/interim/{session}/{run}/parsed.parquet"
-RESAMPLED = "data/interim/{session}/{run}/resampled.parquet"
-CYCLES = "data/interim/{session}/{run}/cycles.parquet"
-CYCLE_TABLE = "data/interim/{session}/{run}/cycle_table.parquet"
+#: a session's per-run files, every run's in a folder of its own (the session job's one folder output)
+RUNS = "data/interim/{session}/runs"
+PARSED = "data/interim/{session}/runs/{run}/parsed.parquet"
+RESAMPLED = "data/interim/{session}/runs/{run}/resampled.parquet"
+CYCLES = "data/interim/{session}/runs/{run}/cycles.parquet"
+CYCLE_TABLE = "data/interim/{session}/runs/{run}/cycle_table.parquet"
 SYNCED = "data/interim/{session}/synced.parquet"
 OFFSETS = "data/interim/{session}/offsets.parquet"
 ENERGY = "data/processed/{session}/energy.parquet"
@@ -34,8 +36,6 @@ LANDSCAPE_TIMING = "data/processed/sweep/{trajectory}/landscape_timing.json"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
 #: where the report keeps each figure between runs (pipeline.report.figure_cache)
 FIGURE_CACHE = ".snakemake/r3energy/figures"
-#: the log of the local run's job server (pipeline.jobserver)
-JOBSERVER_LOG = ".snakemake/r3energy/jobserver.log"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"
 REPORT = "reports/index.html"
 REPORT_BUILD = "reports/.build/index.html"  # the report job writes here; publish replaces REPORT with it
@@ -54,8 +54,8 @@ def session_of(path: str | Path) -> str:
 
 
 def session_of_run(path: str | Path) -> str:
-    """The session of a per-run file (``data/interim/{session}/{run}/x.parquet``)."""
-    return Path(path).parent.parent.name
+    """The session of a per-run file (``data/interim/{session}/runs/{run}/x.parquet``)."""
+    return Path(path).parents[2].name
 
 
 def trajectory_of(path: str | Path) -> str:

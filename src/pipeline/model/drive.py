@@ -32,7 +32,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import trapezoid
+
+from .quadrature import trapezoid
 
 #: the parameters of the torque model, joint side, in the order of drive.parquet
 PARAMETERS = ("rotor_inertia", "coulomb", "viscous", "efficiency")

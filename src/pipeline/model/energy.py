@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid, trapezoid
+
+from .quadrature import cumulative_trapezoid, trapezoid
 
 
 @dataclass(frozen=True)

@@ -5,18 +5,18 @@ the per-axis signed, absolute and motoring energy of one cycle of a task path (A
 COMPUTED_ENERGY). It is the same computation as :func:`~pipeline.model.path.follow_path`,
 :func:`~pipeline.model.dynamics.inverse_dynamics` and :func:`~pipeline.model.energy.energy`
 (tested to agree), in one compiled pass that runs in parallel over architectures: the loop
-releases the GIL and each of :func:`threads` Python threads runs it on a share of them (numba's
-``parallel=True`` did the same at a compile cost of about 1 s more, for the same speed).
+releases the GIL, and each of the ``threads`` Python threads its caller gives runs it on a share of
+them (numba's ``parallel=True`` did the same at a compile cost of about 1 s more, for the same
+speed, and would bring numba's threading layer). The caller's ``threads`` is the only source of the
+thread count: a job passes its rule's ``threads``.
 """
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from numba import config as numba_config
 from numba import njit
 
 from . import kernels as K
@@ -99,42 +99,16 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
                         prev[m, j] = cur[m, j]
 
 
-def threads() -> int:
-    """The threads the kernel runs on: numba's ``NUMBA_NUM_THREADS`` (the machine's cores unless
-    the user sets it), at most the cores this process may run on (a cluster job's allocation)."""
-    allowed = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return max(1, min(int(numba_config.NUMBA_NUM_THREADS), allowed))
-
-
-_POOL: list[ThreadPoolExecutor] = []  # this process's threads for the kernel, once started
-
-
-def _pool() -> ThreadPoolExecutor:
-    """This process's threads for the kernel, started on first use (and again after a fork:
-    :func:`_stop_pool` leaves none behind)."""
-    if not _POOL:
-        _POOL.append(ThreadPoolExecutor(threads(), thread_name_prefix="r3energy-sweep"))
-    return _POOL[0]
-
-
-def _stop_pool() -> None:
-    """Before a fork (the job server forks its jobs): no thread of the kernel may be running."""
-    for pool in _POOL:
-        pool.shutdown(wait=True)
-    _POOL.clear()
-
-
-os.register_at_fork(before=_stop_pool)
-
-
-def _run_loop(P: np.ndarray, order: np.ndarray, *rest) -> None:
-    """:func:`_sweep_loop` over the architectures ``order``, split over :func:`threads` threads."""
-    shares = np.array_split(order, max(1, min(threads(), order.size)))
+def _run_loop(P: np.ndarray, order: np.ndarray, *rest, threads: int = 1) -> None:
+    """:func:`_sweep_loop` over the architectures ``order``, split over ``threads`` threads (one:
+    in the calling thread)."""
+    shares = np.array_split(order, max(1, min(int(threads), order.size)))
     if len(shares) == 1:
         _sweep_loop(P, order, *rest)
         return
-    for f in [_pool().submit(_sweep_loop, P, share, *rest) for share in shares]:
-        f.result()
+    with ThreadPoolExecutor(len(shares), thread_name_prefix="r3energy-sweep") as pool:
+        for f in [pool.submit(_sweep_loop, P, share, *rest) for share in shares]:
+            f.result()
 
 
 @dataclass(frozen=True)
@@ -160,10 +134,12 @@ def sweep_energy(
     max_step: float = DEFAULT_MAX_STEP,
     min_condition: float = DEFAULT_MIN_CONDITION,
     drive: DriveTrain | None = None,
+    threads: int = 1,
 ) -> SweepResult:
     """Cycle energy of the path (t (T,), p, v, a (T, 3)) for every architecture of ``robot``: the
     link's (signed, absolute, motoring) and, with a ``drive``, the motors' and the electrical
-    energy too (every one of :data:`MEASURES`; without a drive only the first three)."""
+    energy too (every one of :data:`MEASURES`; without a drive only the first three), on
+    ``threads`` threads (the same bits on any number)."""
     measures_out = MEASURES if drive is not None else MEASURES[:3]
     drive = DriveTrain() if drive is None else drive
     # read-only, as the model's public functions pass them: the IK, path and RNEA helpers the
@@ -176,7 +152,8 @@ def sweep_energy(
     order = np.random.default_rng(0).permutation(n)
     # a fresh writable (3,) array whether the drive gives one speed or three: one specialisation
     speed = np.array(np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,)), dtype=float, order="C")
-    _run_loop(P, order, t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
+    args = (t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
+    _run_loop(P, order, *args, threads=threads)
     shape = robot.shape
     E = E.reshape(shape + (4, len(measures_out), 3))
     measures = {m: E[..., k, :] for k, m in enumerate(measures_out)}

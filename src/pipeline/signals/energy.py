@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import cumulative_trapezoid, trapezoid
 from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
+
+from ..model.quadrature import cumulative_trapezoid, trapezoid
 
 METHODS = ("eq17_raw", "resampled")
 

@@ -1,68 +1,127 @@
-"""One module per workflow rule: ``pipeline.stages.<rule>`` is rule ``<rule>`` and ``pipeline <rule>``.
+"""One module per stage: ``pipeline.stages.<name>`` is the command ``pipeline <name>``.
 
 Each module declares ``SPEC`` (:class:`~pipeline.stages._spec.Spec`: its files, the config paths
 it reads, its wildcards) and ``run(config, **wildcards, **files)``, its file-to-file function: the
-only code that reads or writes stage files. Every rule calls its stage the same way, its ``run:``
-block ``run_rule(locals())`` (:mod:`pipeline.jobclient`, then :func:`run_job`); the CLI is
-generated from the same declarations (:mod:`pipeline.cli`). Modules import their heavy
-dependencies inside ``run``: the workflow imports this package when it parses, and a job starts in
-a fraction of a second.
+only code that reads or writes stage files. A *composite* stage (``SPEC.parts``, e.g.
+``prepare_run`` = ingest, resample, segment) runs its parts one after the other in one process:
+a workflow rule is one stage, and where a job would be mostly interpreter start-up the rule runs
+a composite (DESIGN.md, "Execution").
+
+Every workflow rule runs its stage as a shell command, :func:`command` (``pipeline <stage>`` with
+each file, wildcard and param quoted by Snakemake's ``:q``); the command's ``--job-config`` is
+the config subset the workflow computed and validated when it parsed, ``--job-log`` the job's
+log, and the job runs through :func:`run_job`. Modules import their heavy dependencies inside
+``run``: building a job's command line costs nothing, and a job imports only what its stage uses.
 """
 
 from __future__ import annotations
 
 import importlib
-import os
+import json
 import pkgutil
 import sys
+import traceback
+from collections.abc import Mapping
 from pathlib import Path
 from types import ModuleType
 
-from ..errors import INPUT_ERRORS, MAX_LINE, bounded, refusal
+from ..errors import INPUT_ERRORS, MAX_LINE, bounded, refusal, shorten
 from ..io import layout
-from ._spec import File, Spec, config_subset, job_fields
+from ._spec import File, Part, Spec, config_subset, job_fields
 
-__all__ = ["File", "Spec", "config_subset", "job_fields", "rule_config", "rules", "run_job", "stage"]
+__all__ = [
+    "File",
+    "Part",
+    "Spec",
+    "command",
+    "config_subset",
+    "job_fields",
+    "parts",
+    "rule_config",
+    "rule_config_json",
+    "run_job",
+    "run_stage",
+    "stage",
+    "stages",
+]
 
 
-def rules() -> list[str]:
-    """The workflow's rules: the stage modules of this folder."""
+def stages() -> list[str]:
+    """Every stage: the modules of this folder (each a ``pipeline`` command)."""
     return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 
-def stage(rule: str) -> ModuleType:
-    """The stage module of ``rule``."""
-    if rule not in rules():
-        raise KeyError(f"no stage named {rule!r} (stages: {', '.join(rules())})")
-    return importlib.import_module(f"{__name__}.{rule}")
+def stage(name: str) -> ModuleType:
+    """The stage module ``name``."""
+    if name not in stages():
+        raise KeyError(f"no stage named {name!r} (stages: {', '.join(stages())})")
+    return importlib.import_module(f"{__name__}.{name}")
 
 
-def rule_config(rule: str, config: dict, wildcards) -> dict:
-    """The config values a job of ``rule`` reads (its ``config`` param), for these wildcards."""
+def parts(name: str) -> tuple[Part, ...]:
+    """The stages a job of ``name`` runs, in order: its parts for a composite, else itself once."""
+    spec = stage(name).SPEC
+    return spec.parts or (Part(name, spec),)
+
+
+def _items(part: Part, files: Mapping, values: Mapping) -> list[tuple[dict, dict]]:
+    """The files and values (wildcards, params) of each run of ``part`` under the stage's own
+    names: one set, or one per item of its mapped lists (:class:`~pipeline.stages._spec.Part`)."""
+    if not part.each:
+        return [(dict(files), dict(values))]
+    lists = {single: files[plural] for single, plural in part.each if plural in files}
+    given = {single: values[plural] for single, plural in part.each if plural in values}
+    counts = {len(v) for v in (*lists.values(), *given.values())}
+    if len(counts) != 1:
+        raise ValueError(f"{part.stage}: the lists {sorted(dict(part.each).values())} differ in length")
+    return [
+        ({**files, **{k: v[i] for k, v in lists.items()}}, {**values, **{k: v[i] for k, v in given.items()}})
+        for i in range(counts.pop())
+    ]
+
+
+def rule_config(name: str, config: Mapping, wildcards) -> dict:
+    """The config values a job of stage ``name`` reads (its ``config`` param), for these wildcards."""
     session = dict(wildcards).get("session")
     session_yaml = layout.SESSION_YAML.format(session=session) if session else None
-    spec = stage(rule).SPEC
+    spec = stage(name).SPEC
     return config_subset(config, spec.config_paths(config, job_fields(config, wildcards, session_yaml)))
 
 
-def _files(names: dict[str, File], values) -> dict:
-    out = {}
-    for name, f in names.items():
-        value = getattr(values, name, []) if f.optional else getattr(values, name)
-        out[name] = ([value] if isinstance(value, str) else [str(v) for v in value]) if f.many else str(value)
-    return out
+def rule_config_json(name: str, config: Mapping, wildcards) -> str:
+    """:func:`rule_config` as the JSON text a job's ``--job-config`` takes (sorted keys: the same
+    values give the same text, so Snakemake's params trigger sees only real edits)."""
+    return json.dumps(rule_config(name, config, wildcards), sort_keys=True, separators=(",", ":"))
 
 
-#: rules whose jobs belong to one session: an input error refuses the session, not the workflow
-SESSION_RULES = ("ingest", "resample", "segment", "synchronise", "energy", "model", "identify", "validate")
+def _option(name: str) -> str:
+    return "--" + name.replace("_", "-")
 
 
-def _paths(files: dict) -> list[str]:
+def command(name: str, from_params: tuple[str, ...] = (), executable: str = "pipeline") -> str:
+    """The ``shell:`` command of the rule that runs stage ``name``, a Snakemake format string:
+    every named input and output, wildcard and param of the stage as ``{…:q}`` (each element of a
+    list quoted on its own), the rule's ``threads`` where the stage takes them, the config subset
+    as ``--job-config`` (the rule's ``config`` param) and the job's log. The files ``from_params``
+    are the rule's params of that name: files inside a folder that the rule declares instead
+    (``directory()``, e.g. every run's files of a session, whose number the rule cannot know)."""
+    spec = stage(name).SPEC
+    words = [executable, name, "--job-config {params.config:q}", "--job-log {log:q}"]
+    words += [f"{_option(w)} {{wildcards.{w}:q}}" for w in spec.wildcards]
+    words += [f"{_option(p)} {{params.{p}:q}}" for p in spec.params]
+    if spec.threads:
+        words.append("--threads {threads}")
+    for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
+        words += [f"{_option(f)} {{{'params' if f in from_params else kind}.{f}:q}}" for f in files]
+    return " ".join(words)
+
+
+def _paths(files: Mapping) -> list[str]:
     """Every path of a job's named files (a name holds one path or a list)."""
     return [p for value in files.values() for p in ([value] if isinstance(value, str) else value)]
 
 
-def _own_refusal(session: str, inputs: dict) -> str | None:
+def _own_refusal(session: str, inputs: Mapping) -> str | None:
     """The refusal among the job's inputs of its own session (data/*/{session}/...), if any."""
     from ..io.parquet import refusal_of
 
@@ -72,67 +131,89 @@ def _own_refusal(session: str, inputs: dict) -> str | None:
     return None
 
 
-def _refuse(rule: str, outputs: dict, reason: str) -> None:
+def _refuse(name: str, outputs: Mapping, reason: str) -> None:
     from ..io.parquet import write_refusal
 
     for path in _paths(outputs):
-        write_refusal(path, rule, reason)
+        write_refusal(path, name, reason)
 
 
-def use_threads(threads: int) -> None:
-    """Hold the job's compiled kernels to its ``threads`` (numba's parallel loops take every core
-    of the machine otherwise: two jobs of one thread each would run four threads on two cores,
-    and a cluster job would take the whole node it shares)."""
-    threads = max(1, int(threads))
-    numba = sys.modules.get("numba")
-    if numba is None:
-        os.environ["NUMBA_NUM_THREADS"] = str(threads)
-    else:  # imported already (a job server's child): its pool is sized, use part of it; the
-        # environment stays as numba read it (a compile rereads it, and refuses a new pool size)
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+def _select(names: Mapping[str, File], files: Mapping) -> dict:
+    return {n: files[n] for n in names if n in files}
 
 
-def run_job(smk) -> None:
-    """Run the stage of a Snakemake job (:func:`pipeline.jobclient.job_of`): its named files, its
-    wildcards and its ``config`` param in, stderr to the job's log.
-
-    An input error is one line on the console and in the log. In a job of one session
-    (:data:`SESSION_RULES`) it *quarantines the session*: the job writes refusals
-    (:func:`pipeline.io.parquet.write_refusal`) for its outputs and succeeds, the session's later
-    jobs pass the refusal on without running, the sweep pools only the other sessions and the
-    report lists the session with its reason. Elsewhere it fails the job, exit status 2."""
-    use_threads(smk.threads)
-    module = stage(smk.rule)
-    spec = module.SPEC
-    inputs, outputs = _files(spec.inputs, smk.input), _files(spec.outputs, smk.output)
-    kwargs = {**inputs, **outputs}
-    kwargs.update({w: str(smk.wildcards[w]) for w in spec.wildcards})
-    kwargs.update({p: getattr(smk.params, p) for p in spec.params})
+def _kwargs(spec: Spec, files: Mapping, values: Mapping) -> dict:
+    """The keyword arguments of a stage's ``run``: its named files, wildcards, params, threads."""
+    kwargs = {**_select(spec.inputs, files), **_select(spec.outputs, files)}
+    kwargs.update({k: values[k] for k in (*spec.wildcards, *spec.params) if k in values})
     if spec.threads:
-        kwargs["threads"] = int(smk.threads)
-    session = smk.wildcards.get("session") if smk.rule in SESSION_RULES else None
-    console = sys.stderr
-    with open(smk.log[0], "w") as log:
-        sys.stderr = log
-        try:
-            upstream = _own_refusal(session, inputs) if session else None
-            if upstream:
-                print(f"{smk.rule}: session {session} refused upstream: {upstream}", file=log)
-                _refuse(smk.rule, outputs, upstream)
-                return
-            module.run(smk.params.config, **kwargs)
-        except (*INPUT_ERRORS, OSError, MemoryError) as exc:
-            reason = refusal(exc)
-            if reason is None:
-                raise
-            quarantine = bool(session) and isinstance(exc, INPUT_ERRORS)
-            tail = f" (session {session} refused, the others go on)" if quarantine else ""
-            line = bounded(f"{smk.rule}: {reason}", MAX_LINE - len(tail))
-            print(line + tail, file=log)
-            print(line + tail, file=console)
-            if quarantine:
-                _refuse(smk.rule, outputs, line)
-                return
+        kwargs["threads"] = max(1, int(values.get("threads", 1)))
+    return kwargs
+
+
+def run_stage(name: str, config: Mapping, files: Mapping, values: Mapping) -> None:
+    """Run stage ``name`` (every part of a composite, in order) as a plain function call: an
+    input error raises (the command line prints it as one line)."""
+    for part in parts(name):
+        for item, item_values in _items(part, files, values):
+            stage(part.stage).run(config, **_kwargs(part.spec, item, item_values))
+
+
+def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, session: str | None, console) -> None:
+    """Run stage ``name`` (not a composite) on the named ``files``; its input error in a job of
+    one session refuses that session (see :func:`run_job`)."""
+    module = stage(name)
+    spec = module.SPEC
+    inputs, outputs = _select(spec.inputs, files), _select(spec.outputs, files)
+    kwargs = _kwargs(spec, files, values)
+    quarantine = session is not None and spec.session
+    upstream = _own_refusal(session, inputs) if quarantine else None
+    if upstream:
+        print(f"{name}: session {session} refused upstream: {upstream}", file=sys.stderr)
+        _refuse(name, outputs, upstream)
+        return
+    try:
+        module.run(config, **kwargs)
+    except (*INPUT_ERRORS, OSError, MemoryError) as exc:
+        reason = refusal(exc)
+        if reason is None:
+            raise
+        refuse = quarantine and isinstance(exc, INPUT_ERRORS)
+        tail = f" (session {session} refused, the others go on)" if refuse else ""
+        line = bounded(f"{name}: {reason}", MAX_LINE - len(tail)) + tail
+        print(line, file=sys.stderr)
+        print(line, file=console)
+        if not refuse:
             raise SystemExit(2) from None
+        _refuse(name, outputs, line)
+
+
+def run_job(name: str, config: Mapping, files: Mapping, values: Mapping, log: str) -> int:
+    """Run the job of a workflow rule: stage ``name`` (every part of a composite, in order) on its
+    named ``files``, with the rule's ``config`` subset and ``values`` (wildcards, params,
+    ``threads``), its stderr to the job's ``log``; the exit status.
+
+    An input error is one line on the console and in the log. In a job of one session (a stage
+    whose ``SPEC.session`` is set) it *quarantines the session*: the stage writes refusals
+    (:func:`pipeline.io.parquet.write_refusal`) for its outputs and the job succeeds, the
+    session's later stages pass the refusal on without running, the sweep pools only the other
+    sessions and the report lists the session with its reason. Elsewhere it fails the job, exit
+    status 2. Anything else (a bug) fails the job with one line on the console, the traceback in
+    the log."""
+    console = sys.stderr
+    with open(log, "w") as out:
+        sys.stderr = out
+        try:
+            for part in parts(name):
+                for item, item_values in _items(part, files, values):
+                    _run_part(part.stage, config, item, item_values, item_values.get("session"), console)
+        except SystemExit as exc:
+            return int(exc.code or 0)
+        except Exception as exc:  # a bug: the traceback goes to the log, one line to the console
+            traceback.print_exc(file=out)
+            line = bounded(f"{name}: unexpected {type(exc).__name__}: {exc}", MAX_LINE - 120)
+            print(f"{line} (traceback in {shorten(log, 100)})", file=console)
+            return 1
         finally:
             sys.stderr = console
+    return 0

@@ -36,11 +36,74 @@ class Spec:
     data: tuple[str, ...] = field(default=())  # package data files it reads (for the code hash)
     params: tuple[str, ...] = field(default=())  # rule params (JSON-like values) passed by name
     threads: bool = False  # the stage takes the job's threads (``threads=``): it runs that many workers
+    session: bool = False  # a job of it belongs to one session: an input error refuses that session only
+    parts: tuple[Part, ...] = field(default=())  # a composite: the stages it runs in order (:func:`composite`)
+
+    def declared_paths(self, config: Mapping, fields: dict) -> tuple[str, ...]:
+        """The config paths as declared, wildcards not yet filled in."""
+        return tuple(self.config(config, fields) if callable(self.config) else self.config)
 
     def config_paths(self, config: Mapping, fields: dict) -> tuple[str, ...]:
         """The dotted config paths a job with these ``fields`` reads."""
-        paths = self.config(config, fields) if callable(self.config) else self.config
-        return tuple(p.format(**fields) for p in paths)
+        return tuple(p.format(**fields) for p in self.declared_paths(config, fields))
+
+
+@dataclass(frozen=True)
+class Part:
+    """One stage a composite runs: once, or once per item of the lists ``each`` names (pairs of
+    the stage's own name of a file or wildcard and the composite's list of them, e.g. ``("log",
+    "logs")``: the stage runs on the i-th item of every list, the composite's other files as they
+    are; a mapped wildcard is a list param of the composite, e.g. ``("session", "sessions")``)."""
+
+    stage: str
+    spec: Spec
+    each: tuple[tuple[str, str], ...] = ()
+
+    def files(self) -> tuple[dict[str, File], dict[str, File]]:
+        """The part's inputs and outputs under the composite's names (a list where mapped)."""
+        names = dict(self.each)
+
+        def renamed(files: dict[str, File]) -> dict[str, File]:
+            return {names.get(k, k): File(f.help, many=True) if k in names else f for k, f in files.items()}
+
+        return renamed(self.spec.inputs), renamed(self.spec.outputs)
+
+
+def composite(help: str, *parts: Part, wildcards: tuple[str, ...] = ()) -> Spec:
+    """The contract of a stage that runs ``parts`` one after the other in one job: the inputs the
+    parts read that no earlier part writes, every part's outputs, the union of their config paths,
+    wildcards (and ``wildcards``, the job's own), params and data (one rule, one process; each part
+    still its own stage with its own function and command)."""
+    inputs: dict[str, File] = {}
+    outputs: dict[str, File] = {}
+    mapped_wildcards: list[str] = []  # the list params of mapped wildcards
+    for part in parts:
+        ins, outs = part.files()
+        inputs.update({k: f for k, f in ins.items() if k not in outputs and k not in inputs})
+        outputs.update(outs)
+        names = dict(part.each)
+        mapped_wildcards += [names[w] for w in part.spec.wildcards if w in names]
+        wildcards = (*wildcards, *(w for w in part.spec.wildcards if w not in names))
+    specs = tuple(part.spec for part in parts)
+
+    def paths(config: Mapping, fields: dict) -> tuple[str, ...]:
+        return tuple(dict.fromkeys(p for spec in specs for p in spec.declared_paths(config, fields)))
+
+    def union(attribute: str) -> tuple[str, ...]:
+        return tuple(dict.fromkeys(v for spec in specs for v in getattr(spec, attribute)))
+
+    return Spec(
+        help=help,
+        inputs=inputs,
+        outputs=outputs,
+        config=paths,
+        wildcards=tuple(dict.fromkeys(wildcards)),
+        data=union("data"),
+        params=tuple(dict.fromkeys((*union("params"), *mapped_wildcards))),
+        threads=any(spec.threads for spec in specs),
+        session=any(spec.session for spec in specs),
+        parts=parts,
+    )
 
 
 #: the input every stage that reads a session's description names so

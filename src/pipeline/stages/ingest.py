@@ -13,6 +13,7 @@ SPEC = Spec(
     },
     outputs={"parsed": File("parsed.parquet: host time and the channels in rad, rad/s, N m")},
     config=("signal.max_log_records",),
+    session=True,
 )
 
 

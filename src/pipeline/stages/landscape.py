@@ -41,6 +41,7 @@ SPEC = Spec(
     },
     config=_config_paths,
     wildcards=("trajectory",),
+    threads=True,  # the sweep kernel's threads
 )
 
 
@@ -53,6 +54,7 @@ def run(
     session_yamls: list[str],
     landscape: str,
     landscape_timing: str,
+    threads: int = 1,
 ) -> None:
     """The primary part of ``trajectory``'s sweep (:func:`pipeline.analysis.sweep.primary_sweep`);
     DE progress to stderr (the job log)."""
@@ -70,7 +72,9 @@ def run(
         train = sweep_drive(config["drive"], drives, session_yamls)[0]
         regen = bool(config["drive"]["regenerative"])
         require_copper(sw["objective"], train)
-    energy = ComputedEnergy(robot, traj, sw["objective"], path["max_step"], path["min_condition"], train, regen)
+    energy = ComputedEnergy(
+        robot, traj, sw["objective"], path["max_step"], path["min_condition"], train, regen, threads=threads
+    )
     land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
     primary_part.write(landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure)

@@ -17,6 +17,7 @@ SPEC = Spec(
     inputs={**SESSION_YAML, **PROGRAMS},
     outputs={"model": File("model.parquet: theta, theta', theta'', tau = M theta'' + V + G, power, energy")},
     config=_config,
+    session=True,
 )
 
 

@@ -22,6 +22,7 @@ SPEC = Spec(
     },
     config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
     wildcards=("trajectory",),
+    threads=True,  # the sweep kernel's threads
 )
 
 
@@ -108,6 +109,7 @@ def run(
     session_yamls: list[str],
     de: str,
     timing: str,
+    threads: int = 1,
 ) -> None:
     """The DE optimum of every objective of ``sweep.objectives`` on one trajectory, beside the
     searches on ``sweep.objective`` that ``landscape`` holds (:func:`pipeline.analysis.sweep.sweep`),
@@ -131,7 +133,9 @@ def run(
     require_copper(sw["objective"], train)
 
     def computed(objective):
-        return ComputedEnergy(robot, traj, objective, path["max_step"], path["min_condition"], train, regen)
+        return ComputedEnergy(
+            robot, traj, objective, path["max_step"], path["min_condition"], train, regen, threads=threads
+        )
 
     skipped = [o for o in sw["objectives"] if o == "electrical" and train.copper is None]
     for o in skipped:

@@ -17,6 +17,7 @@ SPEC = Spec(
     outputs={"validation": File("validation.parquet: MSE and totals per axis, quantity and model")},
     config=("drive", "robot"),
     wildcards=("session",),
+    session=True,
 )
 
 

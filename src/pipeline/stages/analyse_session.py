@@ -1,0 +1,44 @@
+"""Rule ``analyse_session``: everything a session's own files give, in one job: every run through
+ingest, resample and segment, then synchronise, energy, model and identify.
+
+Each part is still its own stage (module, function and ``pipeline`` command) writing its own
+files, the per-run ones per run (parsed, resampled, cycles, cycle_table); the rule runs them in
+one process because each alone is mostly interpreter start-up (pandas, pyarrow, scipy and the
+numba kernels take 1.5-3 s to import, a run's ingest, resample and segment together about 0.4 s).
+A part's input error refuses what that part and the parts reading it write, as their own jobs
+would (the energy of a session whose motion departs from its plan is kept,
+:func:`pipeline.stages.run_job`).
+"""
+
+from __future__ import annotations
+
+from . import energy, identify, ingest, model, resample, segment, synchronise
+from ._spec import Part, composite
+
+#: a run's own file names and the job's lists of them (one file per run, in the same order)
+RUN_FILES = (
+    ("log", "logs"),
+    ("parsed", "parsed"),
+    ("resampled", "resampled"),
+    ("cycles", "cycles"),
+    ("cycle_table", "cycle_tables"),
+)
+
+SPEC = composite(
+    "one session's logs -> per run parsed, resampled, cycles; synced, energy, model and drive",
+    Part("ingest", ingest.SPEC, RUN_FILES),
+    Part("resample", resample.SPEC, RUN_FILES),
+    Part("segment", segment.SPEC, RUN_FILES),
+    Part("synchronise", synchronise.SPEC),
+    Part("energy", energy.SPEC),
+    Part("model", model.SPEC),
+    Part("identify", identify.SPEC),
+    wildcards=("session",),  # the session an input error refuses
+)
+
+
+def run(config, **files) -> None:
+    """Run the parts in order on the named files (:func:`pipeline.stages.run_stage`)."""
+    from . import run_stage
+
+    run_stage("analyse_session", config, files, files)
