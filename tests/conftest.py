@@ -123,3 +123,12 @@ def copy_workdir(src: Path, dst: Path) -> Path:
     """A copy of a finished working directory (outputs, logs and Snakemake's records, times kept)."""
     shutil.copytree(src, dst, symlinks=True)
     return dst
+
+
+def pytest_collection_modifyitems(items):
+    """Every test that needs the workflow run (the ``small_workflow`` fixture, directly or through
+    another fixture) is a ``workflow`` test: ``pytest -m "not workflow"`` is the fast inner loop.
+    A test that runs snakemake itself carries the mark in its module."""
+    for item in items:
+        if "small_workflow" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.workflow)

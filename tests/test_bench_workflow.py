@@ -1,34 +1,47 @@
-"""``pipeline bench workflow``: the job times it reads from the ``benchmark:`` files."""
+"""``pipeline bench workflow``: the job times and memory it reads from the ``benchmark:`` files,
+the import times it reads from ``python -X importtime``, the tracebacks it counts."""
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 
-from pipeline.bench.workflow import _job_benchmarks, _peak_memory, _per_rule
-from pipeline.jobclient import PEAK_LINE
+from pipeline.bench.workflow import _job_benchmarks, _per_rule, top_level_import_seconds, tracebacks
 
 
 def test_the_workflow_bench_reads_the_jobs_a_rerun_wrote(tmp_path):
-    """bench workflow's job times: every benchmark file, or only those written after a time (the
-    jobs a new session reran), summed per rule."""
+    """bench workflow's job times and memory: every benchmark file, or only those written after a
+    time (the jobs a new session reran), summed per rule."""
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
-    files = {"ingest/a/run01.tsv": (0.5, 100), "ingest/a/run02.tsv": (0.7, 120), "report.tsv": (6.0, 700)}
+    files = {"analyse_session/a.tsv": (0.5, 100), "analyse_session/b.tsv": (0.7, 120), "report.tsv": (6.0, "NA")}
     for name, (s, rss) in files.items():
         path = tmp_path / "benchmarks" / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(header + f"{s}\t0:00:01\t{rss}\t1\t1\t1\t0\t0\t1\t1\n")
-    os.utime(tmp_path / "benchmarks" / "ingest/a/run01.tsv", (1000.0, 1000.0))  # an older job
-    seconds = _job_benchmarks(tmp_path)
-    assert seconds == {"ingest/a/run01.tsv": 0.5, "ingest/a/run02.tsv": 0.7, "report.tsv": 6.0}
-    assert _per_rule(seconds) == "report 1 x 6.00, ingest 2 x 0.60"
-    assert set(_job_benchmarks(tmp_path, since=2000.0)) == {"ingest/a/run02.tsv", "report.tsv"}
+    os.utime(tmp_path / "benchmarks" / "analyse_session/a.tsv", (1000.0, 1000.0))  # an older job
+    jobs = _job_benchmarks(tmp_path)
+    seconds = {k: v["s"] for k, v in jobs.items()}
+    assert seconds == {"analyse_session/a.tsv": 0.5, "analyse_session/b.tsv": 0.7, "report.tsv": 6.0}
+    assert jobs["analyse_session/b.tsv"]["max_rss_mib"] == 120.0 and jobs["report.tsv"]["max_rss_mib"] != 0.0
+    assert _per_rule(seconds) == "report 1 x 6.00, analyse_session 2 x 0.60"
+    assert set(_job_benchmarks(tmp_path, since=2000.0)) == {"analyse_session/b.tsv", "report.tsv"}
 
 
-def test_the_workflow_bench_reads_peak_memory_from_the_logs_of_jobs_in_their_own_process(tmp_path):
-    logs = {"ingest/a/run01.log": f"parsed\n{PEAK_LINE} 163.2 MiB\n", "report.log": f"{PEAK_LINE} 700.5 MiB\n"}
-    logs["ingest/a/run02.log"] = "a served job: no line of its own process\n"
-    for name, text in logs.items():
-        path = tmp_path / "logs" / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    assert _peak_memory(tmp_path) == {"ingest/a/run01.log": 163.2, "report.log": 700.5}
+def test_the_import_time_is_the_sum_of_the_top_level_imports():
+    report = subprocess.run(
+        [sys.executable, "-X", "importtime", "-c", "import json, csv"], capture_output=True, text=True, check=True
+    ).stderr
+    lines = [
+        line for line in report.splitlines() if line.startswith("import time:") and line.split("|")[1].strip().isdigit()
+    ]
+    top = {
+        line.rsplit("|", 1)[1].strip(): int(line.split("|")[1]) for line in lines if line.rsplit("|", 1)[1][1] != " "
+    }
+    assert {"json", "csv"} <= set(top)  # what the program imports itself; their imports are inside
+    assert top_level_import_seconds(report) == sum(top.values()) / 1e6 > 0
+
+
+def test_tracebacks_are_counted():
+    text = "ok\nTraceback (most recent call last):\n  x\n--- Logging error ---\nTraceback (most recent call last):\n"
+    assert tracebacks(text) == 3 and tracebacks("Finished jobid: 0") == 0

@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 
+import pytest
 from conftest import REPO, new_workdir, snakemake
 
 from pipeline.bench.compile import GROUPS, available_cores
@@ -17,6 +18,7 @@ def _compiled(cache) -> set[str]:
     return {str(p.relative_to(cache)) for p in cache.rglob("*.nbc")}
 
 
+@pytest.mark.workflow
 def test_a_workflow_run_after_pipeline_compile_compiles_no_kernel(tmp_path, monkeypatch):
     cache = tmp_path / "numba"
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(cache))

@@ -7,7 +7,6 @@ import pinocchio as pin
 import pytest
 from conftest import random_robot
 from pinocchio_reference import build_model
-from scipy.optimize import least_squares
 
 from pipeline.model import Robot, forward_kinematics, inverse_kinematics, jacobian, jacobian_dot
 
@@ -84,16 +83,32 @@ def test_jacobian_and_its_derivative_against_finite_differences(rng):
 
 
 def _numeric_ik_count(robot: Robot, target: np.ndarray, rng: np.random.Generator, starts: int = 150) -> int:
-    """Slow reference: Levenberg-Marquardt from many random starts, distinct solutions counted."""
-    found: list[np.ndarray] = []
+    """Slow reference, on forward kinematics alone: Levenberg-Marquardt from many random starts
+    (all at once, the Jacobian by central differences), distinct solutions counted."""
     scale = robot.length_scale
-    for q0 in rng.uniform(-np.pi, np.pi, (starts, 3)):
-        sol = least_squares(lambda q: forward_kinematics(robot, q) - target, q0, method="lm", xtol=1e-14, ftol=1e-14)
-        if np.linalg.norm(sol.fun) > 1e-10 * scale:
-            continue
-        q = np.angle(np.exp(1j * sol.x))
-        if not any(np.max(np.abs(np.angle(np.exp(1j * (q - f))))) < 1e-5 for f in found):
-            found.append(q)
+    q = rng.uniform(-np.pi, np.pi, (starts, 3))
+    damping = np.full(starts, 1e-3)
+    h, eye = 1e-6, np.eye(3)
+
+    def residual(q):
+        return forward_kinematics(robot, q) - target
+
+    r = residual(q)
+    for _ in range(200):
+        J = np.stack([(residual(q + h * eye[i]) - residual(q - h * eye[i])) / (2 * h) for i in range(3)], axis=-1)
+        JtJ = np.einsum("ski,skj->sij", J, J)
+        step = np.linalg.solve(JtJ + damping[:, None, None] * eye, -np.einsum("ski,sk->si", J, r)[..., None])[..., 0]
+        trial = residual(q + step)
+        better = np.linalg.norm(trial, axis=-1) < np.linalg.norm(r, axis=-1)
+        q = np.where(better[:, None], q + step, q)
+        r = np.where(better[:, None], trial, r)
+        damping = np.where(better, damping / 3.0, damping * 4.0).clip(1e-12, 1e8)
+        if np.all((np.linalg.norm(r, axis=-1) <= 1e-13 * scale) | (damping >= 1e8)):
+            break  # every start converged or stuck
+    found: list[np.ndarray] = []
+    for qi in np.angle(np.exp(1j * q[np.linalg.norm(r, axis=-1) <= 1e-10 * scale])):
+        if not any(np.max(np.abs(np.angle(np.exp(1j * (qi - f))))) < 1e-5 for f in found):
+            found.append(qi)
     return len(found)
 
 

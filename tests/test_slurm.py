@@ -21,9 +21,13 @@ from pathlib import Path
 import pytest
 from conftest import REPO, new_workdir, parquet_hashes, snakemake_command
 
-pytestmark = pytest.mark.skipif(
-    os.environ.get("R3ENERGY_SLURM_TEST") != "1", reason="set R3ENERGY_SLURM_TEST=1 (root, apt) to run SLURM for real"
-)
+pytestmark = [
+    pytest.mark.workflow,
+    pytest.mark.skipif(
+        os.environ.get("R3ENERGY_SLURM_TEST") != "1",
+        reason="set R3ENERGY_SLURM_TEST=1 (root, apt) to run SLURM for real",
+    ),
+]
 
 SCRIPT = REPO / "workflow" / "profiles" / "slurm" / "local-slurm.sh"
 #: the whole test's budget [s] (issue 14: at most 5 minutes), and the SLURM run's share of it
@@ -93,8 +97,8 @@ def test_the_slurm_profile_runs_the_workflow_through_sbatch_as_a_local_run_does(
     # every job went through sbatch: the executor keeps one SLURM log per cluster job
     logs = sorted((work / ".snakemake" / "slurm_logs").rglob("*.log"))
     kinds = {p.relative_to(work / ".snakemake" / "slurm_logs").parts[0] for p in logs}
-    assert {"rule_simulate", "rule_sweep", "rule_synchronise", "rule_energy", "rule_validate"} <= kinds, kinds
-    assert any(k.startswith("group_runs") for k in kinds), kinds  # a session's per-run stages: one job
+    expected = {"rule_simulate", "rule_analyse_session", "rule_validate_sessions", "rule_landscape", "rule_sweep"}
+    assert kinds == expected, kinds
     assert "rule_report" not in kinds and "rule_publish" not in kinds  # local rules run here
     submitted = sum(1 for line in out.splitlines() if "has been submitted with SLURM jobid" in line)
     assert submitted == len(logs), (submitted, len(logs))

@@ -4,9 +4,7 @@ declares (which are exactly what its rule passes as the ``config`` param, pipeli
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
+import re
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -17,7 +15,7 @@ import yaml
 from pipeline.errors import SegmentError
 from pipeline.io import layout
 from pipeline.io.config import load_config
-from pipeline.stages import config_subset, job_fields, rules, stage
+from pipeline.stages import command, config_subset, job_fields, stage, stages
 
 
 class Recorder(Mapping):
@@ -127,6 +125,35 @@ def _jobs(root: Path, out: Path):
         yield _job(rule, src, out)
     validate = _job("validate", src, out)
     yield validate[0], {"session": "orthogonal"}, validate[2]
+    # the composites: a session's whole analysis, every session's validation
+    per_run = {k: [str(out / "runs" / r / f"{k}.parquet") for r in runs] for k in ("parsed", "resampled", "cycles")}
+    yield (
+        "analyse_session",
+        {"session": "orthogonal"},
+        {
+            "logs": [str(root / layout.RUN_LOG.format(session="orthogonal", run=r)) for r in runs],
+            "session_yaml": src["session_yaml"],
+            "programs": [],
+            **per_run,
+            "cycle_tables": [str(out / "runs" / r / "cycle_table.parquet") for r in runs],
+            **{k: str(out / "session" / f"{k}.parquet") for k in ("synced", "offsets", "energy", "power", "model")},
+            "summary": str(out / "session" / "summary.parquet"),
+            "drive": str(out / "session" / "drive.parquet"),
+        },
+    )
+    yield (
+        "validate_sessions",
+        {},
+        {
+            "sessions": ["orthogonal"],
+            "models": [src["model"]],
+            "synced": [src["synced"]],
+            "powers": [src["power"]],
+            "drives": src["drives"],
+            "session_yamls": [src["session_yaml"]],
+            "validations": [str(out / "validations" / "orthogonal.parquet")],
+        },
+    )
     for t in trajectories:
         part = {"landscape": str(out / f"{t}.landscape"), "landscape_timing": str(out / f"{t}.landscape_timing")}
         yield "landscape", {"trajectory": t}, {"programs": [], "drives": [], "session_yamls": [], **part}
@@ -191,11 +218,11 @@ def recorded(small_workflow, tmp_path_factory):
     return result
 
 
-def test_every_rule_is_exercised(recorded):
-    assert set(recorded) == set(rules())
+def test_every_stage_is_exercised(recorded):
+    assert set(recorded) == set(stages())
 
 
-@pytest.mark.parametrize("rule", rules())
+@pytest.mark.parametrize("rule", stages())
 def test_a_stage_reads_only_the_config_its_rule_passes(recorded, rule):
     reads, paths = recorded[rule]
     _check(rule, reads, tuple(sorted(paths)))
@@ -229,36 +256,91 @@ def test_the_recorder_catches_a_read_outside_the_declaration():
         _check("unused", {r for r in reads if r[0][0] == "signal"}, ("signal.resample_hz", "signal.max_lag_s"))
 
 
-def test_the_rule_wrapper_is_the_same_for_every_rule():
+def _rules() -> dict[str, str]:
+    """The workflow's rules: name -> the rule's text."""
+    repo = Path(__file__).resolve().parents[1]
+    blocks = {}
+    for smk in (repo / "workflow" / "rules").glob("*.smk"):
+        for block in re.split(r"(?m)^(?=rule |# )", smk.read_text()):
+            if m := re.match(r"rule (\w+):", block):
+                blocks[m.group(1)] = block
+    return blocks
+
+
+def test_every_rule_runs_its_stage_as_the_generated_shell_command():
+    """No run: block, no script:, no private runtime: each rule's shell: is ``pipeline <stage>``
+    (pipeline.stages.command), its named files those of the stage (or, inside a folder output,
+    params of the same name), every user-named value quoted by Snakemake (``:q``)."""
     repo = Path(__file__).resolve().parents[1]
     assert not (repo / "workflow" / "scripts").exists()
-    text = "".join(p.read_text() for p in (repo / "workflow" / "rules").glob("*.smk"))
-    # every rule's run: block is the one call, none `shell:` or `script:`: no user-named string
-    # reaches a shell (pipeline.jobclient quotes the one command it may run)
-    assert text.count("    run:\n        run_rule(locals())\n") == len(rules())
-    assert "shell:" not in text and "script:" not in text
+    rules = _rules()
+    assert {"simulate", "analyse_session", "validate_sessions", "landscape", "sweep", "report", "publish"} == set(rules)
+    for name, block in rules.items():
+        assert "    run:" not in block and "script:" not in block, name
+        assert re.search(rf'    shell:\n        command\(\s*"{name}"(,\s*from_params=\([^)]*\))?,?\s*\)\n', block), name
+        spec = stage(name).SPEC
+        declared = set(re.findall(r"^        (\w+)=", block, re.M))
+        assert set(spec.inputs) | set(spec.outputs) <= declared, (name, set(spec.inputs) | set(spec.outputs) - declared)
+        template = command(name, from_params=tuple(spec.inputs) + tuple(spec.outputs))
+        fields = re.findall(r"\{([^{}]*)\}", template)
+        assert all(f.endswith(":q") for f in fields if f != "threads"), (name, fields)
+    snakefiles = [repo / "Snakefile", repo / "workflow" / "Snakefile", *(repo / "workflow" / "rules").glob("*.smk")]
+    text = "".join(p.read_text() for p in snakefiles)
+    # nothing outside Snakemake's documented API: of the workflow object, its cores and include only
+    assert set(re.findall(r"(?<![\w/\"'.])workflow\.(\w+)", text)) <= {"cores", "include"}
 
 
-@pytest.mark.parametrize("before", [False, True])
-def test_a_job_holds_its_kernels_to_its_threads(before):
-    """run_job sizes numba's parallel loops to the job's threads, whether numba is imported yet or not."""
-    # then a kernel compiled (as by a job server's child on a fresh cache): numba rereads its
-    # environment when it compiles, and refuses a pool size other than the one it launched
-    launched = (
-        "import numba, numpy as np\n"
-        "@numba.njit(parallel=True)\n"
-        "def fill(n):\n"
-        "    out = np.zeros(n)\n"
-        "    for i in numba.prange(n):\n"
-        "        out[i] = i\n"
-        "    return out\n"
-        "fill(4)\n"
+def test_a_user_named_value_reaches_the_stage_as_one_argument(tmp_path):
+    """The command Snakemake formats from pipeline.stages.command: a session name with spaces,
+    quotes and shell syntax, a path list, the config as JSON: each arrives unchanged, nothing runs."""
+    import json
+    import shlex
+    from types import SimpleNamespace
+
+    from snakemake.utils import format as snakemake_format
+
+    from pipeline.cli import build_parser
+
+    session = "a b'c\"$(touch pwned);`x`"
+    files = {"session_yaml": f"data/raw/{session}/session.yaml", "programs": []}
+    config = {"robot": {"a": [0.1, 0.2, 0.3]}, "note": 'it\'s "quoted" $HOME'}
+    text = snakemake_format(
+        command("model"),
+        input=SimpleNamespace(**files),
+        output=SimpleNamespace(model=f"data/processed/{session}/model.parquet"),
+        params=SimpleNamespace(config=json.dumps(config)),
+        wildcards=SimpleNamespace(session=session),
+        log=[f"logs/model/{session}.log"],
+        threads=1,
     )
-    code = (
-        (launched if before else "")
-        + "from pipeline.stages import use_threads\nuse_threads(1)\nimport numba\n"
-        + "print(numba.njit(lambda x: x + 1)(1), numba.get_num_threads())\n"
-    )
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    assert out.stdout.strip() == "2 1"
+    words = shlex.split(text)
+    assert words[:2] == ["pipeline", "model"]
+    args = build_parser("model").parse_args(words[1:])
+    assert args.job_config == config and args.session_yaml == files["session_yaml"] and args.programs == []
+    assert args.model == f"data/processed/{session}/model.parquet" and args.job_log == f"logs/model/{session}.log"
+    assert not (tmp_path / "pwned").exists()
+
+
+def test_the_stage_runs_the_sweep_kernel_on_exactly_the_threads_its_job_is_given(monkeypatch, tmp_path):
+    """The rule's threads reach the kernel: ``--threads {threads}`` -> the stage -> every kernel call."""
+    from pipeline import stages as stage_api
+    from pipeline.model import sweep_kernel
+
+    config = load_config(Path(__file__).resolve().parents[1] / ".test" / "config" / "config.yaml")
+    seen = set()
+    loop = sweep_kernel._run_loop
+
+    def counted(*args, threads):
+        seen.add(threads)
+        loop(*args, threads=threads)
+
+    monkeypatch.setattr(sweep_kernel, "_run_loop", counted)
+    files = {"programs": [], "drives": [], "session_yamls": []}
+    files |= {"landscape": str(tmp_path / "l.parquet"), "landscape_timing": str(tmp_path / "t.json")}
+    for threads in (1, 3):
+        seen.clear()
+        fields = {"trajectory": "table_i", "threads": threads}
+        sub = config_subset(config, stage("landscape").SPEC.config_paths(config, fields))
+        stage_api.run_stage("landscape", sub, files, fields)
+        assert seen == {threads}
+    assert "--threads {threads}" in command("landscape") and "--threads {threads}" in command("sweep")

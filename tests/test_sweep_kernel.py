@@ -7,9 +7,9 @@ import pytest
 
 from pipeline.io.config import load_config
 from pipeline.model import Robot
+from pipeline.model.drive import DriveTrain
 from pipeline.model.energy import energy
 from pipeline.model.path import follow_path
-from pipeline.model.drive import DriveTrain
 from pipeline.model.sweep_kernel import sweep_energy
 from pipeline.motion.trajectory import build_trajectory
 
@@ -44,9 +44,6 @@ def test_sweep_kernel_is_deterministic():
 def test_sweep_kernel_gives_the_same_bytes_on_any_number_of_threads(monkeypatch):
     """The architectures split over threads (one, two, more threads than architectures): every
     energy and status bit as on one thread, with and without a drive train."""
-    from pipeline.model import sweep_kernel
-    from pipeline.model.drive import DriveTrain
-
     cfg = load_config()
     robot = Robot.from_config(cfg["robot"])
     tr = build_trajectory("pick_and_place", cfg["trajectories"]["pick_and_place"], robot, samples=60)
@@ -57,8 +54,7 @@ def test_sweep_kernel_gives_the_same_bytes_on_any_number_of_threads(monkeypatch)
     ):
         runs = []
         for n in (1, 2, 11):
-            monkeypatch.setattr(sweep_kernel, "threads", lambda n=n: n)
-            runs.append(sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=drive))
+            runs.append(sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=drive, threads=n))
         for r in runs[1:]:
             assert r.status.tobytes() == runs[0].status.tobytes()
             for m in runs[0].measures:
@@ -103,15 +99,6 @@ def _kernel_inputs():
     robot = Robot.from_config(cfg["robot"])
     tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=40)
     return robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 6), np.linspace(-3, 3, 4))), tr
-
-
-def test_the_kernel_gives_the_same_bits_on_any_number_of_threads():
-    batch, tr = _kernel_inputs()
-    one = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=DriveTrain(), threads=1)
-    for n in (2, 3, 7):
-        many = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=DriveTrain(), threads=n)
-        assert all(many.measures[m].tobytes() == one.measures[m].tobytes() for m in one.measures)
-        assert many.status.tobytes() == one.status.tobytes()
 
 
 @pytest.mark.parametrize("threads", [1, 2, 3])

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 import yaml
 from conftest import copy_workdir, parquet_hashes, snakemake, user_session
 
@@ -103,25 +104,19 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     user_session(workdir, "mine")
     counts, planned = _planned(snakemake(workdir, "-n"))
-    # its own jobs; and, as its losses join the pool: the other session's validation (leave one
-    # session out) and the sweeps (pooled losses)
+    # its own job; and, as its losses join the pool: the validations (each session's is predicted
+    # by the others' losses) and the sweeps (pooled losses); not the simulation, not the landscape
     assert counts == {
         "all": 1,
-        "energy": 1,
-        "identify": 1,
-        "ingest": 6,
-        "model": 1,
+        "analyse_session": 1,
         "publish": 1,
         "report": 1,
-        "resample": 6,
-        "segment": 6,
         "sweep": 2,
-        "synchronise": 1,
-        "total": 29,
-        "validate": 2,
+        "total": 7,
+        "validate_sessions": 1,
     }
-    orthogonal = [b for b in planned.split("\n\n") if "wildcards: session=orthogonal" in b]
-    assert len(orthogonal) == 1 and "rule validate" in orthogonal[0]
+    session_jobs = [b for b in planned.split("\n\n") if "rule analyse_session:" in b]
+    assert len(session_jobs) == 1 and "wildcards: session=mine" in session_jobs[0]
 
 
 def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
@@ -135,18 +130,17 @@ def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
     counts, _ = _planned(snakemake(workdir, "-n"))
     assert counts == {
         "all": 1,
-        "energy": 1,
-        "identify": 1,
+        "analyse_session": 1,
         "publish": 1,
         "report": 1,
         "sweep": 2,
-        "synchronise": 1,
-        "total": 10,
-        "validate": 2,
+        "total": 7,
+        "validate_sessions": 1,
     }
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert (workdir / "data/interim/mine/run06/cycles.parquet").exists()  # stale, and unused:
+    runs = workdir / "data/interim/mine/runs"  # the session job's folder output, written anew
+    assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == [f"run{r:02d}" for r in range(1, 6)]
     for table in (
         "data/processed/mine/energy.parquet",
         "data/processed/mine/power.parquet",
@@ -170,7 +164,7 @@ def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workf
     # validation predicts with the other sessions' losses: here there is none)
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.25) or cfg["signal"].update(max_lag_s=0.4))
     counts, _ = _planned(snakemake(workdir, "-n", "data/processed/orthogonal/validation.parquet"))
-    assert counts == {"identify": 1, "synchronise": 1, "total": 3, "validate": 1}
+    assert counts == {"analyse_session": 1, "total": 2, "validate_sessions": 1}
     _edit_config(workdir, lambda cfg: cfg["signal"].update(max_lag_s=0.5))
     best = pd.read_parquet(workdir / "data/processed/sweep/pick_and_place/de.parquet").iloc[0]
     assert best.feasible
@@ -180,7 +174,7 @@ def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workf
     assert proc.returncode == 0, proc.stderr[-3000:]
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.3))
     counts, planned = _planned(snakemake(workdir, "-n", *targets))
-    assert counts == {"model": 1, "total": 1} and "wildcards: session=pp" in planned
+    assert counts == {"analyse_session": 1, "total": 1} and "wildcards: session=pp" in planned
 
 
 def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, tmp_path):
@@ -195,9 +189,9 @@ def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, 
     assert "Sessions" in text and "Sweep" in text and "Architectures (Table VI)" in text
 
 
-def test_slurm_profile_plans_one_group_job_per_session(small_workflow):
-    """The cluster profile parses with the SLURM executor plugin and puts each session's per-run
-    stages into one group job (group-components runs=6); a dry run submits nothing."""
+def test_slurm_profile_plans_one_cluster_job_per_session(small_workflow):
+    """The cluster profile parses with the SLURM executor plugin and plans a session's whole
+    analysis as one job (its runs' stages inside it); a dry run submits nothing."""
     repo = Path(__file__).resolve().parents[1]
     proc = snakemake(
         small_workflow, "--workflow-profile", str(repo / "workflow" / "profiles" / "slurm"), "--dry-run", "--forceall"
@@ -205,9 +199,8 @@ def test_slurm_profile_plans_one_group_job_per_session(small_workflow):
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-3000:]
     counts = _job_counts(out)
-    sessions = counts["synchronise"]
-    assert sessions == 1 and counts["segment"] == 6 * sessions
-    assert out.count("Group job runs") == sessions  # each session's 18 per-run jobs: one cluster job
+    assert counts["analyse_session"] == counts["simulate"] == 1 and counts["validate_sessions"] == 1
+    assert "Group job" not in out
 
 
 def _sweep_threads(out: str) -> set[int]:
@@ -222,6 +215,7 @@ def test_the_sweeps_share_the_cores_side_by_side(small_workflow):
     assert _sweep_threads(two) == {1} and _sweep_threads(four) == {2}
 
 
+@pytest.mark.workflow
 def test_only_a_cold_kernel_cache_makes_the_compiling_jobs_wait_for_each_other(tmp_path, monkeypatch):
     """The default profile's compile slots (workflow/rules/common.smk, compile_slot): a job of the
     simulations or of the landscape claims its slot while the cache lacks the rule's kernels, none

@@ -6,6 +6,8 @@ import pytest
 import yaml
 from conftest import REPO, new_workdir, snakemake
 
+pytestmark = pytest.mark.workflow
+
 
 @pytest.fixture
 def workdir(tmp_path):

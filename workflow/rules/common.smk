@@ -2,8 +2,6 @@
 # Every path comes from pipeline.io.layout, the one layout the rules and the stages share.
 
 import json
-import os
-import sys
 from pathlib import Path
 
 from snakemake.logging import logger
@@ -16,16 +14,8 @@ from pipeline.io.config import check_config, validate_config
 from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
-from pipeline.stages import command, job_fields, rule_config_json
+from pipeline.stages import job_fields, rule_config_json, shell_command
 from pipeline.stages.landscape import reads_sessions
-
-# every rule's shell command is `pipeline <stage> ...` (pipeline.stages.command): the Python
-# environment that runs this workflow comes first on the jobs' PATH, so that its `pipeline` runs
-# whether or not the environment was activated (under --sdm conda a job's own environment is
-# put before it)
-os.environ["PATH"] = os.pathsep.join(
-    [str(Path(sys.executable).parent), os.environ.get("PATH", "")]
-)
 
 # a bad config stops everything before any job, in one line naming the field: the schema (the
 # same file Snakemake's validate reads, defaults filled), then the rules across fields
@@ -61,6 +51,13 @@ def sweep_threads():
     except (WorkflowError, TypeError, ValueError):
         return 2
     return max(1, min(2, cores // max(1, len(TRAJECTORIES))))
+
+
+def command(stage, from_params=()):
+    """A rule's shell command: ``pipeline <stage>`` with every file, wildcard and param of the
+    stage quoted by Snakemake (pipeline.stages.command), run by the ``pipeline`` of the Python
+    environment that runs this workflow (activated or not)."""
+    return shell_command(stage, from_params)
 
 
 def stage_params(stage, **values):
@@ -121,16 +118,6 @@ def run_files(pattern):
     return lambda wc: [
         pattern.format(session=wc.session, run=r) for r in run_names(wc.session)
     ]
-
-
-#: the per-run files of a session's job, inside its folder output layout.RUNS (the rule cannot
-#: name them as outputs: their number is the session's); the report reads them by name
-RUN_OUTPUTS = {
-    "parsed": run_files(layout.PARSED),
-    "resampled": run_files(layout.RESAMPLED),
-    "cycles": run_files(layout.CYCLES),
-    "cycle_tables": run_files(layout.CYCLE_TABLE),
-}
 
 
 def every_run(pattern):

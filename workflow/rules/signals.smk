@@ -31,6 +31,13 @@ rule analyse_session:
         runtime=scaled(5, 2),
     params:
         **stage_params("analyse_session"),
-        **RUN_OUTPUTS,
+        # every run's files, inside the folder output runs (their number is the session's)
+        parsed=run_files(layout.PARSED),
+        resampled=run_files(layout.RESAMPLED),
+        cycles=run_files(layout.CYCLES),
+        cycle_tables=run_files(layout.CYCLE_TABLE),
     shell:
-        command("analyse_session", from_params=tuple(RUN_OUTPUTS))
+        command(
+            "analyse_session",
+            from_params=("parsed", "resampled", "cycles", "cycle_tables"),
+        )

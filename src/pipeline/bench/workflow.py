@@ -1,21 +1,23 @@
 """``pipeline bench workflow``: the workflow's wall-clock and memory figures, measured in one run.
 
 In fresh copies of the workflow (Snakefile, workflow/, config/ and the default profile) in a
-temporary folder, with a fresh ``NUMBA_CACHE_DIR`` (issue 13's figures): a cold ``snakemake`` whose
-jobs compile the kernels (the first report after ``pip install`` without ``pipeline compile``);
-``pipeline compile`` into a second fresh cache and a cold run in a second copy on it, no-op reruns
-(the least of :data:`NOOP_REPEATS`), one new session dropped into ``data/raw/`` (a user's copy of
-``orthogonal``) and the updated report; the DE time per trajectory (whole domain, and all its
-cells), every job's peak memory and the job time per rule from the ``benchmark:`` files; and, as
-the baseline measured in the same run, the job floor: the time of a process that imports what
-every job imports (:func:`job_floor`), and the cold and new-session runs with every job in its own
-process instead of forked by the job server.
+temporary folder, with a fresh ``NUMBA_CACHE_DIR``: a first ``snakemake`` whose jobs compile the
+kernels (the first report after ``pip install``), a cold run in a second copy on the kernels it
+cached, no-op reruns (the least of :data:`NOOP_REPEATS`), one new session dropped into
+``data/raw/`` (a user's copy of ``orthogonal``) and the updated report, ``pipeline compile`` into
+a third fresh cache; the DE time per trajectory, every job's time and peak memory from its
+``benchmark:`` file (each job is a process of its own), the import time of each rule's job
+(``python -X importtime``); and, as the baseline measured in the same run, the job floor: the
+time of a process that imports what every job imports (:data:`JOB_FLOOR`), by which the run
+times are also given (a machine twice as slow doubles both).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -24,12 +26,13 @@ import time
 from pathlib import Path
 
 from ..io.config import REPO_ROOT
-from ..jobclient import PEAK_LINE
 
 #: no-op reruns timed, the least reported
 NOOP_REPEATS = 3
 #: what every job's process imports before its stage runs: the baseline a job's time is read against
-JOB_FLOOR = "import pandas, pyarrow.parquet, jsonschema, pipeline.stages"
+JOB_FLOOR = "import pandas, pyarrow.parquet, pipeline.stages"
+#: the targets of issue 27 [s]
+TARGETS = {"first": 40.0, "cold": 30.0, "new_session": 12.0, "noop": 1.5, "de": 1.0}
 
 
 def job_floor(env: dict, repeats: int = 5) -> float:
@@ -44,40 +47,45 @@ def job_floor(env: dict, repeats: int = 5) -> float:
     return best
 
 
-def _run(workdir: Path, env: dict, *args: str) -> float:
-    t0 = time.perf_counter()
-    proc = subprocess.run(
+def _snakemake(workdir: Path, env: dict, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
         [sys.executable, "-m", "snakemake", *args], cwd=workdir, capture_output=True, text=True, env=env
     )
+
+
+def _run(workdir: Path, env: dict, *args: str) -> float:
+    t0 = time.perf_counter()
+    proc = _snakemake(workdir, env, *args)
     if proc.returncode != 0:
         raise SystemExit(f"pipeline bench workflow: snakemake failed:\n{proc.stderr[-2000:]}")
     return time.perf_counter() - t0
 
 
+def tracebacks(text: str) -> int:
+    """How many Python tracebacks (or logging errors) a console output holds."""
+    return text.count("Traceback (most recent call last)") + text.count("--- Logging error ---")
+
+
 def run(out=sys.stdout) -> dict:
-    """Time the first report (kernels compiled in the jobs), a cold, a no-op and a new-session run in fresh
-    copies, with DE times, job memory and job time per rule; print and return. The cold and the
-    new-session runs are timed twice, with the job server (:mod:`pipeline.jobserver`, the default
-    of a local run) and with every job in its own process (``R3ENERGY_JOBSERVER=0``: the baseline,
-    and the jobs' peak memory, which each job's own process writes at the end of its log:
-    ``benchmark:`` measures a ``run:`` job with the snakemake process it runs in)."""
+    """Time the first report (kernels compiled in the jobs), a cold, a no-op and a new-session run
+    in fresh copies, with DE times, job time and memory per rule and each rule's import time;
+    print and return."""
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-") as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
-        first = _run(_copy(Path(tmp) / "first"), env)  # the kernels compile in the jobs
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-compiled")}
-        own_env = {**env, "R3ENERGY_JOBSERVER": "0"}
+        first_dir = _copy(Path(tmp) / "first")
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "pipeline.cli", "compile"], env=env, check=True, capture_output=True)
-        compiled = time.perf_counter() - t0
-        own = _copy(Path(tmp) / "own")
-        cold_own = _run(own, own_env)  # on the kernels `pipeline compile` cached, every job its own process
-        seconds_own = _job_benchmarks(own)
-        memory = _peak_memory(own)
+        first_proc = _snakemake(first_dir, env)
+        first = time.perf_counter() - t0
+        if first_proc.returncode != 0:
+            raise SystemExit(f"pipeline bench workflow: snakemake failed:\n{first_proc.stderr[-2000:]}")
         work = _copy(Path(tmp) / "work")
-        cold = _run(work, env)
+        t0 = time.perf_counter()
+        cold_proc = _snakemake(work, env)  # on the kernels the first run cached
+        cold = time.perf_counter() - t0
+        console = first_proc.stdout + first_proc.stderr + cold_proc.stdout + cold_proc.stderr
+        jobs = _job_benchmarks(work)
         noops = [_run(work, env) for _ in range(NOOP_REPEATS)]  # the same work each time: the least is its cost
         noop = min(noops)
-        seconds = _job_benchmarks(work)
         de = {}
         for timing in sorted((work / "data" / "processed" / "sweep").glob("*/timing.json")):
             t = json.loads(timing.read_text())
@@ -86,92 +94,81 @@ def run(out=sys.stdout) -> dict:
                 "all_starts_s": sum(t["de_seconds"].values()),
                 "landscape_s": t["grid_seconds"],
             }
-        added, rerun = {}, {}
-        for name, folder, e in (("own", own, own_env), ("served", work, env)):
-            _new_session(folder, "bench_new")  # after the cold run's benchmark files are read
-            since = time.time()
-            added[name] = _run(folder, e)
-            rerun[name] = _job_benchmarks(folder, since)  # the jobs the new session ran
+        _new_session(work, "bench_new")  # after the cold run's benchmark files are read
+        since = time.time()
+        added = _run(work, env)
+        rerun = _job_benchmarks(work, since)  # the jobs the new session ran
+        imports = import_times(work, env)
+        compile_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-compiled")}
+        t0 = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "pipeline.cli", "compile"], env=compile_env, check=True, capture_output=True
+        )
+        compiled = time.perf_counter() - t0
         floor = job_floor(env)
+    seconds = {name: job["s"] for name, job in jobs.items()}
+    memory = {name: job["max_rss_mib"] for name, job in jobs.items()}
     worst = max(memory, key=memory.get)
     w = out.write
-    w(f"first report, the kernels compiled in the jobs (fresh NUMBA_CACHE_DIR): {first:.1f} s   (target <= 30 s)\n")
+    w(f"job floor (a process importing {JOB_FLOOR.removeprefix('import ')}, same run): {floor:.2f} s\n")
+
+    def line(label: str, value: float, target: float) -> None:
+        w(f"{label}: {value:.1f} s = {value / floor:.0f} job floors   (target <= {target:g} s)\n")
+
+    line("first report, the kernels compiled in its jobs (fresh NUMBA_CACHE_DIR)", first, TARGETS["first"])
+    line(f"cold `snakemake` on the cached kernels ({len(seconds)} jobs, --cores 2)", cold, TARGETS["cold"])
+    w(
+        f"no-op rerun: {noop:.2f} s = {noop / floor:.1f} job floors, the least of "
+        f"{', '.join(f'{x:.2f}' for x in noops)}   (target <= {TARGETS['noop']:g} s)\n"
+    )
+    line(f"one new session dropped into data/raw -> updated report ({len(rerun)} jobs)", added, TARGETS["new_session"])
+    w(f"tracebacks on the console (first and cold run): {tracebacks(console)}\n")
     w(f"`pipeline compile` (fresh NUMBA_CACHE_DIR): {compiled:.1f} s\n")
-    w(
-        f"cold `snakemake`, after `pipeline compile` (all {len(seconds)} jobs, --cores 2): {cold:.1f} s   "
-        f"(target <= 20 s); every job in its own process (R3ENERGY_JOBSERVER=0, same run): {cold_own:.1f} s, "
-        f"the job server {cold / cold_own:.2f}x that; with the compile {compiled + cold:.1f} s, "
-        f"{(compiled + cold) / first:.2f}x the first report's\n"
-    )
-    w(f"no-op rerun: {noop:.2f} s, the least of {', '.join(f'{x:.2f}' for x in noops)}   (target <= 1.5 s)\n")
-    w(
-        f"one new session dropped into data/raw -> updated report: {added['served']:.1f} s   (target <= 10 s); "
-        f"every job in its own process {added['own']:.1f} s, "
-        f"the job server {added['served'] / added['own']:.2f}x that\n"
-    )
     for name, t in de.items():
         w(
-            f"DE {name}: {t['domain_s']:.3f} s over the whole domain (target <= 1 s; the paper: 7741.8 s / 14134.1 s), "
-            f"{t['all_starts_s']:.2f} s with the cells, landscape {t['landscape_s']:.2f} s\n"
+            f"DE {name}: {t['domain_s']:.3f} s over the whole domain (target <= {TARGETS['de']:g} s; the paper: "
+            f"7741.8 s / 14134.1 s), {t['all_starts_s']:.2f} s with the cells, landscape {t['landscape_s']:.2f} s\n"
         )
-    w(f"peak memory (jobs in their own processes): largest {memory[worst]:.0f} MiB ({worst})   (target <= 1024 MiB)\n")
-    for label, secs in (("job server", seconds), ("own processes", seconds_own)):
-        slowest = sorted(secs, key=secs.get, reverse=True)[:5]
-        w(
-            f"job time, {label}: {sum(secs.values()):.1f} s summed over the jobs; slowest: "
-            + ", ".join(f"{name} {secs[name]:.1f} s" for name in slowest)
-            + "\n"
-        )
+    w(f"peak memory of a job: largest {memory[worst]:.0f} MiB ({worst})   (target <= 1024 MiB)\n")
+    w(f"job time: {sum(seconds.values()):.1f} s summed over the jobs (2 cores: {sum(seconds.values()) / 2:.1f} s)\n")
+    w(f"job time per rule (jobs x mean s): {_per_rule(seconds)}\n")
+    w(f"the new session's run, job time per rule: {_per_rule(rerun)}; {sum(rerun.values()):.1f} s in all\n")
     w(
-        f"job floor (a process importing what every job imports, same run): {floor:.2f} s; x {len(seconds)} jobs = "
-        f"{floor * len(seconds):.1f} s, {100 * floor * len(seconds) / sum(seconds_own.values()):.0f} % of the job "
-        f"time in own processes\n"
+        "import time per job (python -X importtime, top-level imports): "
+        + ", ".join(f"{rule} {s:.2f} s" for rule, s in sorted(imports.items(), key=lambda kv: -kv[1]))
+        + "\n"
     )
-    w(f"job time per rule (jobs x mean s), job server: {_per_rule(seconds)}\n")
-    w(f"job time per rule (jobs x mean s), own processes: {_per_rule(seconds_own)}\n")
-    for name in ("served", "own"):
-        w(
-            f"the new session's run, {name}, job time per rule: {_per_rule(rerun[name])}; "
-            f"{sum(rerun[name].values()):.1f} s in all\n"
-        )
     return {
-        "first_s": first,
-        "compile_s": compiled,
-        "cold_s": cold,
-        "cold_own_s": cold_own,
-        "noop_s": noop,
-        "new_session_s": added["served"],
-        "new_session_own_s": added["own"],
-        "de": de,
-        "max_rss_mib": memory,
-        "job_s": seconds,
-        "job_own_s": seconds_own,
-        "new_session_job_s": rerun["served"],
         "job_floor_s": floor,
+        "first_s": first,
+        "cold_s": cold,
+        "noop_s": noop,
+        "new_session_s": added,
+        "compile_s": compiled,
+        "tracebacks": tracebacks(console),
+        "de": de,
+        "job_s": seconds,
+        "max_rss_mib": memory,
+        "new_session_job_s": rerun,
+        "import_s": imports,
     }
 
 
-def _job_benchmarks(work: Path, since: float = 0.0) -> dict[str, float]:
-    """Wall time [s] of every job whose ``benchmark:`` file was written after ``since`` (a time
-    stamp; 0: every job), by the file's name under benchmarks/."""
-    seconds = {}
+def _job_benchmarks(work: Path, since: float = 0.0) -> dict[str, dict[str, float]]:
+    """Wall time [s] and peak memory [MiB] of every job whose ``benchmark:`` file was written after
+    ``since`` (a time stamp; 0: every job), by the file's name under benchmarks/."""
+    jobs = {}
     for bench in sorted((work / "benchmarks").rglob("*.tsv")):
         if bench.stat().st_mtime < since:
             continue
         header, row = (line.split("\t") for line in bench.read_text().splitlines()[:2])
-        seconds[str(bench.relative_to(work / "benchmarks"))] = float(row[header.index("s")])
-    return seconds
-
-
-def _peak_memory(work: Path) -> dict[str, float]:
-    """Peak memory [MiB] of every job that ran in a process of its own, from the last line of its
-    log (:data:`pipeline.jobclient.PEAK_LINE`), by the log's name under logs/."""
-    memory = {}
-    for log in sorted((work / "logs").rglob("*.log")):
-        last = (log.read_text().splitlines() or [""])[-1]
-        if last.startswith(PEAK_LINE):
-            memory[str(log.relative_to(work / "logs"))] = float(last[len(PEAK_LINE) :].split()[0])
-    return memory
+        values = dict(zip(header, row, strict=True))
+        rss = values.get("max_rss", "NA")
+        jobs[str(bench.relative_to(work / "benchmarks"))] = {
+            "s": float(values["s"]),
+            "max_rss_mib": float(rss) if rss not in ("", "NA", "-") else float("nan"),
+        }
+    return jobs
 
 
 def _per_rule(seconds: dict[str, float]) -> str:
@@ -182,6 +179,40 @@ def _per_rule(seconds: dict[str, float]) -> str:
     return ", ".join(
         f"{rule} {len(v)} x {sum(v) / len(v):.2f}" for rule, v in sorted(per_rule.items(), key=lambda kv: -sum(kv[1]))
     )
+
+
+def top_level_import_seconds(report: str) -> float:
+    """The total of the top-level imports [s] in ``python -X importtime``'s report (its stderr)."""
+    total = 0
+    for line in report.splitlines():
+        m = re.match(r"import time:\s+\d+ \|\s+(\d+) \| (\s*)\S", line)
+        if m and not m.group(2):  # not indented: imported by the program itself
+            total += int(m.group(1))
+    return total / 1e6
+
+
+def import_times(work: Path, env: dict) -> dict[str, float]:
+    """Per rule: the import time [s] of one of its jobs, run again with ``python -X importtime``
+    (its command from a dry run, its log moved aside; the same outputs, rewritten)."""
+    proc = _snakemake(work, env, "--dry-run", "--printshellcmds", "--forceall")
+    commands: dict[str, list[str]] = {}
+    for command in re.findall(r"^(pipeline \S+ .*)$", proc.stdout + proc.stderr, re.M):
+        words = shlex.split(command)
+        commands.setdefault(words[1], words[1:])
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="r3energy-imports-") as tmp:
+        for rule, words in sorted(commands.items()):
+            words = list(words)
+            words[words.index("--job-log") + 1] = str(Path(tmp) / f"{rule}.log")
+            run = subprocess.run(
+                [sys.executable, "-X", "importtime", "-m", "pipeline.cli", *words],
+                cwd=work,
+                env=env,
+                capture_output=True,
+                text=True,
+            )
+            out[rule] = top_level_import_seconds(run.stderr)
+    return out
 
 
 def _copy(work: Path) -> Path:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import importlib
 import json
 import pkgutil
+import shlex
 import sys
 import traceback
 from collections.abc import Mapping
@@ -41,6 +42,7 @@ __all__ = [
     "rule_config_json",
     "run_job",
     "run_stage",
+    "shell_command",
     "stage",
     "stages",
 ]
@@ -114,6 +116,20 @@ def command(name: str, from_params: tuple[str, ...] = (), executable: str = "pip
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
         words += [f"{_option(f)} {{{'params' if f in from_params else kind}.{f}:q}}" for f in files]
     return " ".join(words)
+
+
+def executable() -> str:
+    """The ``pipeline`` command a job runs, as a shell word: this Python environment's own, by its
+    path (the environment need not be activated: ``.venv/bin/snakemake``; never another program
+    of that name on PATH; the same text whether activated or not, so that Snakemake's code trigger
+    sees no change), or the name alone where its scripts are not beside its interpreter."""
+    own = Path(sys.executable).with_name("pipeline")
+    return shlex.quote(str(own)) if own.exists() else "pipeline"
+
+
+def shell_command(name: str, from_params: tuple[str, ...] = ()) -> str:
+    """:func:`command` run by :func:`executable`, braces doubled for Snakemake's format."""
+    return command(name, from_params, executable().replace("{", "{{").replace("}", "}}"))
 
 
 def _paths(files: Mapping) -> list[str]:

@@ -7,8 +7,5 @@ executor: slurm
 jobs: 100                # jobs in the queue at once
 latency-wait: 60         # [s] for outputs to appear on the shared file system
 rerun-incomplete: true
-printshellcmds: true
-# the per-run stages (ingest, resample, segment) of a session's six runs go in one cluster job:
-# each is a second or two, not worth a queue slot of its own
-group-components:
-  - runs=6
+# a job is a session's whole analysis (analyse_session), a trajectory's landscape or sweep, or every
+# session's validation: each worth a queue slot; the report and publish run where snakemake runs
