@@ -35,6 +35,13 @@ def test_a_workflow_run_after_pipeline_compile_compiles_no_kernel(tmp_path, monk
     assert f"({workers} process" in done.stdout
     compiled = _compiled(cache)
     assert len(compiled) > 20  # the model's, the path's, the sweep's and the rig's kernels
+    # against numba itself: the compile slots' question (holds) finds the files numba wrote
+    code = (
+        "from pipeline import _numba_cache; "
+        "print(_numba_cache.holds('sweep_kernel._sweep_loop'), _numba_cache.holds('servo._servo_loop'))"
+    )
+    held = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ, check=True)
+    assert held.stdout.split() == ["True", "True"]
     proc = snakemake(new_workdir(tmp_path / "w", config))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert _compiled(cache) == compiled, f"compiled in the jobs: {sorted(_compiled(cache) - compiled)}"
@@ -56,18 +63,3 @@ def test_the_cache_is_said_to_hold_a_kernel_only_with_its_machine_code(tmp_path,
     assert not _numba_cache.holds("sweep_kernel._sweep_loop")
     monkeypatch.setattr(_numba_cache, "folder", lambda: tmp_path / "missing")
     assert not _numba_cache.holds("servo._servo_loop")
-
-
-def test_a_compiled_kernel_is_held_by_the_cache_it_was_compiled_into(tmp_path):
-    """Against numba itself: a fresh cache holds no sweep kernel; after the sweep group is
-    compiled into it, it does (the file names holds() looks for are numba's)."""
-    code = (
-        "from pipeline import _numba_cache; from pipeline.io.config import load_config; "
-        "from pipeline.bench.compile import compile_group; "
-        "before = _numba_cache.holds('sweep_kernel._sweep_loop'); compile_group(load_config(), 'sweep'); "
-        "print(before, _numba_cache.holds('sweep_kernel._sweep_loop'))"
-    )
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["False", "True"]

@@ -97,7 +97,7 @@ def run(out=sys.stdout) -> dict:
         _new_session(work, "bench_new")  # after the cold run's benchmark files are read
         since = time.time()
         added = _run(work, env)
-        rerun = _job_benchmarks(work, since)  # the jobs the new session ran
+        rerun = {name: job["s"] for name, job in _job_benchmarks(work, since).items()}  # the new session's jobs
         imports = import_times(work, env)
         compile_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-compiled")}
         t0 = time.perf_counter()
