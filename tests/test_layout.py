@@ -129,3 +129,28 @@ def test_the_workflow_catalog_finds_the_workflow():
     assert (REPO_ROOT / "workflow" / "Snakefile").exists() and meta["usage"]
     assert "workflow/Snakefile" in (REPO_ROOT / "Snakefile").read_text()
     assert Path(REPO_ROOT / ".test" / "config" / "config.yaml").exists()
+
+
+def test_ci_tests_the_lowest_versions_the_project_allows():
+    """.ci/lowest.txt pins exactly the lower bounds of pyproject.toml's ranges, and each range has
+    an upper bound below the next major version (internals move between minor releases)."""
+    import tomllib
+
+    project = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
+    specs = project["dependencies"] + project["optional-dependencies"]["cluster"]
+    ranges = {}
+    for spec in specs:
+        m = re.match(r"([A-Za-z0-9_.-]+)(?:\[[^\]]*\])?(.*)", spec)
+        ranges[m.group(1).lower()] = m.group(2)
+    pins = dict(
+        line.split("==")
+        for line in (REPO_ROOT / ".ci" / "lowest.txt").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    )
+    assert set(pins) == {"snakemake", "snakemake-executor-plugin-slurm"}
+    for name, version in pins.items():
+        low = re.search(r">=([\d.]+)", ranges[name]).group(1)
+        high = re.search(r"<(\d+)", ranges[name]).group(1)
+        assert version.split(".")[: len(low.split("."))] == low.split("."), (name, version, low)
+        assert int(high) == int(version.split(".")[0]) + 1, (name, ranges[name])
+    assert "lowest.txt" in (REPO_ROOT / ".ci" / "run").read_text()

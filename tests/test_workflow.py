@@ -115,7 +115,9 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
         "total": 7,
         "validate_sessions": 1,
     }
-    session_jobs = [b for b in planned.split("\n\n") if "rule analyse_session:" in b]
+    session_jobs = [
+        b for b in re.split(r"(?m)^(?=(?:local)?rule \w+:|\[)", planned) if b.startswith("rule analyse_session:")
+    ]
     assert len(session_jobs) == 1 and "wildcards: session=mine" in session_jobs[0]
 
 
@@ -204,7 +206,8 @@ def test_slurm_profile_plans_one_cluster_job_per_session(small_workflow):
 
 
 def _sweep_threads(out: str) -> set[int]:
-    blocks = [b for b in out.split("\n\n") if b.lstrip().startswith("rule sweep:") or "\nrule sweep:" in b]
+    blocks = [b for b in re.split(r"(?m)^(?=(?:local)?rule \w+:|\[)", out) if b.startswith("rule sweep:")]
+    assert len(blocks) == 2, out[-3000:]  # one per trajectory
     return {int(m.group(1)) if (m := re.search(r"threads: (\d+)", b)) else 1 for b in blocks}
 
 
