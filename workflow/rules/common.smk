@@ -14,7 +14,7 @@ from pipeline.io.config import check_config, validate_config
 from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
-from pipeline.stages import job_fields, rule_config_json, shell_command
+from pipeline.stages import command, job_fields, rule_config_json, shell_prefix
 from pipeline.stages.landscape import reads_sessions
 
 # a bad config stops everything before any job, in one line naming the field: the schema (the
@@ -24,6 +24,10 @@ try:
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 validate(config, schema="../schemas/config.schema.yaml")
+
+# every rule's shell: is `pipeline <stage> ...` (pipeline.stages.command), run by this Python
+# environment's `pipeline`, activated or not (its scripts first on the jobs' PATH)
+shell.prefix(shell_prefix())
 
 # every rule's params carry the hash of the package source its stage runs: editing or upgrading
 # the package reruns exactly the jobs whose code changed (each module's imports cached by digest)
@@ -51,13 +55,6 @@ def sweep_threads():
     except (WorkflowError, TypeError, ValueError):
         return 2
     return max(1, min(2, cores // max(1, len(TRAJECTORIES))))
-
-
-def command(stage, from_params=()):
-    """A rule's shell command: ``pipeline <stage>`` with every file, wildcard and param of the
-    stage quoted by Snakemake (pipeline.stages.command), run by the ``pipeline`` of the Python
-    environment that runs this workflow (activated or not)."""
-    return shell_command(stage, from_params)
 
 
 def stage_params(stage, **values):

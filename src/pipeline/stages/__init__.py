@@ -42,7 +42,7 @@ __all__ = [
     "rule_config_json",
     "run_job",
     "run_stage",
-    "shell_command",
+    "shell_prefix",
     "stage",
     "stages",
 ]
@@ -118,18 +118,16 @@ def command(name: str, from_params: tuple[str, ...] = (), executable: str = "pip
     return " ".join(words)
 
 
-def executable() -> str:
-    """The ``pipeline`` command a job runs, as a shell word: this Python environment's own, by its
-    path (the environment need not be activated: ``.venv/bin/snakemake``; never another program
-    of that name on PATH; the same text whether activated or not, so that Snakemake's code trigger
-    sees no change), or the name alone where its scripts are not beside its interpreter."""
-    own = Path(sys.executable).with_name("pipeline")
-    return shlex.quote(str(own)) if own.exists() else "pipeline"
-
-
-def shell_command(name: str, from_params: tuple[str, ...] = ()) -> str:
-    """:func:`command` run by :func:`executable`, braces doubled for Snakemake's format."""
-    return command(name, from_params, executable().replace("{", "{{").replace("}", "}}"))
+def shell_prefix() -> str:
+    """What the workflow puts before every job's shell command (Snakemake's ``shell.prefix``):
+    this Python environment's scripts first on the PATH, so that a job's ``pipeline`` is this
+    environment's own whether it was activated or not (``.venv/bin/snakemake``), on one machine
+    and in a cluster job alike (a job's conda environment, activated around the command, comes
+    before it). Kept out of the rule's command text: a rule's shell command is Snakemake's code
+    trigger, and another environment's path is no change of the workflow's code. Braces doubled
+    for Snakemake's format."""
+    bindir = shlex.quote(str(Path(sys.executable).parent))
+    return f'PATH={bindir}:"$PATH"; '.replace("{", "{{").replace("}", "}}")
 
 
 def _paths(files: Mapping) -> list[str]:
