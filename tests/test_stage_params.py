@@ -344,3 +344,26 @@ def test_the_stage_runs_the_sweep_kernel_on_exactly_the_threads_its_job_is_given
         stage_api.run_stage("landscape", sub, files, fields)
         assert seen == {threads}
     assert "--threads {threads}" in command("landscape") and "--threads {threads}" in command("sweep")
+
+
+def test_a_jobs_shell_runs_this_environments_pipeline_activated_or_not(tmp_path, monkeypatch):
+    """The workflow's shell.prefix puts this interpreter's scripts first on a job's PATH; a folder
+    name with spaces, quotes, braces and shell syntax stays one word (Snakemake formats the prefix)."""
+    import subprocess
+    import sys
+
+    from snakemake.utils import format as snakemake_format
+
+    from pipeline.stages import shell_prefix
+
+    bindir = tmp_path / "my env's {bin} $(touch pwned)"
+    bindir.mkdir()
+    (bindir / "pipeline").write_text("#!/bin/sh\necho \"this environment's\"\n")
+    (bindir / "pipeline").chmod(0o755)
+    monkeypatch.setattr(sys, "executable", str(bindir / "python"))
+    prefix = snakemake_format(shell_prefix())
+    out = subprocess.run(
+        ["bash", "-c", prefix + "pipeline"], env={"PATH": "/usr/bin:/bin"}, capture_output=True, text=True, cwd=tmp_path
+    )
+    assert out.stdout.strip() == "this environment's", out.stderr
+    assert not (tmp_path / "pwned").exists()

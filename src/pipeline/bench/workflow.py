@@ -196,7 +196,7 @@ def import_times(work: Path, env: dict) -> dict[str, float]:
     (its command from a dry run, its log moved aside; the same outputs, rewritten)."""
     proc = _snakemake(work, env, "--dry-run", "--printshellcmds", "--forceall")
     commands: dict[str, list[str]] = {}
-    for command in re.findall(r"^(pipeline \S+ .*)$", proc.stdout + proc.stderr, re.M):
+    for command in re.findall(r"^(?:Shell command: )?(pipeline \S+ .*)$", proc.stdout + proc.stderr, re.M):
         words = shlex.split(command)
         commands.setdefault(words[1], words[1:])
     out = {}
