@@ -358,7 +358,7 @@ def test_a_jobs_shell_runs_this_environments_pipeline_activated_or_not(tmp_path,
 
     bindir = tmp_path / "my env's {bin} $(touch pwned)"
     bindir.mkdir()
-    (bindir / "pipeline").write_text("#!/bin/sh\necho \"this environment's\"\n")
+    (bindir / "pipeline").write_text('#!/bin/sh\necho "this environment\'s"\n')
     (bindir / "pipeline").chmod(0o755)
     monkeypatch.setattr(sys, "executable", str(bindir / "python"))
     prefix = snakemake_format(shell_prefix())
