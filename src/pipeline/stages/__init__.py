@@ -122,10 +122,11 @@ def shell_prefix() -> str:
     """What the workflow puts before every job's shell command (Snakemake's ``shell.prefix``):
     this Python environment's scripts first on the PATH, so that a job's ``pipeline`` is this
     environment's own whether it was activated or not (``.venv/bin/snakemake``), on one machine
-    and in a cluster job alike (a job's conda environment, activated around the command, comes
-    before it). Kept out of the rule's command text: a rule's shell command is Snakemake's code
-    trigger, and another environment's path is no change of the workflow's code. Braces doubled
-    for Snakemake's format."""
+    and in a cluster job alike (also under ``--sdm conda``: Snakemake activates the rule's
+    environment around the prefixed command). Prepended, so that no other program of that name on
+    the PATH runs instead. Kept out of the rule's command text: a rule's shell command is
+    Snakemake's code trigger, and another environment's path is no change of the workflow's code.
+    Braces doubled for Snakemake's format."""
     bindir = shlex.quote(str(Path(sys.executable).parent))
     return f'PATH={bindir}:"$PATH"; '.replace("{", "{{").replace("}", "}}")
 

@@ -1,4 +1,5 @@
-"""Rule ``energy``: the experimental energy per axis and cycle, Eq. 17 and resampled (energy.parquet, power.parquet)."""
+"""Stage ``energy`` (a part of rule ``analyse_session``): the experimental energy per axis and cycle,
+Eq. 17 and resampled (energy.parquet, power.parquet)."""
 
 from __future__ import annotations
 

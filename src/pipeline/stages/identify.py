@@ -1,4 +1,5 @@
-"""Rule ``identify``: the session's drive-train losses from its logs, with 95 % intervals (drive.parquet)."""
+"""Stage ``identify`` (a part of rule ``analyse_session``): the session's drive-train losses from its
+logs, with 95 % intervals (drive.parquet)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Rule ``ingest``: one ACR-View log and its session.yaml -> joint-side SI samples (parsed.parquet)."""
+"""Stage ``ingest`` (a part of rule ``analyse_session``): one ACR-View log and its session.yaml ->
+joint-side SI samples (parsed.parquet)."""
 
 from __future__ import annotations
 

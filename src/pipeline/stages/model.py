@@ -1,4 +1,5 @@
-"""Rule ``model``: the analytic curves of a session's motion on its cycle clock (model.parquet, Eq. 7-16)."""
+"""Stage ``model`` (a part of rule ``analyse_session``): the analytic curves of a session's motion on
+its cycle clock (model.parquet, Eq. 7-16)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Rule ``resample``: parsed samples -> a uniform grid, velocity delays compensated (resampled.parquet)."""
+"""Stage ``resample`` (a part of rule ``analyse_session``): parsed samples -> a uniform grid, velocity
+delays compensated (resampled.parquet)."""
 
 from __future__ import annotations
 

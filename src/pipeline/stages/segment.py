@@ -1,4 +1,5 @@
-"""Rule ``segment``: a resampled run -> its cycles (cycles.parquet per sample, cycle_table.parquet per cycle)."""
+"""Stage ``segment`` (a part of rule ``analyse_session``): a resampled run -> its cycles
+(cycles.parquet per sample, cycle_table.parquet per cycle)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Rule ``synchronise``: every run of a session -> one cycle clock (synced.parquet, offsets.parquet)."""
+"""Stage ``synchronise`` (a part of rule ``analyse_session``): every run of a session -> one cycle
+clock (synced.parquet, offsets.parquet)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Rule ``validate``: how well the model explains the measurement, without and with the drive train
+"""Stage ``validate`` (a part of rule ``validate_sessions``): how well the model explains the
+measurement, without and with the drive train
 (validation.parquet)."""
 
 from __future__ import annotations
