@@ -166,7 +166,7 @@ properties:
         default: [[-1.78, 3.49], [3.49, 1.78]]
   drive:
     type: object
-    description: the drive train between motor and link (joint side), identified per session (rule identify) and used by validate and the sweep
+    description: the drive train between motor and link (joint side), identified per session (stage identify, in each session's job) and used by validate and the sweep
     default: {}
     additionalProperties: false
     properties:
