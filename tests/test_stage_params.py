@@ -367,3 +367,17 @@ def test_a_jobs_shell_runs_this_environments_pipeline_activated_or_not(tmp_path,
     )
     assert out.stdout.strip() == "this environment's", out.stderr
     assert not (tmp_path / "pwned").exists()
+
+
+def test_a_jobs_config_keeps_the_configs_order():
+    """--job-config is the JSON of the config subset in the config's own order: a stage that lists
+    trajectories or masses lists them as the user wrote them."""
+    import json
+
+    from pipeline.stages import rule_config, rule_config_json
+
+    config = load_config()
+    given = json.loads(rule_config_json("report", config, {}))
+    assert given == rule_config("report", config, {})
+    assert list(given["trajectories"]) == list(config["trajectories"])
+    assert list(given["robot"]["masses"]) == list(config["robot"]["masses"])

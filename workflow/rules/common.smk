@@ -64,7 +64,7 @@ def stage_params(stage, **values):
     return {
         "code": CODE[stage],
         "config": lambda wildcards: rule_config_json(stage, config, wildcards),
-        **{k: json.dumps(v, sort_keys=True) for k, v in values.items()},
+        **{k: json.dumps(v) for k, v in values.items()},
     }
 
 

@@ -91,9 +91,10 @@ def rule_config(name: str, config: Mapping, wildcards) -> dict:
 
 
 def rule_config_json(name: str, config: Mapping, wildcards) -> str:
-    """:func:`rule_config` as the JSON text a job's ``--job-config`` takes (sorted keys: the same
-    values give the same text, so Snakemake's params trigger sees only real edits)."""
-    return json.dumps(rule_config(name, config, wildcards), sort_keys=True, separators=(",", ":"))
+    """:func:`rule_config` as the JSON text a job's ``--job-config`` takes, in the config's own
+    order (a stage may list trajectories or masses as the config does; the same config gives the
+    same text, so Snakemake's params trigger sees only edits)."""
+    return json.dumps(rule_config(name, config, wildcards), separators=(",", ":"))
 
 
 def _option(name: str) -> str:
