@@ -113,9 +113,13 @@ def new_workdir(root: Path, config: Path = REPO / ".test" / "config" / "config.y
 @pytest.fixture(scope="session")
 def small_workflow(tmp_path_factory) -> Path:
     """The whole workflow run once on the small test config; tests that change it work on a copy."""
+    from pipeline.bench.workflow import tracebacks
+
     root = new_workdir(tmp_path_factory.mktemp("workflow"))
     proc = snakemake(root)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    # no traceback and no logging error on the console, on every Snakemake the project allows
+    assert tracebacks(proc.stdout + proc.stderr) == 0, proc.stderr[-3000:]
     return root
 
 
