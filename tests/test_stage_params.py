@@ -15,7 +15,7 @@ import yaml
 from pipeline.errors import SegmentError
 from pipeline.io import layout
 from pipeline.io.config import load_config
-from pipeline.stages import command, config_subset, job_fields, stage, stages
+from pipeline.stages import command, config_subset, job_fields, run_stage, stage, stages
 
 
 class Recorder(Mapping):
@@ -209,7 +209,7 @@ def recorded(small_workflow, tmp_path_factory):
         fields = job_fields(config, wildcards, files.get("session_yaml"))
         paths = stage(rule).SPEC.config_paths(config, fields)
         try:
-            stage(rule).run(Recorder(config, reads), **wildcards, **files)
+            run_stage(rule, Recorder(config, reads), files, {**wildcards, **files})
         except SegmentError:
             pass  # the Cartesian template on a Table I log: the reads up to the refusal count
         prev = result.setdefault(rule, (set(), set()))

@@ -3,7 +3,9 @@
 Each module declares ``SPEC`` (:class:`~pipeline.stages._spec.Spec`: its files, the config paths
 it reads, its wildcards) and ``run(config, **wildcards, **files)``, its file-to-file function: the
 only code that reads or writes stage files. A *composite* stage (``SPEC.parts``, e.g.
-``prepare_run`` = ingest, resample, segment) runs its parts one after the other in one process:
+``analyse_session``: every run's ingest, resample, segment, then synchronise, energy, model,
+identify) declares no ``run`` of its own: :func:`run_stage` runs its parts one after the other in
+one process (any stage, composite or not, from a notebook):
 a workflow rule is one stage, and where a job would be mostly interpreter start-up the rule runs
 a composite (DESIGN.md, "Execution").
 

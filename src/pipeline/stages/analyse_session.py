@@ -35,10 +35,3 @@ SPEC = composite(
     Part("identify", identify.SPEC),
     wildcards=("session",),  # the session an input error refuses
 )
-
-
-def run(config, **files) -> None:
-    """Run the parts in order on the named files (:func:`pipeline.stages.run_stage`)."""
-    from . import run_stage
-
-    run_stage("analyse_session", config, files, files)

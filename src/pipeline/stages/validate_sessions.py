@@ -26,10 +26,3 @@ SPEC = composite(
     "every session's validation (validate, each against the others' losses)",
     Part("validate", validate.SPEC, SESSION_ITEMS),
 )
-
-
-def run(config, **files) -> None:
-    """Run :mod:`.validate` for every session (:func:`pipeline.stages.run_stage`)."""
-    from . import run_stage
-
-    run_stage("validate_sessions", config, files, files)
