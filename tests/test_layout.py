@@ -66,7 +66,7 @@ def test_the_public_api_of_design_md():
 
 
 def _readme_layout() -> list[str]:
-    text = (REPO_ROOT / "README.md").read_text()
+    text = (REPO_ROOT / "docs" / "layout.md").read_text()
     block = text.split("## Layout", 1)[1].split("```", 2)[1]
     return [line.split()[0] for line in block.splitlines() if line.strip() and not line.startswith(" " * 20)]
 
@@ -75,7 +75,7 @@ def test_the_readme_layout_matches_the_tree():
     listed = _readme_layout()
     assert len(listed) > 20
     stack: list[tuple[int, str]] = []
-    text = (REPO_ROOT / "README.md").read_text().split("## Layout", 1)[1].split("```", 2)[1]
+    text = (REPO_ROOT / "docs" / "layout.md").read_text().split("## Layout", 1)[1].split("```", 2)[1]
     for line in text.splitlines():
         if not line.strip() or line.startswith(" " * 20):
             continue
@@ -85,14 +85,14 @@ def test_the_readme_layout_matches_the_tree():
             stack.pop()
         path = "/".join([p for _, p in stack] + [name]).replace("//", "/").rstrip("/")
         for item in path.split(","):
-            assert (REPO_ROOT / item).exists(), f"README layout lists {item}, not in the tree"
+            assert (REPO_ROOT / item).exists(), f"docs/layout.md lists {item}, not in the tree"
         if name.endswith("/"):
             stack.append((indent, name.rstrip("/")))
     # and every module of the package is listed
     for path in (REPO_ROOT / "src" / "pipeline").rglob("*.py"):
         rel = path.relative_to(REPO_ROOT / "src" / "pipeline")
         if path.name != "__init__.py" and not rel.parts[0].startswith("_"):
-            assert re.search(rf"\b{re.escape(path.stem)}\b", text), f"README layout does not name {rel}"
+            assert re.search(rf"\b{re.escape(path.stem)}\b", text), f"docs/layout.md does not name {rel}"
 
 
 @pytest.mark.parametrize("schema_path", [REPO_ROOT / "workflow/schemas/config.schema.yaml", SESSION_SCHEMA])
@@ -154,3 +154,15 @@ def test_ci_tests_the_lowest_versions_the_project_allows():
         assert version.split(".")[: len(low.split("."))] == low.split("."), (name, version, low)
         assert int(high) == int(version.split(".")[0]) + 1, (name, ranges[name])
     assert "lowest.txt" in (REPO_ROOT / ".ci" / "run").read_text()
+
+
+def test_the_readme_is_a_front_door_and_no_document_points_outside_the_repository():
+    """README.md at most 150 lines; it and docs/ name no ../shared/ (a user's clone has none), and
+    every relative link of theirs finds its file."""
+    pages = [REPO_ROOT / "README.md", *sorted((REPO_ROOT / "docs").glob("*.md"))]
+    assert len((REPO_ROOT / "README.md").read_text().splitlines()) <= 150
+    for page in pages:
+        text = page.read_text()
+        assert "../shared" not in text and "shared/DESIGN" not in text, page.name
+        for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", text):
+            assert (page.parent / target).exists(), f"{page.name} links to {target}, not in the tree"

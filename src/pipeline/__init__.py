@@ -1,6 +1,6 @@
 """r3energy: energy of an adaptive 3R serial robot, measured (ACR-View logs) and modelled.
 
-Layout by concept (README, DESIGN.md): :mod:`pipeline.io` (file contracts), :mod:`pipeline.motion`
+Layout by concept (docs/layout.md): :mod:`pipeline.io` (file contracts), :mod:`pipeline.motion`
 (trajectories, the planned motion), :mod:`pipeline.model` (the analytic model), :mod:`pipeline.rig`,
 :mod:`pipeline.signals`, :mod:`pipeline.analysis`, :mod:`pipeline.stages` (one module per workflow
 rule), :mod:`pipeline.report`, :mod:`pipeline.bench`.
