@@ -23,12 +23,8 @@ def _grid(text: str) -> tuple[int, int]:
     return g1, g2
 
 
-def _option(name: str) -> str:
-    return "--" + name.replace("_", "-")
-
-
 def _add_stage(sub, name: str) -> None:
-    from .stages import stage
+    from .stages import option, stage
 
     spec = stage(name).SPEC
     p = sub.add_parser(name, help=spec.help, description=f"stage {name}: {spec.help}")
@@ -48,15 +44,15 @@ def _add_stage(sub, name: str) -> None:
         help="run as a workflow job: stderr to this log, a session's input error refuses the session",
     )
     for w in spec.wildcards:
-        p.add_argument(_option(w), required=True, help=f"the job's {w}")
+        p.add_argument(option(w), required=True, help=f"the job's {w}")
     for param in spec.params:
-        p.add_argument(_option(param), dest=param, type=json.loads, default={}, help=f"the rule's {param} param (JSON)")
+        p.add_argument(option(param), dest=param, type=json.loads, default={}, help=f"the rule's {param} param (JSON)")
     if spec.threads:
         p.add_argument("--threads", type=int, default=1, help="threads or worker processes (default: %(default)s)")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
         for file, f in files.items():
             p.add_argument(
-                _option(file),
+                option(file),
                 dest=file,
                 required=not f.optional,
                 default=[] if f.optional else None,

@@ -39,6 +39,7 @@ __all__ = [
     "command",
     "config_subset",
     "job_fields",
+    "option",
     "parts",
     "rule_config",
     "rule_config_json",
@@ -99,11 +100,12 @@ def rule_config_json(name: str, config: Mapping, wildcards) -> str:
     return json.dumps(rule_config(name, config, wildcards), separators=(",", ":"))
 
 
-def _option(name: str) -> str:
+def option(name: str) -> str:
+    """The command-line option of a stage's file, wildcard or param ``name``: ``--session-yaml``."""
     return "--" + name.replace("_", "-")
 
 
-def command(name: str, from_params: tuple[str, ...] = (), executable: str = "pipeline") -> str:
+def command(name: str, from_params: tuple[str, ...] = ()) -> str:
     """The ``shell:`` command of the rule that runs stage ``name``, a Snakemake format string:
     every named input and output, wildcard and param of the stage as ``{…:q}`` (each element of a
     list quoted on its own), the rule's ``threads`` where the stage takes them, the config subset
@@ -111,13 +113,13 @@ def command(name: str, from_params: tuple[str, ...] = (), executable: str = "pip
     are the rule's params of that name: files inside a folder that the rule declares instead
     (``directory()``, e.g. every run's files of a session, whose number the rule cannot know)."""
     spec = stage(name).SPEC
-    words = [executable, name, "--job-config {params.config:q}", "--job-log {log:q}"]
-    words += [f"{_option(w)} {{wildcards.{w}:q}}" for w in spec.wildcards]
-    words += [f"{_option(p)} {{params.{p}:q}}" for p in spec.params]
+    words = ["pipeline", name, "--job-config {params.config:q}", "--job-log {log:q}"]
+    words += [f"{option(w)} {{wildcards.{w}:q}}" for w in spec.wildcards]
+    words += [f"{option(p)} {{params.{p}:q}}" for p in spec.params]
     if spec.threads:
         words.append("--threads {threads}")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
-        words += [f"{_option(f)} {{{'params' if f in from_params else kind}.{f}:q}}" for f in files]
+        words += [f"{option(f)} {{{'params' if f in from_params else kind}.{f}:q}}" for f in files]
     return " ".join(words)
 
 
