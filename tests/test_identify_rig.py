@@ -3,14 +3,12 @@ and other gears (pipeline.bench.drive), the truth taken from the rig's own param
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 
 from pipeline.analysis.identify import drive_values, measured_curves, pooled
 from pipeline.analysis.validation import validate
-from pipeline.bench.drive import CASES, rig_axes, session_result, true_values
+from pipeline.bench.drive import CASES, case_config, session_result, true_values
 from pipeline.io.config import load_config
 from pipeline.model.drive import DriveTrain
 from pipeline.rig.simulate import simulate_session
@@ -19,8 +17,7 @@ from pipeline.rig.simulate import simulate_session
 @pytest.mark.parametrize("case", ["config", "zero losses", "other gears"])
 def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     config = load_config()
-    cfg = copy.deepcopy(config)
-    cfg["rig"]["axes"] = rig_axes(config, CASES[case])
+    cfg = case_config(config, CASES[case])
     raw, truth_dir = tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal"
     simulate_session(cfg, "orthogonal", raw, truth_dir)
     s = session_result(cfg, raw, truth_dir)

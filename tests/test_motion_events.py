@@ -117,3 +117,34 @@ def test_a_rounded_foot_is_placed_alike_on_sparse_and_dense_samples():
         placed = align_events(t, act, starts + rng.uniform(-25.0, 25.0, starts.size), +1)
         worst = max(worst, np.abs(placed - [_dense_start(shape, s) for s in starts]).max())
     assert worst <= 3.0
+
+
+def test_a_quantised_readings_step_is_found_and_a_fine_reading_has_none():
+    from pipeline.signals.motion_events import reading_resolution
+
+    rng = np.random.default_rng(3)
+    step = 2 * np.pi / (8000 * 10 * 0.002)  # an 8000-count encoder differenced per 2 ms behind 10:1
+    true = np.concatenate([np.zeros(200), np.sin(np.linspace(0, np.pi, 600)) * 1.2, np.zeros(200)])
+    counts = np.floor(true / step + rng.uniform(-1, 1, true.size))  # a count's flicker at rest
+    logged = np.round(counts * step * 60 / (2 * np.pi), 3) * 2 * np.pi / 60  # printed in rpm, 3 digits
+    assert reading_resolution(logged) == pytest.approx(step, rel=1e-3)
+    assert reading_resolution(true + rng.normal(0, 1e-3, true.size)) == 0.0
+    assert reading_resolution(np.zeros(50)) == 0.0
+
+
+def test_a_counts_flicker_at_rest_is_not_motion_but_the_motion_around_it_is():
+    from pipeline.signals.motion_events import DEAD_BAND_STEPS, activity, motion_intervals, reading_resolution
+
+    step = 0.039
+    t = np.arange(0.0, 9000.0, 5.0)
+    v = np.where((t > 2000) & (t < 5000), np.sin(np.pi * (t - 2000) / 3000) * 1.2, 0.0)
+    flicker = np.where(np.arange(t.size) % 3 == 0, step, 0.0)  # one count, a third of the ticks
+    logged = np.round(v / step) * step + np.where(v == 0, flicker, 0.0)
+    plain = motion_intervals(t, activity(np.abs(logged)[:, None]), 100.0)
+    assert len(plain) > 1 or np.isnan(plain).any()  # 3 % of the peak: the flicker reads as motion
+    floor = DEAD_BAND_STEPS * reading_resolution(logged)
+    found = motion_intervals(t, activity(np.abs(logged)[:, None], floor), 100.0)
+    assert found.shape == (1, 2)
+    # the motion starts (ends) where the reading leaves (enters) the dead band
+    above = t[np.abs(logged) > floor]
+    assert abs(found[0, 0] - above[0]) < 10.0 and abs(found[0, 1] - above[-1]) < 10.0

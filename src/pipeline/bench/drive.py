@@ -33,13 +33,24 @@ from ..rig.plant import COULOMB_SPEED as RIG_COULOMB_SPEED
 from ..rig.simulate import simulate_session
 from ..signals.accuracy import process_session
 
-#: the rig's drive trains of the bench: its config's, none, and others (factors on the config's)
+#: the sensors labs have: the SM motors' standard 2000-line encoders (8000 counts a revolution)
+#: read as a count difference per 2 ms servo period (a joint velocity step of 2 pi / (8000 N
+#: 0.002 s): 0.039 rad/s at N = 10), and a current reading with 0.1 % of the continuous current noise
+LAB_SENSORS = {
+    "axes": {"encoder_counts_per_rev": [8000, 8000, 8000]},
+    "controller": {"velocity_window": 2},
+    "noise": {"torque_percent": 0.1},
+}
+
+#: the rig's drive trains of the bench: its config's, none, and others (factors on the config's
+#: ``rig.axes``), and the config's behind the sensors labs have (``rig`` settings replaced)
 CASES = {
     "config": {},
     "zero losses": {"rotor_inertia": 0.0, "coulomb_friction": 0.0, "viscous_friction": 0.0, "gear_efficiency": None},
     "changed": {"rotor_inertia": 2.0, "coulomb_friction": 1.6, "viscous_friction": 0.5, "gear_efficiency": 0.85},
     # other gears: every joint-side loss and the friction's smoothing speed move with N
     "other gears": {"gear_ratio": 1.5},
+    "lab sensors": {"rig": LAB_SENSORS},
 }
 
 
@@ -52,11 +63,23 @@ def rig_axes(config: dict, case: dict) -> dict:
     """The rig's ``axes`` of a case: each named loss times its factor; efficiency set (None: 1)."""
     axes = copy.deepcopy(config["rig"]["axes"])
     for key, factor in case.items():
+        if key == "rig":
+            continue
         if key == "gear_efficiency":
             axes[key] = [1.0 if factor is None else float(factor)] * 3
         else:
             axes[key] = [float(v) * factor for v in axes[key]]
     return axes
+
+
+def case_config(config: dict, case: dict) -> dict:
+    """The config of a case: its ``rig.axes`` (:func:`rig_axes`), then its ``rig`` settings in
+    place of the config's (a section's named keys replaced, the others kept)."""
+    cfg = copy.deepcopy(config)
+    cfg["rig"]["axes"] = rig_axes(config, case)
+    for section, values in case.get("rig", {}).items():
+        cfg["rig"][section] = {**cfg["rig"][section], **copy.deepcopy(values)}
+    return cfg
 
 
 def true_values(axes: dict, friction: np.ndarray) -> dict[str, np.ndarray]:
@@ -117,8 +140,7 @@ def session_result(config: dict, raw: Path, truth: Path) -> dict:
 
 def run_case(config: dict, case: dict, root: Path) -> dict:
     """Identification and leave-one-session-out validation of every rig session for one case."""
-    cfg = copy.deepcopy(config)
-    cfg["rig"]["axes"] = rig_axes(config, case)
+    cfg = case_config(config, case)
     sessions = {}
     for name in cfg["rig"]["sessions"]:
         simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)

@@ -17,6 +17,11 @@ import numpy as np
 
 #: a joint rests while its speed is below this fraction of its peak speed in the run
 REST_FRACTION = 0.02
+#: a reading is quantised when this share of its values are whole multiples of its least step
+QUANTISED_SHARE = 0.99
+#: steps of a quantised reading taken for the servo's flicker at rest (a dither of one count
+#: either side, read as a difference over the servo period)
+DEAD_BAND_STEPS = 2.0
 #: the least rest [s] between two motions for a boundary to lie in it
 MIN_REST = 0.1
 #: the samples around an event that place it [ms]: (before, after) a start; mirrored for an end
@@ -35,12 +40,33 @@ def runs_of(mask: np.ndarray) -> np.ndarray:
     return np.stack([np.flatnonzero(d == 1), np.flatnonzero(d == -1)], 1)
 
 
-def activity(speeds: np.ndarray) -> np.ndarray:
-    """Each joint's speed relative to its peak speed in the run: ``speeds`` (n, k) absolute joint
-    speeds -> (n, k'); a joint that does not move in the run (peak 0) is left out."""
+def reading_resolution(values: np.ndarray, tolerance: float = 1e-3) -> float:
+    """The step of a quantised reading (a drive's velocity as a count difference per servo
+    period: every value a whole multiple of it), 0 for a reading that is not quantised: the
+    least nonzero |value|, if at least :data:`QUANTISED_SHARE` of the values lie within
+    ``tolerance`` of one of its multiples (relative, for the export's rounding of each value)."""
+    v = np.abs(np.asarray(values, float))
+    v = v[np.isfinite(v)]
+    nonzero = v[v > 0]
+    if nonzero.size < 10:
+        return 0.0
+    q = float(nonzero.min())
+    ratio = v / q
+    on_grid = np.abs(ratio - np.rint(ratio)) <= tolerance * np.maximum(1.0, ratio)
+    return q if on_grid.mean() >= QUANTISED_SHARE else 0.0
+
+
+def activity(speeds: np.ndarray, floor: np.ndarray | float = 0.0) -> np.ndarray:
+    """Each joint's speed relative to its peak speed in the run, 0 within its reading's dead band
+    ``floor`` (k,): ``speeds`` (n, k) absolute joint speeds -> (n, k'); a joint that does not move
+    in the run (peak at or under its floor) is left out. The dead band (:data:`DEAD_BAND_STEPS`
+    steps of a quantised reading, :func:`reading_resolution`) keeps a servo's flicker of a count
+    at rest from reading as motion where a step is a few per cent of the peak (an 8000-count
+    encoder differenced per 2 ms: 0.039 rad/s at the joint behind a 10:1 gear)."""
     peak = np.percentile(speeds, 99.5, axis=0)
-    use = peak > 0
-    return speeds[:, use] / peak[use]
+    floor = np.broadcast_to(np.asarray(floor, float), peak.shape)
+    use = peak > floor
+    return np.where(speeds[:, use] > floor[use], speeds[:, use], 0.0) / peak[use]
 
 
 def motion_intervals(t_ms: np.ndarray, act: np.ndarray, min_rest_ms: float) -> np.ndarray:

@@ -26,7 +26,15 @@ import pandas as pd
 
 from ..errors import SegmentError
 from .correlation import correlate_valid, separated_peaks
-from .motion_events import MIN_REST, REST_FRACTION, activity, align_events, motion_intervals
+from .motion_events import (
+    DEAD_BAND_STEPS,
+    MIN_REST,
+    REST_FRACTION,
+    activity,
+    align_events,
+    motion_intervals,
+    reading_resolution,
+)
 
 __all__ = ["SegmentError", "normalised_correlation", "parabolic_peak", "segment"]
 
@@ -111,10 +119,11 @@ def segment(
     move_lo, move_hi = plan_motion(tmpl, step_ms)
     # the plan's rest around a cycle's motion, of every joint (what the log may not show)
     all_lo, all_hi = plan_motion(every, step_ms)
-    act = activity(np.abs(sig))
+    floor = dead_bands(parsed if parsed is not None else resampled, cols)
+    act = activity(np.abs(sig), floor)
     act[~np.isfinite(raw).all(axis=1)] = np.nan  # polling gaps: neither rest nor motion
     motions = motion_intervals(t_ms, act, 1000.0 * MIN_REST)
-    motions = placed_on_all_cycles(motions, joint_samples(resampled, parsed, cols, delays_ms), intercept, slope)
+    motions = placed_on_all_cycles(motions, joint_samples(resampled, parsed, cols, delays_ms, floor), intercept, slope)
     # cycles: those the template found, and an incomplete one before or after where the log
     # holds part of its motion
     rows = []
@@ -190,20 +199,33 @@ def placed_on_all_cycles(motions: np.ndarray, samples: list, ref: float, period_
     return out
 
 
+def dead_bands(frame: pd.DataFrame, cols: list[str]) -> np.ndarray:
+    """Per velocity channel the reading's dead band at rest: :data:`DEAD_BAND_STEPS` steps of its
+    quantisation (:func:`pipeline.signals.motion_events.reading_resolution`, 0 if not quantised)."""
+    return np.array([DEAD_BAND_STEPS * reading_resolution(frame[c].to_numpy(float)) for c in cols])
+
+
 def joint_samples(
-    resampled: pd.DataFrame, parsed: pd.DataFrame | None, cols: list[str], delays_ms: dict[str, float] | None
+    resampled: pd.DataFrame,
+    parsed: pd.DataFrame | None,
+    cols: list[str],
+    delays_ms: dict[str, float] | None,
+    floor: np.ndarray | None = None,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per velocity channel that moves: (instants [ms], speed relative to its peak) of the raw
-    samples (each channel's reading delay taken off its stamps), or of the resampled grid."""
+    """Per velocity channel that moves: (instants [ms], its activity above the dead band ``floor``)
+    of the raw samples (each channel's reading delay taken off its stamps), or of the resampled grid."""
     frame = parsed if parsed is not None else resampled
     delays = (delays_ms or {}) if parsed is not None else {}
+    floor = np.zeros(len(cols)) if floor is None else floor
     out = []
-    for c in cols:
+    for c, f in zip(cols, floor, strict=True):
         v = np.abs(frame[c].to_numpy(float))
         keep = np.isfinite(v)
-        peak = np.percentile(v[keep], 99.5) if keep.any() else 0.0
-        if peak > 0:
-            out.append((frame["time_ms"].to_numpy(float)[keep] - delays.get(c, 0.0), v[keep] / peak))
+        if not keep.any():
+            continue
+        a = activity(v[keep][:, None], f)
+        if a.shape[1]:
+            out.append((frame["time_ms"].to_numpy(float)[keep] - delays.get(c, 0.0), a[:, 0]))
     return out
 
 
