@@ -283,3 +283,43 @@ def test_the_reports_pooled_losses_table_carries_the_spread_and_leaves_out_what_
     assert r["sessions"] == 3 and r["value"] == pytest.approx(0.12) and r["unit"] == "N m"
     # three values 0.02 apart with errors of 0.001: the spread is their scatter, about 0.02
     assert r["spread"] == pytest.approx(0.02, rel=0.05) and r["spread_share"] == pytest.approx(r["spread"] / 0.12)
+
+
+def test_noisy_regressors_bias_least_squares_and_the_other_cycles_instruments_do_not():
+    """theta'' differentiated from a coarse velocity reading: its error (here as large as the signal)
+    biases ordinary least squares; with the regressors of an independent reading of the same motion
+    as instruments (what the other cycles' mean is) the intervals hold the losses."""
+    exact = _synthetic(DRIVE, 1, noise=0.01, cycles=12, seed=5)
+    rng = np.random.default_rng(11)
+    scale = float(np.sqrt(np.mean(exact.qdd**2)))
+    noisy_qdd = exact.qdd + rng.normal(0.0, scale, exact.qdd.size)
+    noisy_rb = exact.tau_rb + 0.08 * (noisy_qdd - exact.qdd)  # tau_rb = 0.08 theta'' + ...: the same error
+    measured = AxisSamples(exact.tau, noisy_rb, exact.qd, noisy_qdd, exact.cluster)
+    ols = pd.DataFrame(identify_axis(measured, 1)).set_index("parameter")
+    iv = AxisSamples(exact.tau, noisy_rb, exact.qd, noisy_qdd, exact.cluster, exact.tau_rb, exact.qd, exact.qdd)
+    rows = pd.DataFrame(identify_axis(iv, 1)).set_index("parameter")
+    for name in ("rotor_inertia", "coulomb", "viscous", "efficiency"):
+        true = float(getattr(DRIVE, name)[0])
+        assert rows.loc[name].ci_low <= true <= rows.loc[name].ci_high, (name, rows.loc[name].to_dict(), true)
+    true = float(DRIVE.rotor_inertia[0])
+    assert not ols.loc["rotor_inertia"].ci_low <= true <= ols.loc["rotor_inertia"].ci_high, ols.loc["rotor_inertia"]
+
+
+def test_an_estimate_the_fit_would_push_past_its_physical_bound_is_held_there_and_said():
+    """No losses at all: the rotor inertia, the friction and 1 - eta scatter about zero; none comes
+    out below zero or with an efficiency above one, and one on its bound says so."""
+    rows = pd.DataFrame(identify_axis(_synthetic(DriveTrain(), 1, noise=0.01, seed=7), 1)).set_index("parameter")
+    assert (rows.loc[["rotor_inertia", "coulomb", "viscous"], "ci_low"] >= 0.0).all()
+    assert rows.loc["efficiency", "ci_high"] <= 1.0 and rows.loc["efficiency", "value"] <= 1.0
+    bound = rows[rows.at_bound]
+    assert len(bound) >= 1 and bound.reason.str.contains("physical bound").all(), rows.to_string()
+    assert rows[~rows.at_bound].reason.eq("").all()
+
+
+def test_a_coarse_velocity_reading_leaves_the_friction_transition_not_identifiable():
+    dither = {"identifiable": True, "value": 0.001}
+    s = _synthetic(DRIVE, 1, noise=0.01, speed=0.04)
+    fine = coulomb_smoothing(s, identify_axis(s, 1, 0.01), dither, 1, 0.01, resolution=0.001)
+    assert fine["identifiable"] and fine["ci_low"] <= 0.04 <= fine["ci_high"], fine
+    coarse = coulomb_smoothing(s, identify_axis(s, 1, 0.01), dither, 1, 0.01, resolution=0.039)
+    assert not coarse["identifiable"] and "velocity resolution 0.039 rad/s" in coarse["reason"], coarse

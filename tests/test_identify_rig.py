@@ -1,5 +1,6 @@
 """Drive-train identification on sessions of the simulated rig with known losses: its config's, none,
-and other gears (pipeline.bench.drive), the truth taken from the rig's own parameters."""
+other gears, and behind the sensors labs have (pipeline.bench.drive), the truth taken from the rig's
+own parameters."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from pipeline.model.drive import DriveTrain
 from pipeline.rig.simulate import simulate_session
 
 
-@pytest.mark.parametrize("case", ["config", "zero losses", "other gears"])
+@pytest.mark.parametrize("case", ["config", "zero losses", "other gears", "lab sensors"])
 def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     config = load_config()
     cfg = case_config(config, CASES[case])
@@ -27,13 +28,18 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     known["true"] = [float(truth[r.parameter][r.axis - 1]) for r in known.itertuples()]
     checked = known[known.identifiable & np.isfinite(known["true"])]
     inside = (checked.ci_low <= checked["true"]) & (checked["true"] <= checked.ci_high)
-    assert len(checked) >= 12 and inside.mean() >= 0.85, checked[~inside].to_string()
+    # the target behind the sensors labs have: three quarters of one session's intervals hold the
+    # truth (over the bench's sessions and seeds nine in ten do)
+    assert len(checked) >= 12 and inside.mean() >= (0.75 if case == "lab sensors" else 0.85), checked[~inside]
     # the friction's smoothing speed follows the gears (the plant's 0.5 rad/s of motor speed over N);
     # without Coulomb friction there is nothing to shape and it is not identifiable
     speed = known[known.parameter == "coulomb_speed"]
     assert len(speed) == 3
     if case == "zero losses":
         assert not speed.identifiable.any()
+    elif case == "lab sensors":  # a velocity step of 0.02-0.04 rad/s cannot resolve a turn over 0.025-0.05
+        assert not speed.identifiable.any() and speed.reason.str.contains("velocity resolution").all(), speed
+        assert (table[table.parameter != "coulomb_speed"].identifiable).all()
     else:
         assert speed.identifiable.all()
         np.testing.assert_allclose(speed.value, speed["true"], rtol=0.15)

@@ -59,11 +59,25 @@ MIN_SPEED_SHARE = 0.15
 #: smoothing speeds of rest must be crossed by at least MIN_CYCLES cycles
 NOISE_FLOOR = 10.0
 TRANSITION = 3.0
+#: the least steps of the velocity reading the transition must span to be resolved
+RESOLVED_STEPS = 10.0
 #: how far from any planned motion a sample counts as the servo holding the joint [s]
 REST_MARGIN_S = 0.2
 #: a variance inflation factor above this: the parameter is not separable from the others
 MAX_VIF = 200.0
-COLUMNS = ["axis", "parameter", "value", "ci_low", "ci_high", "unit", "identifiable", "reason", "condition", "cycles"]
+COLUMNS = [
+    "axis",
+    "parameter",
+    "value",
+    "ci_low",
+    "ci_high",
+    "unit",
+    "identifiable",
+    "at_bound",
+    "reason",
+    "condition",
+    "cycles",
+]
 
 
 @dataclass(frozen=True)
@@ -135,21 +149,38 @@ def measured_curves(synced: pd.DataFrame, model: pd.DataFrame, robot: Robot) -> 
 
 @dataclass(frozen=True)
 class AxisSamples:
-    """The regression data of one axis: measured torque, rigid-body torque, theta', theta'' and
-    the cycle (cluster) of every sample."""
+    """The regression data of one axis: measured torque, rigid-body torque, theta', theta'' and the
+    cycle (cluster) of every sample, as measured; and the same three regressors measured apart
+    from this sample's reading (``z_*``, the instruments, :func:`axis_samples`; by default the
+    measured ones: ordinary least squares)."""
 
     tau: np.ndarray
     tau_rb: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
     cluster: np.ndarray
+    z_tau_rb: np.ndarray | None = None
+    z_qd: np.ndarray | None = None
+    z_qdd: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("tau_rb", "qd", "qdd"):
+            if getattr(self, f"z_{name}") is None:
+                object.__setattr__(self, f"z_{name}", getattr(self, name))
+
+    def subset(self, keep: np.ndarray) -> AxisSamples:
+        """The samples where ``keep``."""
+        return AxisSamples(*(x[keep] for x in vars(self).values()))
 
 
 def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) -> AxisSamples | None:
-    """Every complete cycle that logs theta' and tau of ``axis``, with tau_rb of its motion."""
+    """Every complete cycle that logs theta' and tau of ``axis``, with tau_rb of its motion, and
+    its instruments: the same regressors of the mean of the *other* cycles (each joint's velocity
+    averaged over every cycle that logs it but this one). The cycles repeat one program, so the
+    others' mean follows this cycle's motion (the servo's tracking, a joint held by friction
+    included) while its reading's noise is independent of this cycle's."""
     cyc = synced[synced.cycle > 0]
     tau_rows = _signal(cyc, f"torque_{axis}")
-    vel_rows = _signal(cyc, f"velocity_{axis}")
     step = float(np.median(np.diff(motion.phase)))
     cycle_rows = {}
     for j in (1, 2, 3):
@@ -157,41 +188,112 @@ def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) 
             v = vr.sort_values("phase").value.to_numpy(float)
             if v.size == motion.phase.size and np.isfinite(v).all():
                 cycle_rows[(run, cycle, j)] = v
+    total = {j: sum((v for k, v in cycle_rows.items() if k[2] == j), np.zeros(motion.phase.size)) for j in (1, 2, 3)}
+    count = {j: sum(1 for k in cycle_rows if k[2] == j) for j in (1, 2, 3)}
     parts = []
     for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
-        vr = vel_rows[(vel_rows.run == run) & (vel_rows.cycle == cycle)]
-        if len(vr) != motion.phase.size or len(tr) != motion.phase.size:
-            continue
+        vel = cycle_rows.get((run, cycle, axis))
         tau = tr.sort_values("phase").value.to_numpy(float)
-        vel = vr.sort_values("phase").value.to_numpy(float)
-        if not (np.isfinite(tau).all() and np.isfinite(vel).all()):
+        if vel is None or tau.size != motion.phase.size or not np.isfinite(tau).all() or count[axis] < 2:
             continue
         qd, qdd = motion.qd.copy(), motion.qdd.copy()
-        qd[:, axis - 1], qdd[:, axis - 1] = vel, derivative(vel, step)
-        for other in {1, 2, 3} - {axis}:  # a joint the run logs moves as in this cycle (its jitter)
-            o = cycle_rows.get((run, cycle, other))
-            if o is not None:
-                qd[:, other - 1], qdd[:, other - 1] = o, derivative(o, step)
+        zd, zdd = motion.qd.copy(), motion.qdd.copy()
+        for j in (1, 2, 3):
+            own = cycle_rows.get((run, cycle, j))
+            if own is not None:  # a joint the run logs moves as in this cycle (its jitter)
+                qd[:, j - 1], qdd[:, j - 1] = own, derivative(own, step)
+                others = (total[j] - own) / (count[j] - 1) if count[j] > 1 else motion.qd[:, j - 1]
+                zd[:, j - 1], zdd[:, j - 1] = others, derivative(others, step)
         tau_rb = inverse_dynamics(robot, motion.q, qd, qdd)[:, axis - 1]
-        parts.append((tau, tau_rb, vel, qdd[:, axis - 1], np.full(tau.size, len(parts))))
+        z_tau_rb = inverse_dynamics(robot, motion.q, zd, zdd)[:, axis - 1]
+        a = axis - 1
+        parts.append((tau, tau_rb, vel, qdd[:, a], np.full(tau.size, len(parts)), z_tau_rb, zd[:, a], zdd[:, a]))
     if not parts:
         return None
     return AxisSamples(*(np.concatenate(x) for x in zip(*parts, strict=True)))
 
 
-def _model(p: np.ndarray, s: AxisSamples, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The drive model's torque and its Jacobian (n, 4) in (N^2 Jm, N Tc, N^2 B, eta)."""
-    load = s.tau_rb + p[0] * s.qdd
-    motoring = load * s.qd >= 0.0
-    k = np.where(motoring, 1.0 / p[3], p[3])
-    dk = np.where(motoring, -1.0 / p[3] ** 2, 1.0)
-    f = k * load + p[1] * sign + p[2] * s.qd
-    return f, np.stack([k * s.qdd, sign, s.qd, dk * load], 1)
+#: the physical range of (N^2 Jm, N Tc, N^2 B, eta): no loss below zero, an efficiency in (0, 1]
+LOWER = np.array([0.0, 0.0, 0.0, 0.01])
+UPPER = np.array([np.inf, np.inf, np.inf, 1.0])
+#: bootstrap draws over cycles behind every interval, and their seed (same data, same bytes)
+BOOTSTRAP = 400
+BOOTSTRAP_SEED = 20240614
 
 
-def _fit(s: AxisSamples, sign: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Least squares over the ``free`` parameters (the others at their neutral values): (p, J)."""
+def regressors(tau_rb, qd, qdd, sign, motoring) -> np.ndarray:
+    """The model's six columns (n, 6): tau_rb and theta'' split by the power's direction (the ratio
+    k is 1/eta motoring, eta generating), the Coulomb sign and theta'; the torque is
+    ``regressors @ coefficients(p)``."""
+    m = motoring.astype(float)
+    g = 1.0 - m
+    return np.stack([tau_rb * m, qdd * m, tau_rb * g, qdd * g, sign, qd], 1)
+
+
+def coefficients(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The six columns' coefficients of (N^2 Jm, N Tc, N^2 B, eta) and their Jacobian (6, 4):
+    1/eta, N^2 Jm/eta, eta, N^2 Jm eta, N Tc, N^2 B."""
+    J, tc, b, eta = p
+    c = np.array([1.0 / eta, J / eta, eta, J * eta, tc, b])
+    dc = np.zeros((6, 4))
+    dc[0, 3] = -1.0 / eta**2
+    dc[1, 0], dc[1, 3] = 1.0 / eta, -J / eta**2
+    dc[2, 3] = 1.0
+    dc[3, 0], dc[3, 3] = eta, J
+    dc[4, 1] = 1.0
+    dc[5, 2] = 1.0
+    return c, dc
+
+
+@dataclass(frozen=True)
+class Moments:
+    """Per cycle g the instrumental-variable moments Z_g' X_g (G, 6, 6), Z_g' tau_g (G, 6) and
+    Z_g' Z_g (G, 6, 6): the two-stage least squares of any weighting of the cycles is a sum of
+    them (the bootstrap's draws reweight the cycles)."""
+
+    zx: np.ndarray
+    zy: np.ndarray
+    zz: np.ndarray
+
+    @classmethod
+    def of(cls, s: AxisSamples, speed: float, rotor_inertia: float) -> Moments:
+        """The moments of the samples, the power's direction taken at ``rotor_inertia``."""
+        sign = smooth_sign(s.qd, speed)
+        X = regressors(s.tau_rb, s.qd, s.qdd, sign, (s.tau_rb + rotor_inertia * s.qdd) * s.qd >= 0.0)
+        Z = regressors(
+            s.z_tau_rb,
+            s.z_qd,
+            s.z_qdd,
+            smooth_sign(s.z_qd, speed),
+            (s.z_tau_rb + rotor_inertia * s.z_qdd) * s.z_qd >= 0.0,
+        )
+        used = np.linalg.norm(Z, axis=0) > 1e-12 * max(float(np.linalg.norm(Z)), 1e-300)
+        Z = Z[:, used]  # a column the plan never fills (no generating phase): no instrument
+        groups, index = np.unique(s.cluster, return_inverse=True)
+        zx = np.zeros((groups.size, Z.shape[1], 6))
+        zy = np.zeros((groups.size, Z.shape[1]))
+        zz = np.zeros((groups.size, Z.shape[1], Z.shape[1]))
+        np.add.at(zx, index, Z[:, :, None] * X[:, None, :])
+        np.add.at(zy, index, Z * s.tau[:, None])
+        np.add.at(zz, index, Z[:, :, None] * Z[:, None, :])
+        return cls(zx, zy, zz)
+
+    def system(self, weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(A, b) of the two-stage least squares ||A c(p) - b||^2 with the cycles weighted by
+        ``weights`` (None: each once): A = R^-1 Z'X, b = R^-1 Z'tau, R R' = Z'Z (Cholesky)."""
+        w = np.ones(self.zy.shape[0]) if weights is None else weights
+        zx, zy, zz = (np.tensordot(w, m, axes=1) for m in (self.zx, self.zy, self.zz))
+        scale = np.sqrt(np.clip(np.diag(zz), 1e-300, None))
+        zz = zz / np.outer(scale, scale) + 1e-12 * np.eye(zz.shape[0])  # instruments of any unit
+        R = np.linalg.cholesky(zz)
+        return np.linalg.solve(R, zx / scale[:, None]), np.linalg.solve(R, zy / scale)
+
+
+def _fit(moments: Moments, free: np.ndarray, weights: np.ndarray | None = None, start=None) -> np.ndarray:
+    """The parameters (4,) within :data:`LOWER`, :data:`UPPER` minimising the two-stage least
+    squares (the ``free`` ones; the others at their neutral values)."""
     p0 = np.array([NEUTRAL[n] for n in PARAMETERS])
+    A, b = moments.system(weights)
 
     def full(x):
         p = p0.copy()
@@ -199,14 +301,22 @@ def _fit(s: AxisSamples, sign: np.ndarray, free: np.ndarray) -> tuple[np.ndarray
         return p
 
     def residual(x):
-        return _model(full(x), s, sign)[0] - s.tau
+        return A @ coefficients(full(x))[0] - b
 
     def jacobian(x):
-        return _model(full(x), s, sign)[1][:, free]
+        return (A @ coefficients(full(x))[1])[:, free]
 
-    sol = least_squares(residual, p0[free], jac=jacobian, method="lm", x_scale="jac")
-    p = full(sol.x)
-    return p, _model(p, s, sign)[1]
+    lo, hi = LOWER[free], UPPER[free]
+    x0 = np.array([1e-3, 1e-2, 1e-3, 0.9])[free] if start is None else start[free]
+    x0 = np.clip(x0, lo + 1e-9 * np.maximum(1.0, np.abs(lo)), np.where(np.isfinite(hi), hi - 1e-9, np.inf))
+    sol = least_squares(residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale="jac")
+    return full(sol.x)
+
+
+def _jacobian(moments: Moments, p: np.ndarray) -> np.ndarray:
+    """The two-stage least squares' Jacobian (k, 4) at ``p``: what separates the parameters."""
+    A, _ = moments.system()
+    return A @ coefficients(p)[1]
 
 
 def _vif(jac: np.ndarray) -> tuple[np.ndarray, float]:
@@ -215,7 +325,7 @@ def _vif(jac: np.ndarray) -> tuple[np.ndarray, float]:
     without excitation: infinite factor)."""
     norms = np.linalg.norm(jac, axis=0)
     vif = np.full(jac.shape[1], np.inf)
-    ok = np.flatnonzero(norms > 0)
+    ok = np.flatnonzero(norms > 1e-12 * max(float(norms.max()), 1e-300))
     if not ok.size:
         return vif, np.inf
     scaled = jac[:, ok] / norms[ok]
@@ -244,21 +354,33 @@ def _intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray) -> np
     return stdtrit(G - 1, 0.975) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
+def bootstrap(moments: Moments, free: np.ndarray, p: np.ndarray, axis: int, draws: int = BOOTSTRAP) -> np.ndarray:
+    """The parameters refitted on ``draws`` resamplings of the cycles with replacement (draws, 4):
+    each cycle's regressors carry their own reading's noise, so their scatter is in the draws."""
+    rng = np.random.default_rng(np.random.SeedSequence(BOOTSTRAP_SEED, spawn_key=(axis,)))
+    G = moments.zy.shape[0]
+    counts = rng.multinomial(G, np.full(G, 1.0 / G), size=draws).astype(float)
+    return np.array([_fit(moments, free, w, start=p) for w in counts])
+
+
 def identify_axis(
     s: AxisSamples | None, axis: int, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
 ) -> list[dict]:
-    """drive.parquet rows of one axis (:data:`COLUMNS`)."""
+    """drive.parquet rows of one axis (:data:`COLUMNS`): the four parameters by two-stage least
+    squares (the instruments: the program's regressors) within their physical range, the 95 %
+    intervals from a bootstrap over cycles."""
 
-    def rows(values, half, ident, reasons, cond, cycles):
+    def rows(values, low, high, ident, reasons, bound, cond, cycles):
         return [
             {
                 "axis": axis,
                 "parameter": name,
                 "value": float(values[i]) if ident[i] else np.nan,
-                "ci_low": float(values[i] - half[i]) if ident[i] else np.nan,
-                "ci_high": float(values[i] + half[i]) if ident[i] else np.nan,
+                "ci_low": float(low[i]) if ident[i] else np.nan,
+                "ci_high": float(high[i]) if ident[i] else np.nan,
                 "unit": UNITS[name],
                 "identifiable": bool(ident[i]),
+                "at_bound": bool(bound[i]),
                 "reason": reasons[i],
                 "condition": cond,
                 "cycles": cycles,
@@ -267,18 +389,22 @@ def identify_axis(
         ]
 
     n = len(PARAMETERS)
+    nan = np.full(n, np.nan)
     cycles = 0 if s is None else int(np.unique(s.cluster).size)
     if cycles < MIN_CYCLES:
         why = f"fewer than {MIN_CYCLES} complete cycles log theta' and tau of axis {axis} ({cycles})"
-        return rows(np.full(n, np.nan), np.full(n, np.nan), np.zeros(n, bool), [why] * n, np.nan, cycles)
-    fast = np.abs(s.qd) >= MIN_SPEED_SHARE * np.abs(s.qd).max()
-    s = AxisSamples(*(x[fast] for x in (s.tau, s.tau_rb, s.qd, s.qdd, s.cluster)))
-    sign = smooth_sign(s.qd, speed)
+        return rows(nan, nan, nan, np.zeros(n, bool), [why] * n, np.zeros(n, bool), np.nan, cycles)
+    # the fast samples of the program: which samples count is the plan's to say, not the noise's
+    s = s.subset(np.abs(s.z_qd) >= MIN_SPEED_SHARE * np.abs(s.z_qd).max())
     free = np.ones(n, bool)
     reasons = [""] * n
+    p = np.array([NEUTRAL[k] for k in PARAMETERS])
+    moments = Moments.of(s, speed, 0.0)
     for _ in range(n):
-        p, jac = _fit(s, sign, free)
-        vif, cond = _vif(jac[:, free])
+        p = _fit(moments, free)
+        moments = Moments.of(s, speed, p[0])  # the power's direction with the rotor's inertia
+        p = _fit(moments, free, start=p)
+        vif, cond = _vif(_jacobian(moments, p)[:, free])
         worst = int(np.argmax(vif))
         if vif[worst] <= max_vif:
             break
@@ -290,14 +416,26 @@ def identify_axis(
             else f"axis {axis} {PARAMETERS[index]}: the motion does not excite it"
         )
         free[index] = False
+        moments = Moments.of(s, speed, 0.0)
         if not free.any():
             break
-    half = np.full(n, np.nan)
+    low, high = nan.copy(), nan.copy()
+    bound = np.zeros(n, bool)
     if free.any():
-        p, jac = _fit(s, sign, free)
-        _, cond = _vif(jac[:, free])
-        half[free] = _intervals(jac[:, free], _model(p, s, sign)[0] - s.tau, s.cluster)
-    return rows(p, half, free, reasons, cond, cycles)
+        _, cond = _vif(_jacobian(moments, p)[:, free])
+        draws = bootstrap(moments, free, p, axis)
+        G = moments.zy.shape[0]
+        half = stdtrit(G - 1, 0.975) * draws.std(axis=0, ddof=1) * np.sqrt(G / (G - 1))
+        low, high = np.maximum(p - half, LOWER), np.minimum(p + half, UPPER)
+        span = np.maximum(np.abs(p), 1e-12)
+        bound = free & ((np.abs(p - LOWER) <= 1e-6 * span) | (np.abs(p - UPPER) <= 1e-6 * span))
+        for i in np.flatnonzero(bound):
+            limit = LOWER[i] if abs(p[i] - LOWER[i]) <= abs(p[i] - UPPER[i]) else UPPER[i]
+            reasons[i] = (
+                f"axis {axis} {PARAMETERS[i]}: on its physical bound {limit:g} (the fit would go beyond it; "
+                "the interval is the bootstrap's from the bound)"
+            )
+    return rows(p, low, high, free, reasons, bound, cond, cycles)
 
 
 def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict:
@@ -319,7 +457,14 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
         if ok.sum() >= 10 and np.mean(np.abs(tau[ok])) > 0:
             speeds.append(np.mean(np.abs(tau[ok] * vel[ok])) / np.mean(np.abs(tau[ok])))
     n = len(speeds)
-    row = {"axis": axis, "parameter": DITHER, "unit": UNITS[DITHER], "condition": np.nan, "cycles": n}
+    row = {
+        "axis": axis,
+        "parameter": DITHER,
+        "unit": UNITS[DITHER],
+        "at_bound": False,
+        "condition": np.nan,
+        "cycles": n,
+    }
     if n < MIN_CYCLES:
         why = f"axis {axis} {DITHER}: fewer than {MIN_CYCLES} cycles log theta' and tau of the axis at rest ({n})"
         return {**row, "value": np.nan, "ci_low": np.nan, "ci_high": np.nan, "identifiable": False, "reason": why}
@@ -328,16 +473,28 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
     return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
 
 
-def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axis: int, speed: float) -> dict:
+def coulomb_smoothing(
+    s: AxisSamples | None, rows: list[dict], dither: dict, axis: int, speed: float, resolution: float = 0.0
+) -> dict:
     """The ``coulomb_speed`` row of one axis: the speed v over which N Tc tanh(theta' / v) rises,
     by least squares in log v of the torque the other parameters (``rows``, held) leave on every
     sample faster than :data:`NOISE_FLOOR` times the ``dither`` at rest; ``speed`` the first guess.
     A 95 % interval from the cluster-robust variance (one cluster per cycle), in log v. Not
     identifiable without a Coulomb friction above zero, a dither to set the floor, cycles that
-    cross the transition above the floor, or when the transition reaches the fast samples (where
-    the four parameters took the sign as a full step)."""
+    cross the transition above the floor, when the transition reaches the fast samples (where
+    the four parameters took the sign as a full step), or when the velocity reading's step
+    ``resolution`` [rad/s] does not resolve it (the transition |theta'| < :data:`TRANSITION` v
+    spans fewer than :data:`RESOLVED_STEPS` steps: a coarse reading smears the sign's turn over
+    its steps and would put v where the steps are)."""
     cycles = 0 if s is None else int(np.unique(s.cluster).size)
-    row = {"axis": axis, "parameter": SMOOTHING, "unit": UNITS[SMOOTHING], "condition": np.nan, "cycles": cycles}
+    row = {
+        "axis": axis,
+        "parameter": SMOOTHING,
+        "unit": UNITS[SMOOTHING],
+        "at_bound": False,
+        "condition": np.nan,
+        "cycles": cycles,
+    }
 
     def refused(why: str) -> dict:
         nan = np.nan
@@ -349,10 +506,13 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
     if not dither["identifiable"]:
         return refused(f"axis {axis} {SMOOTHING}: no dither at rest measured to set the velocity reading's noise floor")
     p = np.array([fitted[n]["value"] if fitted[n]["identifiable"] else NEUTRAL[n] for n in PARAMETERS])
-    kept = AxisSamples(*(x[np.abs(s.qd) >= NOISE_FLOOR * dither["value"]] for x in vars(s).values()))
+    kept = s.subset(np.abs(s.qd) >= max(NOISE_FLOOR * dither["value"], resolution))
     if np.unique(kept.cluster).size < MIN_CYCLES:
         return refused(f"axis {axis} {SMOOTHING}: fewer than {MIN_CYCLES} cycles move faster than the noise floor")
-    left = kept.tau - _model(p, kept, np.zeros(kept.qd.size))[0]  # the torque the Coulomb term must explain
+    load = kept.tau_rb + p[0] * kept.qdd
+    no_sign = np.zeros(kept.qd.size)
+    rest = regressors(kept.tau_rb, kept.qd, kept.qdd, no_sign, load * kept.qd >= 0.0) @ coefficients(p)[0]
+    left = kept.tau - rest  # the torque the Coulomb term must explain
 
     def residual(u):
         return p[1] * np.tanh(kept.qd / np.exp(u[0])) - left
@@ -368,6 +528,12 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
         return refused(
             f"axis {axis} {SMOOTHING}: the slow samples put the friction's transition at {v:.3g} rad/s, "
             f"into the samples the Coulomb friction was fitted on as a full step (above {fast:.3g} rad/s)"
+        )
+    if resolution > 0.0 and TRANSITION * v < RESOLVED_STEPS * resolution:
+        return refused(
+            f"axis {axis} {SMOOTHING}: velocity resolution {resolution:.3g} rad/s: the reading does not resolve "
+            f"a friction transition of about {v:.2g} rad/s (|theta'| < {TRANSITION * v:.2g} rad/s spans "
+            f"{TRANSITION * v / resolution:.1f} of its steps, fewer than {RESOLVED_STEPS:g})"
         )
     crossing = np.unique(kept.cluster[np.abs(kept.qd) < TRANSITION * v]).size
     if crossing < MIN_CYCLES:
@@ -386,12 +552,27 @@ def coulomb_smoothing(s: AxisSamples | None, rows: list[dict], dither: dict, axi
     }
 
 
+def velocity_resolution(parsed: list[pd.DataFrame], axis: int) -> float:
+    """The step of the axis' velocity reading in the runs' raw samples [rad/s] (the coarsest over
+    the runs that log it; 0: not quantised, :func:`pipeline.signals.motion_events.reading_resolution`)."""
+    from ..signals.motion_events import reading_resolution
+
+    col = f"velocity_{axis}"
+    return max((reading_resolution(f[col].to_numpy(float)) for f in parsed if col in f), default=0.0)
+
+
 def identify(
-    synced: pd.DataFrame, model: pd.DataFrame, robot: Robot, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
+    synced: pd.DataFrame,
+    model: pd.DataFrame,
+    robot: Robot,
+    speed: float = COULOMB_SPEED,
+    max_vif: float = MAX_VIF,
+    parsed: list[pd.DataFrame] | None = None,
 ) -> pd.DataFrame:
     """The drive.parquet table of a session: per axis the four torque-model parameters with 95 %
     intervals (:func:`identify_axis`, on the fast samples), the Coulomb smoothing speed the slow
-    samples give with those four held (:func:`coulomb_smoothing`), and the servo's dither at rest
+    samples give with those four held (:func:`coulomb_smoothing`; ``parsed``, the runs' raw
+    samples, give the velocity reading's step), and the servo's dither at rest
     (:func:`holding_dither`)."""
     motion = measured_motion(synced, model)
     rows = []
@@ -399,7 +580,8 @@ def identify(
         samples = axis_samples(synced, robot, motion, axis)
         dither = holding_dither(synced, model, axis)
         torque = identify_axis(samples, axis, speed, max_vif)
-        rows += [*torque, coulomb_smoothing(samples, torque, dither, axis, speed), dither]
+        step = velocity_resolution(parsed or [], axis)
+        rows += [*torque, coulomb_smoothing(samples, torque, dither, axis, speed, step), dither]
     return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
 
 

@@ -133,7 +133,14 @@ def session_result(config: dict, raw: Path, truth: Path) -> dict:
     path = config["path"] if needs_robot(spec) else None
     model = model_curves(robot, *planned_motion(session.trajectory, spec, step, robot, path))
     d = config.get("drive", {})
-    drive = identify(result["synced"], model, robot, d.get("coulomb_speed", 0.01), d.get("max_vif", 200.0))
+    drive = identify(
+        result["synced"],
+        model,
+        robot,
+        d.get("coulomb_speed", 0.01),
+        d.get("max_vif", 200.0),
+        list(result["parsed"].values()),
+    )
     scale = friction_scale(result["synced"], pd.read_parquet(truth / "cycles.parquet"))
     return {"result": result, "model": model, "drive": drive, "scale": scale, "robot": robot}
 

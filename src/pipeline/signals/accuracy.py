@@ -26,10 +26,11 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
     sig = config["signal"]
     step = 1.0 / sig["resample_hz"]
     template, period = session_template(session, config, step)
-    runs, energies, powers, records = {}, [], [], {}
+    runs, energies, powers, records, parsed_runs = {}, [], [], {}, {}
     for log in session.runs:
         parsed, _ = ingest(session, log)
         records[run_of(log)] = parsed["time_ms"].to_numpy(float)
+        parsed_runs[run_of(log)] = parsed
         delays = reading_delays_ms(session, parsed.columns)
         res = resample(parsed, sig["resample_hz"], method, sig["max_gap_ms"], delays)
         samples, cycles = segment(res, template, period, sig["min_quality"], str(log), parsed, delays)
@@ -45,6 +46,7 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
         "offsets": offsets,
         "synced": synced,
         "record_ms": records,
+        "parsed": parsed_runs,
     }
 
 

@@ -3,13 +3,14 @@ logs, with 95 % intervals (drive.parquet)."""
 
 from __future__ import annotations
 
-from ._spec import SESSION_YAML, File, Spec
+from ._spec import SESSION_YAML, File, Spec, per_run
 
 SPEC = Spec(
     help="drive-train losses per axis identified from the logs (drive.parquet)",
     inputs={
         "synced": File("the session's synced.parquet"),
-        "model": File("the session's model.parquet (where the planned motion rests)"),
+        "model": File("the session's model.parquet (where the planned motion rests; a joint no run logs)"),
+        **per_run(parsed="parsed.parquet (the velocity reading's step)"),
         **SESSION_YAML,
     },
     outputs={"drive": File("drive.parquet: rotor inertia, Coulomb, viscous, efficiency per axis, joint side")},
@@ -18,9 +19,9 @@ SPEC = Spec(
 )
 
 
-def run(config, *, synced: str, model: str, session_yaml: str, drive: str) -> None:
-    """Least squares of the measured torque (:func:`pipeline.analysis.identify.identify`); every
-    parameter the motion cannot separate is one line in the job log."""
+def run(config, *, synced: str, model: str, parsed: list[str], session_yaml: str, drive: str) -> None:
+    """Two-stage least squares of the measured torque (:func:`pipeline.analysis.identify.identify`);
+    every parameter the motion cannot separate is one line in the job log."""
     import sys
 
     import pandas as pd
@@ -33,7 +34,8 @@ def run(config, *, synced: str, model: str, session_yaml: str, drive: str) -> No
     session = read_session(session_yaml)
     robot = Robot.from_config(session.robot_config(config["robot"]))
     d = config["drive"]
-    table = identify(pd.read_parquet(synced), pd.read_parquet(model), robot, d["coulomb_speed"], d["max_vif"])
+    runs = [pd.read_parquet(p) for p in parsed]
+    table = identify(pd.read_parquet(synced), pd.read_parquet(model), robot, d["coulomb_speed"], d["max_vif"], runs)
     for reason in table.loc[~table.identifiable, "reason"]:
         print(f"{session.name}: not identifiable: {reason}", file=sys.stderr)
     params = {"session": session.name, "coulomb_speed": d["coulomb_speed"], "max_vif": d["max_vif"]}

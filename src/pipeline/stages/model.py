@@ -15,16 +15,25 @@ def _config(config, fields) -> tuple[str, ...]:
 
 SPEC = Spec(
     help="analytic curves of a session's motion (model.parquet)",
-    inputs={**SESSION_YAML, **PROGRAMS},
+    inputs={
+        **SESSION_YAML,
+        **PROGRAMS,
+        "synced": File("the session's synced.parquet (the motion it ran, against the plan)"),
+    },
     outputs={"model": File("model.parquet: theta, theta', theta'', tau = M theta'' + V + G, power, energy")},
     config=_config,
     session=True,
 )
 
 
-def run(config, *, session_yaml: str, programs: list[str], model: str) -> None:
-    """Analytic curves of the session's architecture on its planned cycle (:func:`model_curves`)."""
+def run(config, *, session_yaml: str, programs: list[str], synced: str, model: str) -> None:
+    """Analytic curves of the session's architecture on its planned cycle (:func:`model_curves`),
+    refused for a session whose robot ran another motion than its trajectory
+    (:func:`pipeline.analysis.departure.check_motion`: its energy stands, its model does not)."""
+    import pandas as pd
+
     from ..analysis.curves import column_units, model_curves
+    from ..analysis.departure import check_motion
     from ..errors import InfeasibleError, LogFormatError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
@@ -42,6 +51,7 @@ def run(config, *, session_yaml: str, programs: list[str], model: str) -> None:
     except InfeasibleError as exc:
         raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
     curves = model_curves(robot, phase, q, qd, qdd)
+    check_motion(pd.read_parquet(synced), curves, session.name, session.trajectory, session_yaml)
     write_parquet(
         curves,
         model,
