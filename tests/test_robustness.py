@@ -190,3 +190,42 @@ def test_after_kill_9_unlock_and_rerun_give_the_same_bytes(small_workflow, tmp_p
     done = snakemake(workdir)
     assert done.returncode == 0, done.stderr[-3000:]
     assert parquet_hashes(workdir, "data/processed/**/*.parquet") == before
+
+
+def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_else(small_workflow, tmp_path):
+    """A lab's robot sent the shoulder to 1.4 rad where its declared table_i says 2.36: the cycles
+    are still found (the correlation with the plan does not see a move's size) and the energy is
+    measured, but the model, the losses and the validation are refused in one line, and its losses
+    are in no pool."""
+    import copy
+
+    import pandas as pd
+
+    from pipeline.io.config import load_config
+    from pipeline.io.parquet import refusal_of
+    from pipeline.rig.simulate import simulate_session
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    config = load_config(workdir / "config" / "config.yaml")
+    other = copy.deepcopy(config)
+    other["trajectories"]["table_i"]["target"][1] = 1.4
+    made = tmp_path / "made"
+    simulate_session(other, "orthogonal", made / "raw" / "orthogonal", made / "truth" / "orthogonal")
+    mine = workdir / "data" / "raw" / "mine"
+    shutil.copytree(made / "raw" / "orthogonal", mine)
+    (mine / ".simulated").unlink()
+    for log in mine.glob("run*.csv"):
+        log.write_text(log.read_text().replace("; session: orthogonal", "; session: mine"))
+    proc = snakemake(workdir)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-3000:]
+    lines = [ln for ln in out.splitlines() if "ran another motion" in ln]
+    assert len(lines) == 1 and len(lines[0]) <= 300 and "Traceback" not in out, lines
+    assert "trajectory table_i (axis 2 departs 4" in lines[0] and "kind: joint_file" in lines[0], lines[0]
+    processed = workdir / "data" / "processed" / "mine"
+    assert len(pd.read_parquet(processed / "energy.parquet")) > 0
+    for table in ("model", "drive", "validation"):
+        assert len(pd.read_parquet(processed / f"{table}.parquet")) == 0
+        assert "ran another motion" in refusal_of(str(processed / f"{table}.parquet"))
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "<code>mine</code>" in html and "ran another motion" in html

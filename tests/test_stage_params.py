@@ -302,7 +302,11 @@ def test_a_user_named_value_reaches_the_stage_as_one_argument(tmp_path):
     from pipeline.cli import build_parser
 
     session = "a b'c\"$(touch pwned);`x`"
-    files = {"session_yaml": f"data/raw/{session}/session.yaml", "programs": []}
+    files = {
+        "session_yaml": f"data/raw/{session}/session.yaml",
+        "programs": [],
+        "synced": f"data/interim/{session}/synced.parquet",
+    }
     config = {"robot": {"a": [0.1, 0.2, 0.3]}, "note": 'it\'s "quoted" $HOME'}
     text = snakemake_format(
         command("model"),
@@ -317,6 +321,7 @@ def test_a_user_named_value_reaches_the_stage_as_one_argument(tmp_path):
     assert words[:2] == ["pipeline", "model"]
     args = build_parser("model").parse_args(words[1:])
     assert args.job_config == config and args.session_yaml == files["session_yaml"] and args.programs == []
+    assert args.synced == files["synced"]
     assert args.model == f"data/processed/{session}/model.parquet" and args.job_log == f"logs/model/{session}.log"
     assert not (tmp_path / "pwned").exists()
 

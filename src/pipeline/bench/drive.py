@@ -207,6 +207,29 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
     return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks)}
 
 
+def coverage(p: pd.DataFrame) -> dict[str, int]:
+    """Of the values with a truth: how many intervals hold it, exclude it, and how many are not
+    identifiable."""
+    known = p[np.isfinite(p["true"])]
+    ident = known[known.identifiable.astype(bool)]
+    held = int(ident.inside.astype(bool).sum())
+    return {
+        "values": len(known),
+        "hold": held,
+        "exclude": len(ident) - held,
+        "not identifiable": len(known) - len(ident),
+    }
+
+
+def _coverage(p: pd.DataFrame) -> str:
+    c = coverage(p)
+    n = max(c["values"], 1)
+    return (
+        f"of {c['values']} values with a truth, {c['hold']} intervals hold it ({100 * c['hold'] / n:.0f} %), "
+        f"{c['exclude']} exclude it ({100 * c['exclude'] / n:.0f} %), {c['not identifiable']} not identifiable"
+    )
+
+
 def _flags(d: pd.DataFrame) -> str:
     """Per axis whether the measured total's 95 % interval meets the prediction's band: + yes, - no."""
     return "".join("" if r.in_band is None else ("+" if r.in_band else "-") for r in d.itertuples())
@@ -244,11 +267,7 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds:
 
 def _print_case(w, name: str, r: dict) -> None:
     p, v = r["parameters"], r["validation"]
-    ident = p[p.identifiable & np.isfinite(p["true"])]
-    w(
-        f"\n{name}: {len(ident)}/{int(np.isfinite(p['true']).sum())} parameters identifiable, "
-        f"{int(ident.inside.sum())}/{len(ident)} intervals hold the true value\n"
-    )
+    w(f"\n{name}: {_coverage(p)}\n")
     w(f"  {'parameter':14s} {'axis':>4s} {'true':>11s}" + "".join(f"{s:>34s}" for s in p.session.unique()) + "\n")
     for (param, axis), d in p.groupby(["parameter", "axis"], sort=False):
         cells = "".join(
@@ -309,3 +328,5 @@ def _print_summary(w, results: dict[str, list[dict]], seed: int) -> None:
             + " ".join(band)
             + f" | {signed}\n"
         )
+    for name, runs in results.items():
+        w(f"  {name}: {_coverage(pd.concat([r['parameters'] for r in runs], ignore_index=True))}\n")

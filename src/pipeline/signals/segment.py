@@ -146,6 +146,9 @@ def segment(
     cycles["complete"] &= (cycles["start_ms"] >= t_ms[0]) & (cycles["end_ms"] <= t_ms[-1])
     length = (cycles["end_ms"] - cycles["start_ms"]) / slope
     cycles["complete"] &= (length > 0.5) & (length < 1.5)  # a cycle's edges about a period apart
+    # no two cycles share a sample: one whose window reaches into a neighbour's misplaced an edge
+    # (a joint so slow that its motion reads as rest in parts, a single coarse channel)
+    cycles["complete"] &= ~overlapping(cycles["start_ms"].to_numpy(float), cycles["end_ms"].to_numpy(float))
     if cycles["motion_start_ms"].isna().all():  # no rest: the template's own cycles only
         cycles["complete"] &= cycles["quality"].notna()
     slope = transition_period(motions, cycles["clock_ms"].to_numpy(), slope)
@@ -197,6 +200,15 @@ def placed_on_all_cycles(motions: np.ndarray, samples: list, ref: float, period_
             pick = np.nanmin if direction > 0 else np.nanmax
             out[sel[found], col] = pick(joints[:, found], axis=0)
     return out
+
+
+def overlapping(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Per window [start, end) (in time order) whether it reaches into the one before or after it."""
+    into_next = np.zeros(start.size, bool)
+    into_next[:-1] = end[:-1] > start[1:] + 1e-6
+    into_prev = np.zeros(start.size, bool)
+    into_prev[1:] = start[1:] < end[:-1] - 1e-6
+    return into_next | into_prev
 
 
 def dead_bands(frame: pd.DataFrame, cols: list[str]) -> np.ndarray:
