@@ -28,3 +28,19 @@ def test_the_digest_follows_the_values_and_ignores_the_metadata(tmp_path):
     renamed = frame.rename(columns={"energy": "energy_abs"})
     write_parquet(renamed, tmp_path / "b" / "t.parquet", "energy", {}, {})
     assert table_digest(tmp_path / "b" / "t.parquet") != table_digest(tmp_path / "a" / "t.parquet")
+
+
+def test_the_drive_bench_counts_held_excluded_and_not_identifiable_values_apart():
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.bench.drive import coverage
+
+    p = pd.DataFrame(
+        {
+            "true": [1.0, 2.0, 3.0, 4.0, np.nan],
+            "identifiable": [True, True, False, True, True],
+            "inside": [True, False, None, True, None],
+        }
+    )
+    assert coverage(p) == {"values": 4, "hold": 2, "exclude": 1, "not identifiable": 1}

@@ -391,3 +391,12 @@ def test_gaps_are_flagged_not_bridged(data, tmp_path):
     res = resample(holed, 200.0, "cubic", 100.0)
     assert res.gap.sum() > 0
     assert res.loc[res.gap, "velocity_2"].isna().all() and res.loc[~res.gap, "velocity_2"].notna().all()
+
+
+def test_windows_that_reach_into_a_neighbour_are_told():
+    from pipeline.signals.segment import overlapping
+
+    start = np.array([0.0, 9.0, 18.0, 27.0])
+    end = np.array([9.0, 19.5, 27.0, 36.0])  # the second reaches into the third
+    assert overlapping(start, end).tolist() == [False, True, True, False]
+    assert not overlapping(start, start + 9.0).any()
