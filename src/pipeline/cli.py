@@ -130,6 +130,11 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         action="store_true",
         help="simulate the rig's sessions with every program departure (rig.program) and compare",
     )
+    bs.add_argument(
+        "--lab-sensors",
+        action="store_true",
+        help="with --program: behind 8000-count encoders read per 2 ms and 0.1 %% current noise",
+    )
 
     bd = bench_sub.add_parser(
         "drive", help="identified drive-train losses against the rig's, and the drive model's prediction"
@@ -183,7 +188,7 @@ def _run(args: argparse.Namespace) -> int:
             if args.program:
                 from .bench.signal import run_program
 
-                run_program(args.config, args.seeds)
+                run_program(args.config, args.seeds, lab_sensors=args.lab_sensors)
             else:
                 run(args.config, args.data, args.seeds)
     elif args.command == "compile":

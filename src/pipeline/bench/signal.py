@@ -207,14 +207,23 @@ def departures(config: dict, kind: dict, seeds: int, root: Path) -> dict:
     }
 
 
-def run_program(config_path: str, seeds: int = 0, out=sys.stdout, kinds: list[str] | None = None) -> dict:
+def run_program(
+    config_path: str, seeds: int = 0, out=sys.stdout, kinds: list[str] | None = None, lab_sensors: bool = False
+) -> dict:
     """Every departure kind of :data:`DEPARTURES` on the rig's sessions: |E| error per axis (max
     over complete cycles and mean), start-of-motion, period and sync errors, cycles counted vs
-    present; print a table and return it."""
+    present; print a table and return it. ``lab_sensors``: behind the sensors labs have
+    (:data:`pipeline.bench.drive.LAB_SENSORS`) instead of the config's."""
     config = load_config(config_path)
+    if lab_sensors:
+        from .drive import LAB_SENSORS, case_config
+
+        config = case_config(config, {"rig": LAB_SENSORS})
     w = out.write
+    sensors = " behind lab sensors (8000-count encoders per 2 ms, 0.1 % current noise)" if lab_sensors else ""
     w(
-        f"program departures, the rig's sessions ({', '.join(config['rig']['sessions'])}), seeds: default + {seeds}; "
+        f"program departures{sensors}, the rig's sessions ({', '.join(config['rig']['sessions'])}), "
+        f"seeds: default + {seeds}; "
         "targets: |E| <= 0.5 % a cycle, <= 0.3 % mean; start <= 10 ms; sync <= 2 ms; period unbiased within 0.01 %\n"
         "  floor: the max |E| error per axis of the true torque and velocity read exactly at the logs' own record\n"
         "  times, interpolated and integrated between the true boundaries (what the sampling alone allows)\n"
