@@ -227,5 +227,7 @@ def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_e
     for table in ("model", "drive", "validation"):
         assert len(pd.read_parquet(processed / f"{table}.parquet")) == 0
         assert "ran another motion" in refusal_of(str(processed / f"{table}.parquet"))
+    # the report gives its measured |E| beside the others', and why it has no model
     html = (workdir / "reports" / "index.html").read_text()
-    assert "<code>mine</code>" in html and "ran another motion" in html
+    assert "<code>mine</code>" not in html  # not among the refused folders: its energy stands
+    assert "mine*" in html and "mine: measured, not modelled" in html and "ran another motion" in html

@@ -166,12 +166,15 @@ def build_report(
     accuracy: dict[str, dict] | None = None,
     refused: dict[str, str] | None = None,
     figures: FigureWriter | None = None,
+    unmodelled: dict[str, dict] | None = None,
 ) -> None:
     """Write the report: ``sessions`` maps each session to its files (``energy``, ``power``,
     ``model``, ``validation``, ``synced``, ``offsets`` and ``runs``: per run ``parsed``,
     ``resampled``, ``cycle_table``); ``sweeps`` each trajectory to ``landscape``, ``de``, ``timing``.
     ``config``: the sections robot, trajectories, sweep and path. ``figures``: who draws the
-    figures (:class:`~pipeline.report.render.FigureWriter`; by default this process)."""
+    figures (:class:`~pipeline.report.render.FigureWriter`; by default this process). ``unmodelled``:
+    the sessions whose energy stands but whose model was refused (``reason``, ``energy_summary``):
+    their measured |E| in the summary table, the reason beside it."""
     writer = figures or FigureWriter()
     draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS})  # what the page shows of the config
@@ -219,6 +222,14 @@ def build_report(
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
         en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
         ctx["summary"].append(_summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive))
+    for s, u in sorted((unmodelled or {}).items()):
+        params = read_metadata(u["energy_summary"]).get("params", {})
+        row = _summary_row(
+            s, params.get("trajectory", ""), params.get("alpha", [np.nan, np.nan]),
+            pd.read_parquet(u["energy_summary"]), pd.DataFrame(columns=["quantity", "model", "axis", "rel_error"]),
+            pd.DataFrame(columns=["identifiable"]),
+        )  # fmt: skip
+        ctx["summary"].append({**row, "unmodelled": u["reason"]})
         figs = {
             "raw": draw(
                 "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"

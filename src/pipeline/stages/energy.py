@@ -51,7 +51,7 @@ def run(
         )
         energies.append(e)
         powers.append(p)
-    params = {"session": session.name}
+    params = {"session": session.name, "trajectory": session.trajectory, "alpha": list(session.alpha)}
     curves_units = {"phase": "s", "power": "W", "energy": "J", "energy_abs": "J"}
     table_units = {"energy": "J", "energy_abs": "J", "start_ms": "ms", "end_ms": "ms"}
     for frames, out, units in ((powers, power, curves_units), (energies, energy, table_units)):

@@ -7,6 +7,8 @@ from pathlib import Path
 from ..io import layout
 from ._spec import File, Spec
 
+#: a session's measured tables: they stand when only its model is refused
+MEASURED = ("energy", "energy_summary", "synced")
 PER_SESSION = ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
 PER_RUN = {"parsed": "parsed", "resampled": "resampled", "cycle_tables": "cycle_table"}
 PER_TRAJECTORY = ("landscape", "de", "timing")
@@ -74,9 +76,14 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
     for kind, name in PER_RUN.items():
         for p in files[kind]:
             sessions[layout.session_of_run(p)].setdefault("runs", {}).setdefault(layout.run_of(p), {})[name] = p
+    unmodelled = {}
     for s in list(sessions):  # a session refused by one of its jobs: listed with its reason, not shown
         reason = next((r for k in PER_SESSION if (r := refusal_of(sessions[s][k]))), None)
-        if reason:
+        if reason and not any(refusal_of(sessions[s][k]) for k in MEASURED):
+            # its energy stands, its model does not (the robot ran another motion than its trajectory)
+            unmodelled[s] = {"reason": reason, **{k: sessions[s][k] for k in MEASURED}}
+            del sessions[s]
+        elif reason:
             refused[s] = reason
             del sessions[s]
     sweeps = {layout.trajectory_of(p): {} for p in files["landscape"]}
@@ -93,10 +100,11 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
             )
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer)
+    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled)
     from ..report import figures as F
 
     for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why
         if not path.exists():
-            session = next((s for s in refused if path.stem.endswith(f"_{s}")), path.stem)
-            F.save(F.refused(session, refused.get(session, "no data")), path)
+            why = {**refused, **{s: u["reason"] for s, u in unmodelled.items()}}
+            session = next((s for s in why if path.stem.endswith(f"_{s}")), path.stem)
+            F.save(F.refused(session, why.get(session, "no data")), path)
