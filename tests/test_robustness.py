@@ -229,5 +229,5 @@ def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_e
         assert "ran another motion" in refusal_of(str(processed / f"{table}.parquet"))
     # the report gives its measured |E| beside the others', and why it has no model
     html = (workdir / "reports" / "index.html").read_text()
-    assert "<code>mine</code>" not in html  # not among the refused folders: its energy stands
+    assert "<code>mine</code>" not in html and "Session orthogonal" in html  # its energy stands
     assert "mine*" in html and "mine: measured, not modelled" in html and "ran another motion" in html

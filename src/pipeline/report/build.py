@@ -222,14 +222,6 @@ def build_report(
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
         en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
         ctx["summary"].append(_summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive))
-    for s, u in sorted((unmodelled or {}).items()):
-        params = read_metadata(u["energy_summary"]).get("params", {})
-        row = _summary_row(
-            s, params.get("trajectory", ""), params.get("alpha", [np.nan, np.nan]),
-            pd.read_parquet(u["energy_summary"]), pd.DataFrame(columns=["quantity", "model", "axis", "rel_error"]),
-            pd.DataFrame(columns=["identifiable"]),
-        )  # fmt: skip
-        ctx["summary"].append({**row, "unmodelled": u["reason"]})
         figs = {
             "raw": draw(
                 "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"
@@ -260,6 +252,14 @@ def build_report(
                 "figs": figs,
             }
         )
+    for s, u in sorted((unmodelled or {}).items()):  # measured, not modelled: the summary's rows only
+        params = read_metadata(u["energy_summary"]).get("params", {})
+        row = _summary_row(
+            s, params.get("trajectory", ""), params.get("alpha", [np.nan, np.nan]),
+            pd.read_parquet(u["energy_summary"]), pd.DataFrame(columns=["quantity", "model", "axis", "rel_error"]),
+            pd.DataFrame(columns=["identifiable"]),
+        )  # fmt: skip
+        ctx["summary"].append({**row, "unmodelled": u["reason"]})
     # Table VI architectures on the Table I trajectory (Fig. 14-16)
     compare = config["sweep"]["compare"]
     ref_traj = "table_i" if "table_i" in config["trajectories"] else trajectories[0]
