@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from pipeline.errors import SegmentError
+from pipeline.errors import LogFormatError, SegmentError
 from pipeline.io import layout
 from pipeline.io.config import load_config
 from pipeline.stages import command, config_subset, job_fields, run_stage, stage, stages
@@ -212,6 +212,8 @@ def recorded(small_workflow, tmp_path_factory):
             run_stage(rule, Recorder(config, reads), files, {**wildcards, **files})
         except SegmentError:
             pass  # the Cartesian template on a Table I log: the reads up to the refusal count
+        except LogFormatError as exc:  # the Cartesian model on a Table I session's motion: the same
+            assert "ran another motion" in str(exc), exc
         prev = result.setdefault(rule, (set(), set()))
         prev[0].update(reads)
         prev[1].update(paths)

@@ -1,34 +1,41 @@
-"""Drive-train identification from a session's logs (DESIGN.md, drive.parquet).
+"""Drive-train identification from a session's logs (docs/formats.md, drive.parquet).
 
-Per axis j, least squares of the measured joint torque against the drive model of
-:mod:`pipeline.model.drive` applied to the rigid-body torque (Eq. 13) of the synchronised motion:
+Per axis j, the measured joint torque against the drive model of :mod:`pipeline.model.drive`
+applied to the rigid-body torque (Eq. 13) of the synchronised motion:
 
     tau_j = k (tau_rb,j + N^2 Jm theta''_j) + N Tc s(theta'_j) + N^2 B theta'_j,   k = 1/eta or eta,
 
-for the four joint-side parameters N^2 Jm, N Tc, N^2 B, eta (:func:`scipy.optimize.least_squares`;
-linear in all but eta, whose two power directions are told apart by the sign of the load's power).
+for the four joint-side parameters N^2 Jm, N Tc, N^2 B, eta, within their physical range
+(:data:`LOWER`, :data:`UPPER`; :func:`scipy.optimize.least_squares` with bounds; an estimate on a
+bound is flagged ``at_bound`` with its reason).
 
 * The samples: every complete cycle of every run that logs theta'_j and tau_j, on the cycle clock.
   theta''_j is the Savitzky-Golay derivative of that cycle's theta'_j (:func:`scipy.signal.savgol_filter`);
   the other joints move as in that cycle where the run logs their velocity, else as the session's
-  mean cycle; the positions are the mean velocities
-  integrated, placed where the planned motion rests (ACR-View logs no position in the paper's sets).
-* The 95 % intervals are cluster-robust (sandwich covariance, one cluster per cycle, Student t with
-  clusters - 1 degrees of freedom): the friction drifts from cycle to cycle and the residuals of one
-  cycle are correlated, so the per-sample scatter would give intervals far too narrow.
+  mean cycle; the positions are the mean velocities integrated, placed where the planned motion
+  rests (ACR-View logs no position in the paper's sets).
+* Errors in variables: a coarse velocity reading (8000 counts differenced per 2 ms: 0.02-0.04
+  rad/s steps at the joint) makes theta'' as noisy as the signal, which biases least squares. The
+  fit is two-stage least squares (instrumental variables, :class:`Moments`): each cycle's
+  instruments are the same regressors of the mean of the *other* cycles (:func:`axis_samples`),
+  which follow this cycle's motion (the program repeats) with a reading noise independent of its
+  own. The plan as the instrument was tried and dropped: where the servo tracks it loosely (the
+  Cartesian elbow) it biased the fit; a total least squares would need the noise's covariance,
+  which a quantised reading does not give.
+* The 95 % intervals: a bootstrap over cycles (:func:`bootstrap`, seeded), t quantile with
+  cycles - 1 degrees of freedom: each cycle carries its own reading noise and friction level.
 * The speed over which the Coulomb friction's sign turns (``coulomb_speed``, the tanh's speed):
   with the four held, a one-parameter least squares (in its logarithm) of the torque left for the
   Coulomb term on every sample faster than :data:`NOISE_FLOOR` times the reading's dither at rest
-  (:func:`coulomb_smoothing`). The four are not fitted again with it: on the fast samples the sign
-  is +-1 to within a few per cent either way, and a refit moved the elbow's viscous friction away
-  from the rig's (``pipeline bench drive``, three rig cases: 118 of 125 intervals held the truth
-  without, 116 with).
+  (:func:`coulomb_smoothing`); not identifiable where the velocity reading's step does not
+  resolve the transition (:data:`RESOLVED_STEPS`).
 * The servo's dither while it holds a joint at rest (``dither_speed``): the logged |tau theta'|
   over the plan's rests divided by |tau| (:func:`holding_dither`), what the drive model adds to
   the absolute energy (:func:`pipeline.model.drive.logged_abs_power`).
 * A parameter whose regressor the others explain (variance inflation factor above ``max_vif`` on
-  the column-scaled Jacobian) or that has no excitation is *not identifiable*: it is reported so,
-  with its reason, held at its loss-free value, and the others are fitted again.
+  the column-scaled Jacobian of the two-stage fit) or that has no excitation is *not
+  identifiable*: it is reported so, with its reason, held at its loss-free value, and the others
+  are fitted again.
 """
 
 from __future__ import annotations

@@ -2,10 +2,11 @@
 drive model's prediction of the measured energy, on the rig's sessions with its default losses and
 with others (the result must follow the data, not the defaults).
 
-Per case (:data:`CASES`: the rig's ``axes`` changed) every session of ``rig.sessions`` is simulated
-and run through the signal stages in memory (:func:`pipeline.signals.accuracy.process_session`),
-identified (:func:`pipeline.analysis.identify.identify`) and validated with the losses identified on
-the *other* sessions (leave one session out). The true joint-side values are N^2 Jm, N Tc, N^2 B and
+Per case (:data:`CASES`: the rig's ``axes`` changed, or its sensors: :data:`LAB_SENSORS`) every
+session of ``rig.sessions`` is simulated and run through the signal stages in memory
+(:func:`pipeline.signals.accuracy.process_session`), identified
+(:func:`pipeline.analysis.identify.identify`) and validated with the losses identified on the
+*other* sessions (leave one session out). The true joint-side values are N^2 Jm, N Tc, N^2 B and
 eta of the rig's config and the plant's Coulomb smoothing speed over N; the friction drifts from
 cycle to cycle on the rig, so Tc and B are compared with their mean over the cycles the
 identification used (the truth's ``friction_scale``).
