@@ -1,6 +1,10 @@
 # r3energy configuration: one documented file (validated by workflow/schemas/config.schema.yaml).
 # SI units throughout: m, kg, rad, s.
 
+# true: the simulated rig's sessions (rig.sessions) are made and analysed beside the measured ones
+# under data/raw/; false (or `snakemake --config simulate=false`): your measured sessions only.
+simulate: true
+
 robot:
   # Distal DH parameters (Eq. 1). The paper's Table III is an image with no values in the text,
   # so a, d are assumed values of the prototype's scale (aluminium profile links, Sec. 3).

@@ -77,3 +77,12 @@ def test_unreadable_and_malformed_files(tmp_path):
     broken.write_text("robot: [1, 2\n")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_config(broken)
+
+
+def test_a_switch_given_on_the_command_line_as_text_is_a_boolean():
+    from pipeline.io.config import command_line_switches
+
+    assert command_line_switches({"simulate": "false"})["simulate"] is False
+    assert command_line_switches({"simulate": "True"})["simulate"] is True
+    assert command_line_switches({"simulate": "maybe"})["simulate"] == "maybe"  # the schema refuses it
+    assert command_line_switches({}) == {}

@@ -243,3 +243,28 @@ def test_only_a_cold_kernel_cache_makes_the_compiling_jobs_wait_for_each_other(t
     hot = planned(warm.parent)
     assert re.search(r"rule simulate:(?:(?!\n\n).)*compile_rig=0", hot, re.S)
     assert re.search(r"rule landscape:(?:(?!\n\n).)*compile_sweep=0", hot, re.S)
+
+
+def test_only_your_logs_runs_the_measured_sessions_alone(small_workflow, tmp_path):
+    """``--config simulate=false``: the measured sessions only (the rig's folders left alone), no
+    truth and no accuracy section; the report says which sessions are measured. With no measured
+    session at all it says so in one line before any job."""
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    proc = snakemake(workdir, "-n", "--config", "simulate=false")
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "no session to analyse: simulate is false" in out, out[-2000:]
+    assert "Traceback" not in out
+    user_session(workdir, "mine")
+    proc = snakemake(workdir, "--config", "simulate=false")
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "Session mine" in html and "Session orthogonal" not in html
+    assert ">measured</td>" in html and ">simulated</td>" not in html
+    assert "Accuracy against the simulated rig" not in html and "5. Versions and configuration" in html
+    validation = read_metadata(workdir / "data" / "processed" / "mine" / "validation.parquet")
+    assert "orthogonal" not in str(validation["params"].get("drive_from", "")), validation
+    # by default both, each marked
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    html = (workdir / "reports" / "index.html").read_text()
+    assert ">measured</td>" in html and ">simulated</td>" in html and "Accuracy against the simulated rig" in html

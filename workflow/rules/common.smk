@@ -10,7 +10,7 @@ from snakemake.utils import validate
 from pipeline import _numba_cache
 from pipeline.io import layout
 from pipeline.errors import ConfigError
-from pipeline.io.config import check_config, validate_config
+from pipeline.io.config import check_config, command_line_switches, validate_config
 from pipeline.io.discover import discover
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
@@ -20,7 +20,7 @@ from pipeline.stages.landscape import reads_sessions
 # a bad config stops everything before any job, in one line naming the field: the schema (the
 # same file Snakemake's validate reads, defaults filled), then the rules across fields
 try:
-    check_config(validate_config(config, "config"))
+    check_config(validate_config(command_line_switches(config), "config"))
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 validate(config, schema="../schemas/config.schema.yaml")
@@ -33,7 +33,8 @@ shell.prefix(shell_prefix())
 # the package reruns exactly the jobs whose code changed (each module's imports cached by digest)
 CODE = stage_hashes(cache=IMPORTS_CACHE)
 RUNS = [f"run{r:02d}" for r in range(1, len(config["rig"]["signal_sets"]) + 1)]
-SIMULATED = sorted(config["rig"]["sessions"])
+# simulate: false runs the measured sessions only (the rig's folders under data/raw are left alone)
+SIMULATED = sorted(config["rig"]["sessions"]) if config["simulate"] else []
 TRAJECTORIES = list(config["trajectories"])
 # the landscape's objective has losses: it pools every session's (else it reads none)
 landscape_reads_sessions = reads_sessions(config)
@@ -100,6 +101,11 @@ def user_sessions():
 
 USER, REFUSED = user_sessions()
 SESSIONS = SIMULATED + USER
+if not SESSIONS:
+    raise WorkflowError(
+        "r3energy: no session to analyse: simulate is false and data/raw/ holds no measured session "
+        "(a folder of session.yaml and run*.csv logs; see docs/usage.md)"
+    )
 FIGURES = figures(SESSIONS, TRAJECTORIES)
 
 

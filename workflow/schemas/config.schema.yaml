@@ -75,6 +75,10 @@ definitions:
         then:
           required: [waypoints, dwell, limits]
 properties:
+  simulate:
+    type: boolean
+    default: true
+    description: "run the simulated rig's sessions (rig.sessions) beside the measured ones under data/raw; false (snakemake --config simulate=false): the measured sessions only, no ground truth, no accuracy section"
   robot:
     type: object
     description: the 3R robot of the analytic model (distal DH, Eq. 1; point masses of Sec. 8.1)

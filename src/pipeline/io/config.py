@@ -55,6 +55,22 @@ def load_schema(path: Path = SCHEMA_PATH) -> dict:
         return yaml.load(fh, Loader=SAFE_LOADER)  # noqa: S506 (a safe loader)
 
 
+#: the top-level switches a user may give as ``snakemake --config key=false`` (Snakemake parses only
+#: ``True``/``False`` as booleans and passes ``false`` on as text)
+SWITCHES = ("simulate",)
+
+
+def command_line_switches(config: dict) -> dict:
+    """``config`` with each of :data:`SWITCHES` given as the text true/false/yes/no (any case)
+    turned into its boolean; any other text is left for the schema to refuse."""
+    words = {"true": True, "yes": True, "false": False, "no": False}
+    for key in SWITCHES:
+        value = config.get(key)
+        if isinstance(value, str) and value.strip().lower() in words:
+            config[key] = words[value.strip().lower()]
+    return config
+
+
 def validate_config(config: dict, source: str = "config", schema: dict | None = None) -> dict:
     """Validate ``config`` in place (defaults filled) and return it; :class:`ConfigError` if bad."""
     import jsonschema

@@ -167,6 +167,7 @@ def build_report(
     refused: dict[str, str] | None = None,
     figures: FigureWriter | None = None,
     unmodelled: dict[str, dict] | None = None,
+    simulated: set[str] | None = None,
 ) -> None:
     """Write the report: ``sessions`` maps each session to its files (``energy``, ``power``,
     ``model``, ``validation``, ``synced``, ``offsets`` and ``runs``: per run ``parsed``,
@@ -174,7 +175,8 @@ def build_report(
     ``config``: the sections robot, trajectories, sweep and path. ``figures``: who draws the
     figures (:class:`~pipeline.report.render.FigureWriter`; by default this process). ``unmodelled``:
     the sessions whose energy stands but whose model was refused (``reason``, ``energy_summary``):
-    their measured |E| in the summary table, the reason beside it."""
+    their measured |E| in the summary table, the reason beside it. ``simulated``: the sessions the
+    simulated rig made (every other one is measured; the report says which is which)."""
     writer = figures or FigureWriter()
     draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS})  # what the page shows of the config
@@ -221,7 +223,8 @@ def build_report(
         rigid = validation[validation.model == "rigid"]
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
         en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
-        ctx["summary"].append(_summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive))
+        row = _summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive)
+        ctx["summary"].append({**row, "source": "simulated" if s in (simulated or ()) else "measured"})
         figs = {
             "raw": draw(
                 "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"
@@ -239,6 +242,7 @@ def build_report(
         ctx["sessions"].append(
             {
                 "name": s,
+                "source": "simulated" if s in (simulated or ()) else "measured",
                 "trajectory": meta["trajectory"],
                 "alpha": meta["alpha"],
                 "runs": runs,
@@ -259,7 +263,8 @@ def build_report(
             pd.read_parquet(u["energy_summary"]), pd.DataFrame(columns=["quantity", "model", "axis", "rel_error"]),
             pd.DataFrame(columns=["identifiable"]),
         )  # fmt: skip
-        ctx["summary"].append({**row, "unmodelled": u["reason"]})
+        source = "simulated" if s in (simulated or ()) else "measured"
+        ctx["summary"].append({**row, "unmodelled": u["reason"], "source": source})
     # Table VI architectures on the Table I trajectory (Fig. 14-16)
     compare = config["sweep"]["compare"]
     ref_traj = "table_i" if "table_i" in config["trajectories"] else trajectories[0]

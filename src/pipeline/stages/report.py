@@ -19,7 +19,9 @@ SPEC = Spec(
         **{k: File(f"every session's {k} file, the sessions in report order", many=True) for k in PER_SESSION},
         **{k: File(f"every run's {v}.parquet", many=True) for k, v in PER_RUN.items()},
         **{k: File(f"every trajectory's sweep {k} file", many=True) for k in PER_TRAJECTORY},
-        "truth_cycles": File("the truth cycles.parquet of the simulated sessions", many=True),
+        "truth_cycles": File(
+            "the truth cycles.parquet of the simulated sessions (none: simulate false)", many=True, optional=True
+        ),
     },
     outputs={
         "html": File("reports/index.html"),
@@ -100,7 +102,7 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
             )
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled)
+    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, set(truths))
     from ..report import figures as F
 
     for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why
