@@ -231,3 +231,29 @@ def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_e
     html = (workdir / "reports" / "index.html").read_text()
     assert "<code>mine</code>" not in html and "Session orthogonal" in html  # its energy stands
     assert "mine*" in html and "mine: measured, not modelled" in html and "ran another motion" in html
+
+
+def test_inspect_refuses_exactly_what_discovery_refuses(small_workflow, tmp_path, capsys):
+    """``pipeline inspect DIR`` runs the discovery's checks: every folder of the corpus exits 2 with
+    the very reason the workflow gives it; a good one passes and is summarised."""
+    from pipeline.cli import main
+    from pipeline.io.discover import discover
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    config_file = workdir / "config" / "config.yaml"
+    cfg = yaml.safe_load(config_file.read_text())
+    cfg.setdefault("signal", {})["max_log_records"] = 2000
+    config_file.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    expect = _corpus(workdir)
+    user_session(workdir, "mine")
+    from pipeline.io.config import load_config
+
+    _, refused = discover(workdir / "data" / "raw", load_config(config_file))
+    assert set(refused) == set(expect)
+    for name, reason in refused.items():
+        status = main(["inspect", str(workdir / "data" / "raw" / name), "--config", str(config_file)])
+        err = capsys.readouterr().err
+        assert status == 2 and err.strip() == f"pipeline: session {name!r} refused: {reason}", (name, err)
+    status = main(["inspect", str(workdir / "data" / "raw" / "mine"), "--config", str(config_file)])
+    out = capsys.readouterr()
+    assert status == 0 and "session 'mine'" in out.out and not out.err

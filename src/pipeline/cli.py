@@ -154,6 +154,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub.add_parser("config-doc", help="print config/README.md: every config key, generated from the schema")
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
     ins.add_argument("logs", nargs="+", help="log files or session folders")
+    ins.add_argument(
+        "--config", default=str(DEFAULT_CONFIG), help="the config a folder is checked against (default: %(default)s)"
+    )
     return parser
 
 
@@ -201,9 +204,10 @@ def _run(args: argparse.Namespace) -> int:
 
         sys.stdout.write(config_readme())
     else:
+        from .io.config import load_config
         from .io.inspect import inspect
 
-        inspect(args.logs, sys.stdout)
+        return inspect(args.logs, sys.stdout, load_config(args.config))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -82,25 +82,34 @@ def check_session(folder: Path, config: Mapping) -> str | None:
     return None
 
 
+def folder_refusal(folder: Path, config: Mapping) -> tuple[bool, str | None]:
+    """What discovery makes of one folder under data/raw: (whether it is a user session, the
+    one-line reason it is refused or None). A folder of a simulated session of the config
+    (``rig.sessions``) is the workflow's own, not a user's, unless a user's session.yaml took
+    its name without the simulator's marker."""
+    simulated = set(config.get("rig", {}).get("sessions", {}))
+    if folder.name in simulated:
+        if not (folder / SIMULATED_MARKER).exists() and (folder / "session.yaml").exists():
+            return True, (
+                f"{folder} is a user session with the name of a simulated session of config rig.sessions; "
+                "rename the folder or the simulated session"
+            )
+        return False, None
+    reason = check_session(folder, config)
+    return True, None if reason is None else bounded(reason)
+
+
 def discover(raw: str | Path, config: Mapping) -> tuple[list[str], dict[str, str]]:
     """(the user sessions accepted, {folder name: reason} of those refused) under ``raw``; the
     config's simulated sessions are neither (the workflow writes them)."""
     raw = Path(raw)
-    simulated = set(config.get("rig", {}).get("sessions", {}))
     accepted, refused = [], {}
     if not raw.is_dir():
         return accepted, refused
     for folder in sorted(p for p in raw.iterdir() if p.is_dir()):
-        if folder.name in simulated:
-            if not (folder / SIMULATED_MARKER).exists() and (folder / "session.yaml").exists():
-                refused[folder.name] = (
-                    f"{folder} is a user session with the name of a simulated session of config rig.sessions; "
-                    "rename the folder or the simulated session"
-                )
-            continue
-        reason = check_session(folder, config)
-        if reason is None:
+        user, reason = folder_refusal(folder, config)
+        if reason is not None:
+            refused[folder.name] = reason
+        elif user:
             accepted.append(folder.name)
-        else:
-            refused[folder.name] = bounded(reason)
     return accepted, refused

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -23,10 +24,26 @@ def summary(path: Path) -> str:
     )
 
 
-def inspect(targets, out) -> None:
-    """Check logs or session folders strictly and write a summary of each to ``out``."""
+def inspect(targets, out, config: Mapping | None = None, err=None) -> int:
+    """Check logs or session folders strictly and write a summary of each to ``out``; a folder
+    gets exactly the checks the workflow's discovery runs before any job
+    (:func:`pipeline.io.discover.folder_refusal`: name, sizes, aliases, schema, the trajectory,
+    the headers' session, the simulator's marker, against ``config``) and a refused one is the
+    same one line on ``err``. Returns the exit status: 2 if any folder was refused."""
+    import sys
+
+    from .discover import folder_refusal
+
+    err = sys.stderr if err is None else err
+    status = 0
     for target in map(Path, targets):
         if target.is_dir():
+            if config is not None:
+                _, reason = folder_refusal(target, config)
+                if reason is not None:
+                    err.write(f"pipeline: session {target.name!r} refused: {reason}\n")
+                    status = 2
+                    continue
             session = read_session(target)
             out.write(
                 f"{target}: session {session.name!r}, trajectory {session.trajectory!r}, "
@@ -36,3 +53,4 @@ def inspect(targets, out) -> None:
                 out.write("  " + summary(run) + "\n")
         else:
             out.write(summary(target) + "\n")
+    return status
