@@ -80,6 +80,9 @@ sweep:
   # drive = what the motors deliver with the drive-train losses, electrical = that plus the copper
   # loss (only when drive.winding_resistance or the sessions' axes give a resistance).
   objectives: [mechanical, drive, electrical]
+  # Whose losses the drive and electrical objectives pool: a session.yaml robot_id. Empty: the
+  # one robot that has measured sessions when there is exactly one, else the simulated rig's.
+  robot: ""
   # Table VI: the two fixed architectures compared (alpha1, alpha2) [rad]
   compare: [[-1.78, 3.49], [3.49, 1.78]]
 

@@ -74,6 +74,17 @@ def snakemake(workdir: Path, *args: str, cores: int = 2) -> subprocess.Completed
     return subprocess.run(snakemake_command(workdir, *args, cores=cores), capture_output=True, text=True)
 
 
+def as_measured(folder: Path) -> Path:
+    """A simulated session's folder made a measured one's: its session.yaml names no robot (lab)."""
+    import yaml
+
+    yaml_file = folder / "session.yaml"
+    session = yaml.safe_load(yaml_file.read_text())
+    session.pop("robot_id", None)
+    yaml_file.write_text(yaml.safe_dump(session, sort_keys=False))
+    return folder
+
+
 def user_session(
     root: Path, name: str, trajectory: str | None = None, alpha: list[float] | None = None, rename_header: bool = True
 ) -> Path:
@@ -84,6 +95,7 @@ def user_session(
     folder = root / "data" / "raw" / name
     shutil.copytree(root / "data" / "raw" / "orthogonal", folder)
     (folder / ".simulated").unlink()
+    as_measured(folder)
     if rename_header:
         for log in folder.glob("run*.csv"):
             log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))

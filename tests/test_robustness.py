@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import copy_workdir, parquet_hashes, snakemake, snakemake_command, user_session
+from conftest import as_measured, copy_workdir, parquet_hashes, snakemake, snakemake_command, user_session
 
 from pipeline.errors import refusal
 from pipeline.io.discover import check_session
@@ -58,6 +58,10 @@ def _corpus(root: Path) -> dict[str, str]:
     spec["alpha"] = ["x" * 5000, 1.0]
     (bad_field / "session.yaml").write_text(yaml.safe_dump(spec))
     expect["bad_field"] = "field alpha.0"
+    posing = user_session(root, "posing")
+    spec = yaml.safe_load((posing / "session.yaml").read_text())
+    (posing / "session.yaml").write_text(yaml.safe_dump({**spec, "robot_id": "simulated"}))
+    expect["posing"] = "is the simulated rig's robot"
     return expect
 
 
@@ -110,7 +114,7 @@ def test_bad_sessions_are_quarantined_and_the_good_ones_and_the_report_complete(
     assert "Session mine" in html and "Session orthogonal" in html
     for name, phrase in expect.items():
         assert phrase.replace("'", "&#39;") in html or phrase in html, name
-    assert "10 session folders" in html
+    assert "11 session folders" in html
     for name in expect:
         assert not (workdir / "data" / "processed" / name).exists()
 
@@ -214,6 +218,7 @@ def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_e
     mine = workdir / "data" / "raw" / "mine"
     shutil.copytree(made / "raw" / "orthogonal", mine)
     (mine / ".simulated").unlink()
+    as_measured(mine)
     for log in mine.glob("run*.csv"):
         log.write_text(log.read_text().replace("; session: orthogonal", "; session: mine"))
     proc = snakemake(workdir)

@@ -268,3 +268,41 @@ def test_only_your_logs_runs_the_measured_sessions_alone(small_workflow, tmp_pat
     assert proc.returncode == 0, proc.stderr[-3000:]
     html = (workdir / "reports" / "index.html").read_text()
     assert ">measured</td>" in html and ">simulated</td>" in html and "Accuracy against the simulated rig" in html
+
+
+def test_losses_pool_over_one_robots_sessions_only(small_workflow, tmp_path):
+    """Two measured sessions of robot lab beside the simulated one: each is predicted by the other
+    lab session only, the simulated session by none of them, and the sweep's drive objective pools
+    robot lab's (the one robot with measured sessions); the metadata says whose. A session of
+    another robot alone: no other session can predict it, and the sweep falls back to the rig."""
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    for name in ("mine", "mine2"):
+        user_session(workdir, name)
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    processed = workdir / "data" / "processed"
+
+    def params(path):
+        return read_metadata(path)["params"]
+
+    mine = params(processed / "mine" / "validation.parquet")
+    assert mine["robot_id"] == "lab" and mine["loss_sessions"] == ["mine2"], mine
+    own = params(processed / "orthogonal" / "validation.parquet")
+    assert own["robot_id"] == "simulated" and own["loss_sessions"] == ["orthogonal"], own
+    assert "no other session of robot simulated can predict it" in own["drive_from"]
+    de = params(processed / "sweep" / "table_i" / "de.parquet")
+    assert de["robot_id"] == "lab" and de["loss_sessions"] == ["mine", "mine2"], de
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "The losses of robot lab pooled over its sessions mine, mine2" in html
+    assert "The losses of robot simulated pooled over its sessions orthogonal" in html
+    # another robot's lone session
+    solo = user_session(workdir, "solo")
+    spec = yaml.safe_load((solo / "session.yaml").read_text())
+    (solo / "session.yaml").write_text(yaml.safe_dump({**spec, "robot_id": "ur5"}, sort_keys=False))
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lone = params(processed / "solo" / "validation.parquet")
+    assert lone["robot_id"] == "ur5" and "no other session of robot ur5 can predict it" in lone["drive_from"]
+    assert params(processed / "mine" / "validation.parquet")["loss_sessions"] == ["mine2"]
+    de = params(processed / "sweep" / "table_i" / "de.parquet")
+    assert de["robot_id"] == "simulated" and de["loss_sessions"] == ["orthogonal"], de

@@ -155,6 +155,11 @@ properties:
           recombination: {type: number, minimum: 0, maximum: 1, default: 0.7, description: "crossover probability"}
           penalty: {type: number, default: 1.0e+6, description: "objective of an infeasible architecture [J]"}
           strategy: {type: string, default: best1bin, description: "DE strategy"}
+      robot:
+        type: string
+        pattern: "^([A-Za-z0-9_][A-Za-z0-9_.-]{0,99})?$"
+        default: ""
+        description: "the robot (session.yaml robot_id) whose pooled losses the drive and electrical objectives use; empty: the one robot that has measured sessions when there is exactly one, else simulated"
       objectives:
         description: "objectives whose DE optimum over the domain the sweep reports side by side: mechanical (the link's absolute energy), drive (with the drive-train losses), electrical (with the copper loss; skipped without a winding resistance)"
         type: array

@@ -5,6 +5,11 @@ definitions:
   positive: {type: number, exclusiveMinimum: 0}
 properties:
   trajectory: {type: string, minLength: 1, description: "the trajectory of the config the robot ran"}
+  robot_id:
+    type: string
+    pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}$"
+    default: lab
+    description: "the robot the logs come from (a name by the session name rule); losses are pooled only over sessions of one robot; the simulated rig's sessions are robot simulated"
   alpha:
     description: torsion angles alpha1, alpha2 [rad] the logs were taken at
     type: array

@@ -17,6 +17,9 @@ from ..errors import LogFormatError, bounded, shorten
 from .guard import session_name_problem
 from .layout import SIMULATED_MARKER
 
+#: the simulated rig's robot_id (pipeline.rig.simulate writes it; no measured session may take it)
+SIMULATED_ROBOT = "simulated"
+
 #: the most bytes a log may have per record it may hold (a record is under 60 bytes)
 BYTES_PER_RECORD = 60
 #: header lines read to find the session a log names
@@ -59,6 +62,11 @@ def check_session(folder: Path, config: Mapping) -> str | None:
         session.check_trajectory(config)
     except LogFormatError as exc:
         return str(exc)
+    if session.robot_id == SIMULATED_ROBOT:
+        return (
+            f"{folder / SESSION_FILE}: field robot_id: {SIMULATED_ROBOT!r} is the simulated rig's robot, and a "
+            "measured session's losses must not pool with it: name your robot (or leave the field out: lab)"
+        )
     logs = session.runs
     if not logs:
         return f"{folder}: no run*.csv log"

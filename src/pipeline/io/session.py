@@ -52,6 +52,7 @@ class Session:
     alpha: tuple[float, float]
     robot: dict
     axes: tuple[AxisSpec, AxisSpec, AxisSpec]
+    robot_id: str = "lab"  # the robot the logs come from: losses are pooled over one robot's sessions
 
     @property
     def runs(self) -> list[Path]:
@@ -107,6 +108,7 @@ def read_session(path: str | Path) -> Session:
         alpha=(float(raw["alpha"][0]), float(raw["alpha"][1])),
         robot=raw["robot"],
         axes=tuple(AxisSpec(**ax) for ax in raw["axes"]),
+        robot_id=str(raw.get("robot_id", "lab")),
     )
 
 

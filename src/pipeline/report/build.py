@@ -189,7 +189,7 @@ def build_report(
     ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
     ctx.update(summary=[], headline=[], refused=dict(sorted((refused or {}).items())))
     robot = Robot.from_config(config["robot"])
-    drives = []
+    drives: dict[str, dict[str, pd.DataFrame]] = {}  # per robot, per session
     for s, files in sessions.items():
         energy = pd.read_parquet(files["energy"])
         power = pd.read_parquet(files["power"])
@@ -197,7 +197,8 @@ def build_report(
         validation = pd.read_parquet(files["validation"])
         summary = pd.read_parquet(files["energy_summary"])
         drive = pd.read_parquet(files["drive"])
-        drives.append(drive)
+        robot_id = read_metadata(files["drive"])["params"].get("robot_id", "lab")
+        drives.setdefault(robot_id, {})[s] = drive
         synced = pd.read_parquet(files["synced"])
         meta = read_metadata(files["model"])["params"]
         period = float(config["trajectories"][meta["trajectory"]]["cycle"])
@@ -291,7 +292,10 @@ def build_report(
     ctx["figs"] = {
         k: draw("two_architectures", curves, k, path=fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")
     }
-    ctx["pooled_losses"] = pooled_losses(drives)
+    ctx["pooled_losses"] = [  # one table per robot: two robots are two drive trains
+        {"robot": r, "sessions": sorted(tables), "rows": pooled_losses(list(tables.values()))}
+        for r, tables in sorted(drives.items())
+    ]
     for t, files in sweeps.items():
         land = pd.read_parquet(files["landscape"])
         de = pd.read_parquet(files["de"])

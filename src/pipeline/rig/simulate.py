@@ -28,6 +28,7 @@ import pandas as pd
 
 from ..io.acrview import Channel, format_log
 from ..io.atomic import write_text_atomic
+from ..io.discover import SIMULATED_ROBOT  # the robot_id of every session the rig writes
 from ..io.layout import SIMULATED_MARKER
 from ..io.parquet import write_parquet
 from ..io.session import write_session
@@ -260,6 +261,7 @@ def session_yaml(config: dict, session: str) -> dict:
     return {
         "trajectory": spec["trajectory"],
         "alpha": [float(a) for a in spec["alpha"]],
+        "robot_id": SIMULATED_ROBOT,
         "robot": {},
         "axes": [
             {

@@ -38,5 +38,10 @@ def run(config, *, synced: str, model: str, parsed: list[str], session_yaml: str
     table = identify(pd.read_parquet(synced), pd.read_parquet(model), robot, d["coulomb_speed"], d["max_vif"], runs)
     for reason in table.loc[~table.identifiable, "reason"]:
         print(f"{session.name}: not identifiable: {reason}", file=sys.stderr)
-    params = {"session": session.name, "coulomb_speed": d["coulomb_speed"], "max_vif": d["max_vif"]}
+    params = {
+        "session": session.name,
+        "robot_id": session.robot_id,  # whose losses these are: the pools take one robot's
+        "coulomb_speed": d["coulomb_speed"],
+        "max_vif": d["max_vif"],
+    }
     write_parquet(table, drive, "identify", params, {"value": "see unit", "ci_low": "see unit", "ci_high": "see unit"})

@@ -25,7 +25,8 @@ def reads_sessions(config: Mapping) -> bool:
 
 def _config_paths(config: Mapping, fields: dict) -> tuple[str, ...]:
     sweep = tuple(f"sweep.{k}" for k in ("alpha1", "alpha2", "grid", "objective", "cells", "de", "compare"))
-    return ("robot", "trajectories.{trajectory}", *sweep, "path") + (("drive",) if reads_sessions(config) else ())
+    losses = ("drive", "sweep.robot") if reads_sessions(config) else ()
+    return ("robot", "trajectories.{trajectory}", *sweep, "path") + losses
 
 
 SPEC = Spec(
@@ -69,7 +70,7 @@ def run(
     robot, traj = robot_and_trajectory(config, trajectory)
     train, regen = None, False
     if reads_sessions(config):
-        train = sweep_drive(config["drive"], drives, session_yamls)[0]
+        train = sweep_drive(config["drive"], drives, session_yamls, config["sweep"].get("robot") or None)[0]
         regen = bool(config["drive"]["regenerative"])
         require_copper(sw["objective"], train)
     energy = ComputedEnergy(

@@ -26,33 +26,45 @@ SPEC = Spec(
 )
 
 
-def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str]):
-    """The drive train the sweep's objectives use: the sessions' identified losses pooled (the
-    config's ``drive.parameters`` where given), the copper coefficient R / (Kt N)^2 averaged over
-    the sessions that give a winding resistance (the config's ``drive.winding_resistance`` with
-    each session's Kt and N), None when none does. Returns (drive, the pooled table, the source in words)."""
+def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str], robot: str | None = None):
+    """The drive train the sweep's objectives use: the identified losses of one robot's sessions
+    pooled (``robot``: the config's ``sweep.robot``, else :func:`pipeline.analysis.robots.sweep_robot`;
+    the config's ``drive.parameters`` where given), the copper coefficient R / (Kt N)^2 averaged
+    over those sessions that give a winding resistance (the config's ``drive.winding_resistance``
+    with each session's Kt and N), None when none does. Returns (drive, the pooled table, the
+    source in words, {"robot_id": the robot, "loss_sessions": its sessions})."""
     import numpy as np
     import pandas as pd
 
     from ..analysis.identify import drive_values, pooled
+    from ..analysis.robots import drive_robots, sweep_robot
+    from ..io import layout
     from ..io.session import read_session
     from ..model.drive import DriveTrain
 
-    table = pooled([pd.read_parquet(p) for p in drives])
+    robots = drive_robots(drives)
+    chosen = sweep_robot(robot, robots)
+    mine = sorted(s for s, r in robots.items() if r == chosen)
+    tables = [pd.read_parquet(p) for p in drives if layout.session_of(p) in mine]
+    table = pooled(tables)
     overrides = drive_config.get("parameters") or {}
     coefficients = []
     for path in session_yamls:
-        axes = read_session(path).axes
+        session = read_session(path)
+        if session.name not in mine:
+            continue
+        axes = session.axes
         given = drive_config.get("winding_resistance")
         r = [given[i] if given is not None else ax.winding_resistance for i, ax in enumerate(axes)]
         if all(x is not None for x in r):
             coefficients.append([x / (ax.torque_constant * ax.gear_ratio) ** 2 for x, ax in zip(r, axes, strict=True)])
     copper = np.mean(coefficients, axis=0) if coefficients else None
-    source = f"identified on {len(drives)} session(s), pooled (random effects)" + (
-        f"; config drive.parameters for {', '.join(sorted(overrides))}" if overrides else ""
+    source = (
+        f"robot {chosen}: identified on {len(mine)} session(s) ({', '.join(mine) or 'none'}), pooled (random effects)"
+        + (f"; config drive.parameters for {', '.join(sorted(overrides))}" if overrides else "")
     )
     train = DriveTrain.from_values(drive_values(table, overrides), copper=copper, speed=drive_config["coulomb_speed"])
-    return train, table, source
+    return train, table, source, {"robot_id": chosen, "loss_sessions": mine}
 
 
 def robot_and_trajectory(config, trajectory: str):
@@ -128,7 +140,7 @@ def run(
 
     sw, path, dc = config["sweep"], config["path"], config["drive"]
     robot, traj = robot_and_trajectory(config, trajectory)
-    train, pooled_table, source = sweep_drive(dc, drives, session_yamls)
+    train, pooled_table, source, whose = sweep_drive(dc, drives, session_yamls, sw.get("robot") or None)
     regen = bool(dc["regenerative"])
     require_copper(sw["objective"], train)
 
@@ -182,6 +194,7 @@ def run(
         "compare": compare,
         "references": references,
         "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
+        **whose,  # robot_id, loss_sessions: whose losses the drive objectives pooled
     }
     write_parquet(table, de, "sweep", meta, primary_part.UNITS)
     write_text_atomic(timing, json.dumps(times, indent=1, sort_keys=True) + "\n")

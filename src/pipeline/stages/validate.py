@@ -35,13 +35,16 @@ def run(
 ) -> None:
     """Compare model and experiment on the cycle clock (:func:`pipeline.analysis.validation.validate`).
 
-    The drive model's losses are a prediction, not a fit: those identified on the *other* sessions,
-    pooled (leave one session out); the session's own only when it is the only one."""
+    The drive model's losses are a prediction, not a fit: those identified on the *other* sessions
+    of the same robot (``robot_id``), pooled (leave one session out); the session's own only when
+    no other session of its robot has any, and the metadata says so (``drive_from``,
+    ``robot_id``, ``loss_sessions``)."""
     import sys
 
     import pandas as pd
 
     from ..analysis.identify import drive_values, measured_curves, pooled
+    from ..analysis.robots import drive_robots
     from ..analysis.validation import band_draws, validate
     from ..io import layout
     from ..io.parquet import write_parquet
@@ -50,10 +53,19 @@ def run(
     from ..model.drive import DriveTrain
 
     d = config["drive"]
+    own = read_session(session_yaml)
     tables = {layout.session_of(p): pd.read_parquet(p) for p in drives}
-    others = [t for name, t in sorted(tables.items()) if name != session]
-    source = "the other sessions" if others else "this session (no other session)"
-    losses = pooled(others or [tables[session]])
+    robots = drive_robots(drives)
+    others = sorted(n for n, t in tables.items() if n != session and robots[n] == own.robot_id and len(t))
+    if others:
+        source = f"the other sessions of robot {own.robot_id} ({', '.join(others)})"
+    else:
+        source = (
+            f"this session's own losses, a fit and no prediction: no other session of robot {own.robot_id} "
+            "can predict it"
+        )
+    loss_sessions = others or [session]
+    losses = pooled([tables[n] for n in loss_sessions])
     overrides = d.get("parameters") or {}
     values = drive_values(losses, overrides)
     train = DriveTrain.from_values(values, speed=d["coulomb_speed"])
@@ -64,7 +76,8 @@ def run(
         file=sys.stderr,
     )
     planned, synced_table = pd.read_parquet(model), pd.read_parquet(synced)
-    robot = Robot.from_config(read_session(session_yaml).robot_config(config["robot"]))
+    robot = Robot.from_config(own.robot_config(config["robot"]))
     measured = measured_curves(synced_table, planned, robot)
     table = validate(planned, synced_table, pd.read_parquet(power), train, measured, draws)
-    write_parquet(table, validation, "validate", {"session": session, "drive_from": source}, {})
+    meta = {"session": session, "drive_from": source, "robot_id": own.robot_id, "loss_sessions": loss_sessions}
+    write_parquet(table, validation, "validate", meta, {})

@@ -1,0 +1,39 @@
+"""Whose losses pool: the sessions of one robot (session.yaml ``robot_id``).
+
+Two robots are two drive trains: a lab's measured sessions are predicted (validate's leave one
+session out) and swept (the drive and electrical objectives) with that robot's losses only, never
+with the simulated rig's (robot ``simulated``). Each drive.parquet records its session's robot in
+its metadata (the identify stage), so whoever pools reads it there.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from ..errors import ConfigError
+from ..io.discover import SIMULATED_ROBOT as SIMULATED  # the robot of the simulated rig's sessions
+
+
+def drive_robots(drives: list[str]) -> dict[str, str | None]:
+    """{session: its robot} of drive.parquet files (None for a refused session's table)."""
+    from ..io import layout
+    from ..io.parquet import read_metadata
+
+    return {layout.session_of(p): read_metadata(p).get("params", {}).get("robot_id") for p in drives}
+
+
+def sweep_robot(configured: str | None, robots: Mapping[str, str | None]) -> str:
+    """The robot whose pooled losses the sweep's drive objectives use: ``sweep.robot`` if the
+    config names one, else the one robot that has measured sessions when there is exactly one,
+    else the simulated rig; several measured robots and no simulated one: refused (name one)."""
+    if configured:
+        return configured
+    present = {r for r in robots.values() if r is not None}
+    measured = sorted(present - {SIMULATED})
+    if len(measured) == 1:
+        return measured[0]
+    if SIMULATED in present or not measured:
+        return SIMULATED
+    raise ConfigError(
+        f"sweep.robot: the sessions come from several robots ({', '.join(measured)}): name the one to sweep"
+    )
