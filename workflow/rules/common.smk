@@ -44,7 +44,7 @@ def compile_slot(kernel):
     """1 while the kernel cache lacks ``kernel`` (the run's first jobs compile it), else 0: the
     default profile allows one such job of a rule at a time (resources compile_rig and
     compile_sweep), so two jobs never compile the same kernels side by side while the other core
-    could do something else (a first report in a fresh clone: 33.1 -> 28.9 s)."""
+    could do something else (`pipeline bench workflow` measures the first report)."""
     return 0 if _numba_cache.holds(kernel) else 1
 
 

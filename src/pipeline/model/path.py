@@ -57,7 +57,7 @@ class PathResult:
 @njit(cache=True)
 def _follow_loop(P, t, p, v, a, branches, max_step, min_condition, q, qd, qdd, tau, status):
     # serial: its callers follow one or a few architectures (the model stage, the report), the
-    # sweep's many go through the sweep kernel; numba's parallel=True here cost 2.8 s of compile
+    # sweep's many go through the sweep kernel; numba's parallel=True here only adds compile time
     n_arch = P.shape[0]
     n_t = p.shape[1]
     CALL = np.empty((n_t, 4, 6))

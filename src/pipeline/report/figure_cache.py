@@ -2,9 +2,9 @@
 
 The report is one job, and any session's new data reruns it whole; but a figure reads only its
 own data (a session's figures that session's files, Fig. 17 a trajectory's landscape), so a new
-session would redraw every other figure for the same bytes (drawing is most of the job: 0.1-0.5 s
-a figure). Each figure is kept in one slot, named by a digest of its file name (a session's name
-never becomes a path), holding the digest of its drawing function, its arguments, the code that
+session would redraw every other figure for the same bytes (drawing is most of the job). Each
+figure is kept in one slot, named by a digest of its file name (a session's name never becomes a
+path), holding the digest of its drawing function, its arguments, the code that
 draws it and the plotting libraries' versions (:func:`key`), then the PNG. A figure whose key
 matches its slot's is copied from it (the same bytes the drawing gives: figures carry no
 timestamp); any other is drawn and replaces the slot, so the store holds one file per figure name.

@@ -1,7 +1,7 @@
 """The report's figures drawn by worker processes, the page filled in once every one is written.
 
-Drawing (matplotlib, Agg) is most of the report job's time, 0.1-0.45 s a figure and four figures a
-session, and every figure is independent of the others. With more than one worker the figures are
+Drawing (matplotlib, Agg) is most of the report job's time, four figures a session, and every
+figure is independent of the others. With more than one worker the figures are
 drawn in that many processes, forked before the job has read anything (so that no thread is
 inherited half-way), while the job itself reads the stage files and builds the page; with one,
 in the job's own process. A figure's PNG bytes do not depend on the process that draws it.

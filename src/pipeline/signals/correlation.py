@@ -2,8 +2,8 @@
 
 The same arithmetic as :func:`scipy.signal.correlate` (``method="fft"``, ``mode="valid"``) and
 :func:`scipy.signal.find_peaks` (``height``, ``distance``), on :mod:`scipy.fft` alone: importing
-:mod:`scipy.signal` takes 0.8 s (it imports :mod:`scipy.stats`), most of a segment job's time,
-and the workflow starts such a job for every run. ``tests/test_correlation.py`` holds both to
+:mod:`scipy.signal` (it imports :mod:`scipy.stats`) would be most of a segment's time, and the
+workflow segments every run. ``tests/test_correlation.py`` holds both to
 scipy.signal's results, bit for bit.
 """
 

@@ -3,11 +3,12 @@ ingest, resample and segment, then synchronise, energy, model and identify.
 
 Each part is still its own stage (module, function and ``pipeline`` command) writing its own
 files, the per-run ones per run (parsed, resampled, cycles, cycle_table); the rule runs them in
-one process because each alone is mostly interpreter start-up (pandas, pyarrow, scipy and the
-numba kernels take 1.5-3 s to import, a run's ingest, resample and segment together about 0.4 s).
-A part's input error refuses what that part and the parts reading it write, as their own jobs
-would (the energy of a session whose motion departs from its plan is kept,
-:func:`pipeline.stages.run_job`).
+one process because each alone is mostly interpreter start-up (importing pandas, pyarrow, scipy
+and the numba kernels takes longer than a run's ingest, resample and segment together: `pipeline
+bench workflow` times both). A part's input error refuses what that part and the parts reading it
+write, as their own jobs would: a session whose robot ran another motion than its trajectory keeps
+its energy, its model and the losses are refused (:func:`pipeline.stages.run_job`,
+:func:`pipeline.analysis.departure.check_motion`).
 """
 
 from __future__ import annotations

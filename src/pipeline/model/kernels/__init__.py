@@ -17,9 +17,8 @@ Topics: :mod:`.vector` (3-tuple algebra), :mod:`.frames` (DH frames, Jacobian, s
 kinematics), :mod:`.tracking` (path following along a branch).
 
 Nothing is inlined at numba's level (``inline="always"``): LLVM inlines what pays. Inlining the
-larger helpers too cost 37 s of compilation instead of 22 s, and the 3-tuple algebra of
-:mod:`.vector` 18.4 s instead of 13.1 s (every kernel group in one process), each for the same
-sweep-kernel speed (issue 13).
+larger helpers too, or the 3-tuple algebra of :mod:`.vector`, made the compilation markedly longer
+for the same sweep-kernel speed (``pipeline bench compile``, issue 13).
 """
 
 from .frames import frames, frames_cs, inverse_condition, jacobian, solve3
