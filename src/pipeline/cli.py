@@ -144,6 +144,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bd.add_argument(
         "--seeds", type=int, default=0, help="also run every case on this many more rig seeds and summarise them all"
     )
+    bd.add_argument("--markdown", default=None, help="write the summary as this Markdown file's 'bench drive' block")
 
     bt = bench_sub.add_parser("tables", help="table values under a data folder, or which differ from another's")
     bt.add_argument("data", help="a data folder (e.g. data)")
@@ -184,7 +185,7 @@ def _run(args: argparse.Namespace) -> int:
         elif args.target == "drive":
             from .bench.drive import run
 
-            run(args.config, cases=args.case, seeds=args.seeds)
+            run(args.config, cases=args.case, seeds=args.seeds, markdown=args.markdown)
         else:
             from .bench.signal import run
 

@@ -236,10 +236,13 @@ def _flags(d: pd.DataFrame) -> str:
     return "".join("" if r.in_band is None else ("+" if r.in_band else "-") for r in d.itertuples())
 
 
-def run(config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds: int = 0) -> dict:
+def run(
+    config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds: int = 0, markdown: str | None = None
+) -> dict:
     """Every case of :data:`CASES`: print identified vs true and the prediction errors; with
-    ``seeds``, the same again on that many more rig seeds and a summary over all of them; return
-    the results per case (lists over the seeds)."""
+    ``seeds``, the same again on that many more rig seeds and a summary over all of them; with
+    ``markdown``, that summary as the file's ``bench drive`` block (:mod:`pipeline.bench.markdown`);
+    return the results per case (lists over the seeds)."""
     config = load_config(config_path)
     w = out.write
     w(
@@ -263,7 +266,58 @@ def run(config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds:
                 results[name].append(run_case(cfg, CASES[name], Path(tmp) / f"{name.replace(' ', '_')}-{k}"))
     if seeds:
         _print_summary(w, results, int(config["rig"]["seed"]))
+    if markdown:
+        from .markdown import block, write_block
+
+        command = (
+            "pipeline bench drive"
+            + (f" --seeds {seeds}" if seeds else "")
+            + "".join(f" --case '{c}'" for c in (cases or []))
+        )
+        write_block(markdown, "drive", block("drive", command, markdown_table(results, int(config["rig"]["seed"]))))
     return results
+
+
+def markdown_table(results: dict[str, list[dict]], seed: int) -> str:
+    """Per case over every seed: the values holding the truth, excluding it and not identifiable;
+    the range a calibrated 95 % interval gives; the leave-one-out |E| error on the measured motion,
+    its floor and the session's own losses' (a fit), per axis."""
+    from scipy.stats import binom
+
+    from .markdown import table
+
+    def errors(v, model):
+        e = v[v.model == model].groupby("axis").rel_error.agg(lambda x: (np.abs(x).max(), np.abs(x).mean()))
+        return ", ".join(f"{100 * a:.2f} / {100 * b:.2f}" for a, b in e) + " %"
+
+    rows = []
+    for name, runs in results.items():
+        p = pd.concat([r["parameters"] for r in runs], ignore_index=True)
+        c = coverage(p)
+        identified = c["hold"] + c["exclude"]
+        lo, hi = binom.ppf([0.025, 0.975], identified, 0.95).astype(int)
+        v = pd.concat([r["validation"] for r in runs], ignore_index=True)
+        v = v[v.quantity == "energy_abs"]
+        rows.append(
+            [
+                name,
+                f"{c['hold']} / {c['exclude']} / {c['not identifiable']} of {c['values']}",
+                f"{lo}..{hi} of {identified}",
+                errors(v, "drive_measured"),
+                errors(v, "floor"),
+                errors(v, "own_losses"),
+            ]
+        )
+    n = len(next(iter(results.values())))
+    header = [
+        f"rig case ({n} seed{'s' if n > 1 else ''} from {seed}, 3 sessions each)",
+        "values: hold / exclude / not identifiable",
+        "calibrated 95 % holds",
+        "leave-one-out |E| error, max / mean, axes 1, 2, 3",
+        "floor: the true losses at the others' friction",
+        "the session's own losses (a fit)",
+    ]
+    return table(header, rows)
 
 
 def _print_case(w, name: str, r: dict) -> None:
