@@ -71,7 +71,11 @@ def test_the_drive_benchs_markdown_table_counts_what_its_cases_found():
     from pipeline.bench.drive import markdown_table
 
     params = pd.DataFrame(
-        {"true": [1.0, 2.0, 3.0, np.nan], "identifiable": [True, True, False, True], "inside": [True, False, None, None]}
+        {
+            "true": [1.0, 2.0, 3.0, np.nan],
+            "identifiable": [True, True, False, True],
+            "inside": [True, False, None, None],
+        }
     )
     validation = pd.DataFrame(
         {
