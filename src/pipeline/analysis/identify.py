@@ -275,7 +275,7 @@ class Moments:
             (s.z_tau_rb + rotor_inertia * s.z_qdd) * s.z_qd >= 0.0,
         )
         used = np.linalg.norm(Z, axis=0) > 1e-12 * max(float(np.linalg.norm(Z)), 1e-300)
-        Z = Z[:, used]  # a column the plan never fills (no generating phase): no instrument
+        Z = Z[:, used]  # a column the other cycles never fill (no generating phase): no instrument
         groups, index = np.unique(s.cluster, return_inverse=True)
         zx = np.zeros((groups.size, Z.shape[1], 6))
         zy = np.zeros((groups.size, Z.shape[1]))
@@ -374,7 +374,7 @@ def identify_axis(
     s: AxisSamples | None, axis: int, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
 ) -> list[dict]:
     """drive.parquet rows of one axis (:data:`COLUMNS`): the four parameters by two-stage least
-    squares (the instruments: the program's regressors) within their physical range, the 95 %
+    squares (the instruments: the other cycles' regressors, :func:`axis_samples`) within their physical range, the 95 %
     intervals from a bootstrap over cycles."""
 
     def rows(values, low, high, ident, reasons, bound, cond, cycles):
@@ -401,7 +401,7 @@ def identify_axis(
     if cycles < MIN_CYCLES:
         why = f"fewer than {MIN_CYCLES} complete cycles log theta' and tau of axis {axis} ({cycles})"
         return rows(nan, nan, nan, np.zeros(n, bool), [why] * n, np.zeros(n, bool), np.nan, cycles)
-    # the fast samples of the program: which samples count is the plan's to say, not the noise's
+    # the fast samples by the other cycles' mean speed: which samples count is not this reading's noise's to say
     s = s.subset(np.abs(s.z_qd) >= MIN_SPEED_SHARE * np.abs(s.z_qd).max())
     free = np.ones(n, bool)
     reasons = [""] * n
