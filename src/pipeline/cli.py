@@ -115,7 +115,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     br = bench_sub.add_parser("rig", help="time to simulate one session")
     br.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
     br.add_argument("--session", default="orthogonal", help="simulated session of the config (default: %(default)s)")
-    bench_sub.add_parser("workflow", help="cold and no-op workflow time, DE time, job memory")
+    bw = bench_sub.add_parser("workflow", help="cold and no-op workflow time, DE time, job memory")
     bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
     bs.add_argument("--config", default=str(DEFAULT_CONFIG))
     bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
@@ -144,7 +144,13 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bd.add_argument(
         "--seeds", type=int, default=0, help="also run every case on this many more rig seeds and summarise them all"
     )
-    bd.add_argument("--markdown", default=None, help="write the summary as this Markdown file's 'bench drive' block")
+    for p in (bm, br, bw, bs, bd):
+        p.add_argument(
+            "--markdown",
+            metavar="FILE",
+            default=None,
+            help="also write the figures as a table into this Markdown file, in place of its block of this command",
+        )
 
     bt = bench_sub.add_parser("tables", help="table values under a data folder, or which differ from another's")
     bt.add_argument("data", help="a data folder (e.g. data)")
@@ -161,40 +167,52 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-def _run(args: argparse.Namespace) -> int:
+def _bench(args: argparse.Namespace, argv: list[str]) -> int:
+    """Run ``pipeline bench TARGET``; with ``--markdown FILE``, write its figures into that file as
+    the block of this command (:mod:`pipeline.bench.markdown`), named by the target and its flags."""
+    name, table = args.target, None
+    if args.target == "model":
+        from .bench import model
+
+        figures = model.run(args.config, args.grid, args.samples, args.trajectory, args.subset, max(1, args.threads))
+        table = model.markdown_table
+    elif args.target == "rig":
+        from .bench import rig
+
+        figures, table = rig.run(args.config, args.session), rig.markdown_table
+    elif args.target == "tables":
+        from .bench.tables import run
+
+        return 1 if run(args.data, args.against) else 0
+    elif args.target == "workflow":
+        from .bench import workflow
+
+        figures, table = workflow.run(), workflow.markdown_table
+    elif args.target == "drive":
+        from .bench import drive
+
+        figures, table = drive.run(args.config, cases=args.case, seeds=args.seeds), drive.markdown_table
+    else:
+        from .bench import signal
+
+        if args.program:
+            name += " program" + (" lab-sensors" if args.lab_sensors else "")
+            figures = signal.run_program(args.config, args.seeds, lab_sensors=args.lab_sensors)
+            table = signal.program_markdown_table
+        else:
+            figures, table = signal.run(args.config, args.data, args.seeds), signal.markdown_table
+    if args.markdown:
+        from .bench.markdown import block, command_line, write_block
+
+        write_block(args.markdown, name, block(name, command_line(argv), table(figures)))
+    return 0
+
+
+def _run(args: argparse.Namespace, argv: list[str] = ()) -> int:
     if getattr(args, "stage", None):
         return run_stage(args.stage, args)
     if args.command == "bench":
-        if args.target == "model":
-            from .bench.model import run
-
-            run(args.config, args.grid, args.samples, args.trajectory, args.subset, max(1, args.threads))
-        elif args.target == "rig":
-            from .bench.rig import run
-
-            run(args.config, args.session)
-        elif args.target == "tables":
-            from .bench.tables import run
-
-            if run(args.data, args.against):
-                raise SystemExit(1)
-        elif args.target == "workflow":
-            from .bench.workflow import run
-
-            run()
-        elif args.target == "drive":
-            from .bench.drive import run
-
-            run(args.config, cases=args.case, seeds=args.seeds, markdown=args.markdown)
-        else:
-            from .bench.signal import run
-
-            if args.program:
-                from .bench.signal import run_program
-
-                run_program(args.config, args.seeds, lab_sensors=args.lab_sensors)
-            else:
-                run(args.config, args.data, args.seeds)
+        return _bench(args, argv)
     elif args.command == "compile":
         from .bench.compile import compile_all
         from .io.config import load_config
@@ -219,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     only = argv[0] if argv and argv[0] in stages() else None
     args = build_parser(only).parse_args(argv)
     try:
-        status = _run(args)
+        status = _run(args, argv)
     except (*INPUT_ERRORS, OSError, MemoryError) as exc:
         reason = refusal(exc)
         if reason is None:

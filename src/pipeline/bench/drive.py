@@ -205,7 +205,7 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
                     else None,
                 }
             )
-    return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks)}
+    return {"parameters": pd.DataFrame(rows), "validation": pd.DataFrame(checks), "seed": int(config["rig"]["seed"])}
 
 
 def coverage(p: pd.DataFrame) -> dict[str, int]:
@@ -236,13 +236,10 @@ def _flags(d: pd.DataFrame) -> str:
     return "".join("" if r.in_band is None else ("+" if r.in_band else "-") for r in d.itertuples())
 
 
-def run(
-    config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds: int = 0, markdown: str | None = None
-) -> dict:
+def run(config_path: str, out=sys.stdout, cases: list[str] | None = None, seeds: int = 0) -> dict:
     """Every case of :data:`CASES`: print identified vs true and the prediction errors; with
-    ``seeds``, the same again on that many more rig seeds and a summary over all of them; with
-    ``markdown``, that summary as the file's ``bench drive`` block (:mod:`pipeline.bench.markdown`);
-    return the results per case (lists over the seeds)."""
+    ``seeds``, the same again on that many more rig seeds and a summary over all of them; return
+    the results per case (lists over the seeds: :func:`markdown_table`)."""
     config = load_config(config_path)
     w = out.write
     w(
@@ -266,22 +263,14 @@ def run(
                 results[name].append(run_case(cfg, CASES[name], Path(tmp) / f"{name.replace(' ', '_')}-{k}"))
     if seeds:
         _print_summary(w, results, int(config["rig"]["seed"]))
-    if markdown:
-        from .markdown import block, write_block
-
-        command = (
-            "pipeline bench drive"
-            + (f" --seeds {seeds}" if seeds else "")
-            + "".join(f" --case '{c}'" for c in (cases or []))
-        )
-        write_block(markdown, "drive", block("drive", command, markdown_table(results, int(config["rig"]["seed"]))))
     return results
 
 
-def markdown_table(results: dict[str, list[dict]], seed: int) -> str:
-    """Per case over every seed: the values holding the truth, excluding it and not identifiable;
-    the range a calibrated 95 % interval gives; the leave-one-out |E| error on the measured motion,
-    its floor and the session's own losses' (a fit), per axis."""
+def markdown_table(results: dict[str, list[dict]]) -> str:
+    """:func:`run`'s results as Markdown, per case over every seed: the values holding the truth,
+    excluding it and not identifiable; the range a calibrated 95 % interval gives; the
+    leave-one-out |E| error on the measured motion, its floor and the session's own losses' (a
+    fit), per axis."""
     from scipy.stats import binom
 
     from .markdown import table
@@ -308,7 +297,8 @@ def markdown_table(results: dict[str, list[dict]], seed: int) -> str:
                 errors(v, "own_losses"),
             ]
         )
-    n = len(next(iter(results.values())))
+    first = next(iter(results.values()))
+    n, seed = len(first), first[0]["seed"]
     header = [
         f"rig case ({n} seed{'s' if n > 1 else ''} from {seed}, 3 sessions each)",
         "values: hold / exclude / not identifiable",

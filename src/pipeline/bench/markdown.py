@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime
 import re
+import shlex
 from pathlib import Path
 
 from ..io.atomic import write_text_atomic
@@ -35,3 +36,17 @@ def table(header: list[str], rows: list[list[str]]) -> str:
         return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
 
     return "\n".join([line(header), line(["---"] * len(header)), *map(line, rows)])
+
+
+def command_line(argv: list[str]) -> str:
+    """``pipeline`` and its arguments ``argv`` as a shell line, without ``--markdown FILE`` (the
+    command whose figures a block holds, not where they were written)."""
+    words, skip = [], False
+    for word in argv:
+        if skip:
+            skip = False
+        elif word == "--markdown":
+            skip = True
+        elif not word.startswith("--markdown="):
+            words.append(word)
+    return shlex.join(["pipeline", *words])

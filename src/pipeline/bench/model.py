@@ -241,3 +241,41 @@ def run(
     w(f"  rtb and our torques agree to {tau_diff:.1e} N m\n")
     w("json: " + json.dumps(figures) + "\n")
     return figures
+
+
+def markdown_table(figures: dict) -> str:
+    """:func:`run`'s figures as Markdown: each method's time and rate, ours against each baseline."""
+    from .markdown import table
+
+    work = figures["grid"][0] * figures["grid"][1] * figures["samples"]
+    threads = figures["threads"]
+    rows = [
+        [
+            f"ours: IK + path following (4 branches) + dynamics + energy, {threads} threads",
+            f"{figures['ours_s']:.3f}",
+            f"{figures['ours_rate']:,.0f}",
+            "",
+        ],
+        ["ours, 1 thread", f"{figures['ours_1_thread_s']:.3f}", f"{work / figures['ours_1_thread_s']:,.0f}", ""],
+        [
+            f"(a) roboticstoolbox `ikine_LM` + `jacob0`/`jacob0_dot` + `rne` per sample "
+            f"(timed on {figures['rtb_user_subset_arch_samples']:,} architecture-samples, scaled)",
+            f"{figures['rtb_user_s_scaled']:,.0f}",
+            f"{figures['rtb_user_rate']:,.0f}",
+            f"{figures['ratio_vs_user']:,.0f}× (≥ 100×)",
+        ],
+        [
+            "(b) roboticstoolbox batched `rne` only, no IK",
+            f"{figures['rtb_rne_s']:.3f}",
+            f"{figures['rtb_rne_rate']:,.0f}",
+            f"{figures['ratio_vs_rne']:.2f}× on {threads} threads, {figures['ratio_vs_rne_1_thread']:.2f}× on 1 (≥ 3×)",
+        ],
+    ]
+    header = ["method", "seconds", "architecture-samples / s", "ours against it (target)"]
+    return (
+        f"{figures['trajectory']}, {figures['grid'][0]} × {figures['grid'][1]} α grid × {figures['samples']} samples "
+        f"= {work:,} architecture-samples; feasible: {100 * figures['feasible_architectures']:.1f} % of the "
+        f"architectures. The kernel process's peak memory {figures['ours_peak_rss_mib']:.0f} MiB (target < 1024 MiB); "
+        f"roboticstoolbox's and our torques agree to {figures['rtb_tau_max_abs_diff']:.1e} N m.\n\n"
+        + table(header, rows)
+    )

@@ -74,3 +74,27 @@ def run(config_path: str, session: str, out=sys.stdout) -> dict:
         w(f"  baseline (Python loop, Pinocchio ABA, RK4, rigid body only): {base:.1f} s per session (scaled)\n")
         w(f"  ratio: {base / ours:.1f}x\n")
     return figures
+
+
+def markdown_table(figures: dict) -> str:
+    """:func:`run`'s figures as Markdown: one session's simulation against the Pinocchio loop."""
+    from .markdown import table
+
+    base = figures.get("baseline_s")
+    row = [
+        figures["session"],
+        str(figures["runs"]),
+        f"{figures['servo_ticks']:,}",
+        f"{figures['ours_s']:.3f} (≤ 5)",
+        "not run: pinocchio is missing" if base is None else f"{base:.1f}",
+        "" if base is None else f"{figures['ratio']:.1f}×",
+    ]
+    header = [
+        "session",
+        "runs",
+        "servo ticks",
+        "ours: compiled servo + RK4 plant + logger [s] (target)",
+        "Python loop around Pinocchio's ABA, rigid body only [s, scaled]",
+        "ratio",
+    ]
+    return table(header, [row])

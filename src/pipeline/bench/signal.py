@@ -255,3 +255,79 @@ def run_program(
             for line in r["refused"]:
                 w(f"    refused: {line}\n")
     return result
+
+
+def _percent(values, signed: bool = False) -> str:
+    return " / ".join(f"{100 * x:+.2f}" if signed else f"{100 * x:.2f}" for x in values) + " %"
+
+
+def markdown_table(summary: dict) -> str:
+    """:func:`run`'s summary as Markdown: per session the start and synchronisation errors, per
+    interpolation method (and Eq. 17 on the raw samples) the |E| errors a cycle; pooled over the
+    seeds when there were more."""
+    from .markdown import table
+
+    sessions = [
+        [s, f"{v['start_error_ms_max']:.2f}", f"{v['sync_error_ms_max']:.2f}"]
+        for s, v in summary.items()
+        if isinstance(v, dict) and "start_error_ms_max" in v and s != "pooled"
+    ]
+    timing = table(
+        [
+            "session",
+            "start of motion, max |error| [ms] (≤ 10)",
+            "synchronisation offset, max |error| [ms] (≤ 2)",
+        ],
+        sessions,
+    )
+
+    def energy(scores):
+        rows = [[m, _percent(s["max_per_axis"]), f"{100 * s['mean_abs']:.3f} %"] for m, s in scores["methods"].items()]
+        raw = scores["eq17_raw"]
+        rows.append(["Eq. 17 on the raw samples", _percent(raw["max_per_axis"]), f"{100 * raw['mean_abs']:.3f} %"])
+        return table(["interpolation", "|E| a cycle: max |error|, axes 1 / 2 / 3 (≤ 0.5 %)", "mean |error|"], rows)
+
+    text = timing + "\n\nOn these sessions' cycles:\n\n" + energy(summary)
+    if "pooled" in summary:
+        p = summary["pooled"]
+        text += (
+            f"\n\nPooled over the default seed and the more: start of motion within {p['start_error_ms_max']:.2f} ms, "
+            f"synchronisation within {p['sync_error_ms_max']:.2f} ms;\n\n" + energy(p)
+        )
+    return text
+
+
+def program_markdown_table(result: dict) -> str:
+    """:func:`run_program`'s result as Markdown: a row per departure kind."""
+    from .markdown import table
+
+    rows = []
+    for name, r in result.items():
+        if "max_per_axis" not in r:
+            rows.append([name, "every session refused: " + "; ".join(r["refused"])] + [""] * 7)
+            continue
+        rows.append(
+            [
+                name,
+                _percent(r["max_per_axis"]),
+                _percent(r["floor_max_per_axis"]),
+                _percent(r["mean_per_axis"], signed=True),
+                f"{r['start_ms']:.1f} / {r['start_ms_p95']:.1f}",
+                f"{r['period_pct']:.4f} / {r['period_bias_pct']:+.4f}",
+                f"{r['sync_ms']:.2f}",
+                f"{r['counted']} / {r['present']}",
+                str(r["incomplete_counted"] + r["complete_dropped"] + len(r["refused"])),
+            ]
+        )
+    header = [
+        "departure",
+        "|E| a cycle: max |error|, axes 1 / 2 / 3 (≤ 0.5 %)",
+        "sampling floor",
+        "mean error over the cycles (≤ 0.3 %)",
+        "start of motion: max / p95 |error| [ms] (≤ 10)",
+        "period: max |error| / bias [%]",
+        "sync max |error| [ms] (≤ 2)",
+        "cycles counted / complete in the logs",
+        "miscounted cycles or refused sessions",
+    ]
+    return table(header, rows)

@@ -98,6 +98,8 @@ def run(out=sys.stdout) -> dict:
         since = time.time()
         added = _run(work, env)
         rerun = {name: job["s"] for name, job in _job_benchmarks(work, since).items()}  # the new session's jobs
+        if "analyse_session/bench_new.tsv" not in rerun:  # refused: the run timed is not the one meant
+            raise SystemExit(f"pipeline bench workflow: the new session was not analysed (jobs: {sorted(rerun)})")
         imports = import_times(work, env)
         compile_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-compiled")}
         t0 = time.perf_counter()
@@ -143,6 +145,7 @@ def run(out=sys.stdout) -> dict:
         "first_s": first,
         "cold_s": cold,
         "noop_s": noop,
+        "noops_s": noops,
         "new_session_s": added,
         "compile_s": compiled,
         "tracebacks": tracebacks(console),
@@ -227,9 +230,59 @@ def _copy(work: Path) -> Path:
 
 def _new_session(work: Path, name: str) -> None:
     """A user's session ``name``: a copy of the simulated ``orthogonal`` without the simulator's
-    marker, its logs naming it."""
+    marker and robot (a measured session of the default robot, ``lab``), its logs naming it."""
+    import yaml
+
     folder = work / "data" / "raw" / name
     shutil.copytree(work / "data" / "raw" / "orthogonal", folder)
     (folder / ".simulated").unlink(missing_ok=True)
+    spec = yaml.safe_load((folder / "session.yaml").read_text())
+    spec.pop("robot_id", None)
+    (folder / "session.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
     for log in folder.glob("run*.csv"):
         log.write_text(log.read_text().replace("; session: orthogonal", f"; session: {name}"))
+
+
+def markdown_table(figures: dict) -> str:
+    """:func:`run`'s figures as Markdown: every run's time in seconds and in job floors (the
+    baseline measured in the same run) beside its target, then the jobs' time, memory and imports."""
+    from .markdown import table
+
+    floor = figures["job_floor_s"]
+    jobs, rerun = figures["job_s"], figures["new_session_job_s"]
+
+    def row(what, seconds, target=None):
+        return [what, f"{seconds:.2f}", f"{seconds / floor:.1f}", "" if target is None else f"≤ {target:g} s"]
+
+    rows = [
+        row(f"job floor: a process importing {JOB_FLOOR.removeprefix('import ')}", floor),
+        row(
+            "first report, the kernels compiled in its jobs (fresh `NUMBA_CACHE_DIR`)",
+            figures["first_s"],
+            TARGETS["first"],
+        ),
+        row(f"cold `snakemake --cores 2` on the cached kernels ({len(jobs)} jobs)", figures["cold_s"], TARGETS["cold"]),
+        row(f"no-op rerun, the least of {len(figures.get('noops_s', [0]))}", figures["noop_s"], TARGETS["noop"]),
+        row(
+            f"one new session dropped into `data/raw/` → updated report ({len(rerun)} jobs)",
+            figures["new_session_s"],
+            TARGETS["new_session"],
+        ),
+        row("`pipeline compile`, every kernel into a fresh cache", figures["compile_s"]),
+    ]
+    for name, t in figures["de"].items():
+        rows.append(
+            row(f"DE {name}, the whole domain (the paper: 7,741.8 s / 14,134.1 s)", t["domain_s"], TARGETS["de"])
+        )
+        rows.append(row(f"DE {name} with its cells", t["all_starts_s"]))
+    memory = figures["max_rss_mib"]
+    worst = max(memory, key=memory.get)
+    imports = sorted(figures["import_s"].items(), key=lambda kv: -kv[1])
+    return (
+        table(["run", "seconds", "job floors", "target"], rows)
+        + f"\n\nLargest job peak memory {memory[worst]:.0f} MiB ({worst}; target ≤ 1024 MiB). "
+        f"Tracebacks on the console of the first and cold runs: {figures['tracebacks']}. "
+        f"Job time of the cold run, {sum(jobs.values()):.1f} s in all, per rule (jobs × mean s): {_per_rule(jobs)}. "
+        f"The new session's jobs: {_per_rule(rerun)}. Import time of one job per rule "
+        "(`python -X importtime`, top-level imports): " + ", ".join(f"{rule} {s:.2f} s" for rule, s in imports) + "."
+    )
