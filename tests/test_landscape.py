@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from pipeline.analysis import primary_part
+from pipeline.analysis.designs import TOLERANCE_COLUMNS
 from pipeline.analysis.sweep import ComputedEnergy, sweep
 from pipeline.io.config import REPO_ROOT, load_config
 from pipeline.model import Robot
@@ -33,8 +34,9 @@ def _two_rules(config, out):
     part = {"landscape": str(out / "landscape.parquet"), "landscape_timing": str(out / "landscape_timing.json")}
     common = {"trajectory": "table_i", "programs": [], "drives": [], "session_yamls": []}
     stage("landscape").run(rule_config("landscape", config, {"trajectory": "table_i"}), **common, **part)
-    de, timing = str(out / "de.parquet"), str(out / "timing.json")
-    stage("sweep").run(rule_config("sweep", config, {"trajectory": "table_i"}), **common, **part, de=de, timing=timing)
+    de, timing, comparison = str(out / "de.parquet"), str(out / "timing.json"), str(out / "comparison.parquet")
+    sweep_config = rule_config("sweep", config, {"trajectory": "table_i"})
+    stage("sweep").run(sweep_config, **common, **part, de=de, comparison=comparison, timing=timing)
     land = part["landscape"]
     return pd.read_parquet(land), pd.read_parquet(de)
 
@@ -52,7 +54,8 @@ def test_the_two_rules_give_the_searches_of_one_sweep_computed_at_once(config, t
     others = {o: computed(o) for o in sw["objectives"] if o not in ("mechanical", "electrical")}
     once_land, once_de, _, _ = sweep(computed(sw["objective"]), sw, others=others)
     pd.testing.assert_frame_equal(land, once_land)
-    pd.testing.assert_frame_equal(de.drop(columns=["energy_ci_low", "energy_ci_high"]), once_de)
+    added = ["energy_ci_low", "energy_ci_high", "design", "relation", *TOLERANCE_COLUMNS]  # the sweep rule's
+    pd.testing.assert_frame_equal(de.drop(columns=added), once_de)
     assert (
         set(de.objective) == {sw["objective"], "drive"}
         and (de.objective == sw["objective"]).sum() == 1 + sw["cells"] ** 2
@@ -73,7 +76,7 @@ def test_the_file_carries_the_searches_and_table_vi(config, tmp_path):
 def test_the_landscape_holds_no_time_same_config_same_bytes(config, tmp_path):
     _two_rules(config, tmp_path / "a")
     _two_rules(config, tmp_path / "b")
-    for name in ("landscape.parquet", "de.parquet"):
+    for name in ("landscape.parquet", "de.parquet", "comparison.parquet"):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
 
 

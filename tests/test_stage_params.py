@@ -165,12 +165,12 @@ def _jobs(root: Path, out: Path):
                 **part,
                 "drives": src["drives"],
                 "session_yamls": src["session_yamls"],
-                **{k: str(out / f"{t}.{k}") for k in ("de", "timing")},
+                **{k: str(out / f"{t}.{k}") for k in ("de", "comparison", "timing")},
             },
         )
     sweep = {
         k: [str(root / getattr(layout, k.upper()).format(trajectory=t)) for t in trajectories]
-        for k in ("landscape", "de", "timing")
+        for k in ("landscape", "de", "comparison", "timing")
     }
     per_session = {
         k: [src[k]] for k in ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")

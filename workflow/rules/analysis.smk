@@ -70,6 +70,7 @@ rule sweep:
         session_yamls=every_session(layout.SESSION_YAML),
     output:
         de=layout.DE,
+        comparison=layout.COMPARISON,
         timing=layout.TIMING,
     log:
         "logs/sweep/{trajectory}.log",

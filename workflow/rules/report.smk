@@ -14,6 +14,7 @@ rule report:
         runs=every_session(layout.RUNS),
         landscape=every_trajectory(layout.LANDSCAPE),
         de=every_trajectory(layout.DE),
+        comparison=every_trajectory(layout.COMPARISON),
         timing=every_trajectory(layout.TIMING),
         truth_cycles=every_session(layout.TRUTH_CYCLES, SIMULATED),
     output:
@@ -21,7 +22,7 @@ rule report:
         figures=[
             report(
                 layout.FIGURE.format(name=f.name),
-                caption=f"../report/{f.kind}.rst",
+                caption=f"../../src/pipeline/report/captions/{f.kind}.rst",
                 category=f.category,
                 subcategory=f.subcategory,
                 labels={"figure": f.kind, "of": f.subcategory},

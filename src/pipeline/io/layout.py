@@ -34,6 +34,7 @@ ENERGY_SUMMARY = "data/processed/{session}/energy_summary.parquet"
 LANDSCAPE = "data/processed/sweep/{trajectory}/landscape.parquet"
 LANDSCAPE_TIMING = "data/processed/sweep/{trajectory}/landscape_timing.json"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
+COMPARISON = "data/processed/sweep/{trajectory}/comparison.parquet"
 #: where the report keeps each figure between runs (pipeline.report.figure_cache)
 FIGURE_CACHE = ".snakemake/r3energy/figures"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"

@@ -22,7 +22,9 @@ import numpy as np
 import pandas as pd
 import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
+from markupsafe import Markup
 
+from ..analysis.comparison import architectures
 from ..analysis.curves import model_curves
 from ..analysis.sweep import ComputedEnergy
 from ..io.atomic import write_text_atomic
@@ -30,6 +32,7 @@ from ..io.parquet import read_metadata
 from ..model import Robot
 from ..model.path import follow_path
 from ..motion.trajectory import build_trajectory
+from .names import caption_html
 from .render import FigureWriter
 
 PAPER = {
@@ -42,6 +45,8 @@ PAPER = {
 }
 #: the config sections the report reads (and shows at its end)
 SECTIONS = ("robot", "trajectories", "sweep", "path")
+#: the figure kinds of the page, each with its caption (report/captions/{kind}.rst)
+FIGURE_KINDS = ("raw", "cycles", "fig12", "fig13", "fig14", "fig15", "fig16", "fig17")
 #: de.parquet's columns that bound a DE's search (a cell of Fig. 18)
 CELL_BOUNDS = ("alpha1_lo", "alpha1_hi", "alpha2_lo", "alpha2_hi")
 PACKAGES = ("r3energy", "numpy", "scipy", "pandas", "pyarrow", "numba", "matplotlib", "jinja2", "snakemake")
@@ -88,6 +93,11 @@ def _fmt(x, n: int = 4) -> str:
     return "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
 
 
+def _deg(radians) -> str:
+    """An angle [rad] in degrees, to 0.1°."""
+    return f"{np.rad2deg(radians):.1f}°"
+
+
 def _band(low, high) -> str:
     """`` [low, high]`` of an interval; none or NaN: empty."""
     return "" if not (_fmt(low) and _fmt(high)) else f" [{_fmt(low)}, {_fmt(high)}]"
@@ -116,36 +126,76 @@ def _summary_row(name: str, trajectory: str, alpha, summary: pd.DataFrame, valid
     return row
 
 
-def _headline(trajectory: str, de: pd.DataFrame, meta: dict) -> dict:
-    """Per objective the DE optimum over the domain, its energy interval and what it saves against
-    the reference architectures the sweep evaluated (``meta["references"]``)."""
+#: the headline's tables, one per measure, the energy the motors draw first
+MEASURE_TITLES = {
+    "drive": "Energy the motors draw a cycle, through the identified drive train",
+    "electrical": "Energy drawn from the supply a cycle, the windings' copper loss included",
+    "mechanical": "The links' mechanical energy Σ∫|τθ̇| a cycle: the paper's measure, without the drive train",
+    "absolute": "The links' absolute energy Σ∫|τθ̇| a cycle (Eq. 16)",
+    "signed": "The links' signed energy Σ∫τθ̇ a cycle (Eq. 16)",
+    "motoring": "The links' motoring energy Σ∫(τθ̇)⁺ a cycle",
+}
+
+
+def model_misses(validations: Mapping[str, pd.DataFrame]) -> list[dict]:
+    """Per session of a task: its measured |E| a cycle (the axes it logs, summed) and each model's
+    relative error, (measured − model) / model as validation.parquet's ``rel_error``, in all and per
+    axis (mechanical: no losses; drive: the losses of the other sessions, on the plan and on the
+    measured motion)."""
     rows = []
-    for r in de[de.start == "domain"].itertuples():
-        saves = []
-        for ref in meta.get("references", []):
-            e = ref["energy"].get(r.objective, np.nan)
-            saves.append(
-                {
-                    "name": ref["name"],
-                    "alpha": ref["alpha"],
-                    "energy": e,
-                    "saved": e - r.energy,
-                    "percent": 100.0 * (e - r.energy) / e if e else np.nan,
-                }
-            )
-        rows.append(
+    for name, v in sorted(validations.items()):
+        v = v[v.quantity == "energy_abs"]
+        measured = v[v.model == "rigid"].experiment_total.sum()
+        row = {"session": name, "measured": measured, "axes": sorted(v.axis.unique().tolist())}
+        for model in ("rigid", "drive", "drive_measured"):
+            m = v[v.model == model].sort_values("axis")
+            total = m.model_total.sum()
+            row[model] = (measured - total) / total if total and len(m) else np.nan  # validation's rel_error
+            row[f"{model}_axes"] = m.rel_error.tolist()
+        rows.append(row)
+    return rows
+
+
+def _headline(trajectory: str, de: pd.DataFrame, meta: dict, comparison: pd.DataFrame, misses: list[dict]) -> dict:
+    """One task's headline: per measure (the energy the motors draw first) every optimum and
+    comparison architecture with its energy and what that measure's optimum saves against it,
+    each with its interval (comparison.parquet); how far each model misses the task's sessions;
+    the designs the optima form, with their tolerance regions, and the symmetries found."""
+    order = sorted(
+        comparison.measure.unique(), key=lambda m: list(MEASURE_TITLES).index(m) if m in MEASURE_TITLES else 99
+    )
+    tables = [
+        {
+            "measure": m,
+            "title": MEASURE_TITLES.get(m, m),
+            "rows": comparison[comparison.measure == m].to_dict("records"),
+        }
+        for m in order
+    ]
+    domain = de[de.start == "domain"]
+    designs = []
+    for d in sorted(set(domain.design) - {0}):
+        members = de[de.design == d]
+        designs.append(
             {
-                "objective": r.objective,
-                "alpha1": r.alpha1,
-                "alpha2": r.alpha2,
-                "energy": r.energy,
-                "low": getattr(r, "energy_ci_low", np.nan),
-                "high": getattr(r, "energy_ci_high", np.nan),
-                "feasible": r.feasible,
-                "saves": saves,
+                "design": int(d),
+                "optima": domain[domain.design == d].to_dict("records"),
+                "members": members.to_dict("records"),
             }
         )
-    return {"trajectory": trajectory, "optima": rows, "drive": meta.get("drive", {})}
+    others = sorted(set(de.design) - set(domain.design) - {0})
+    return {
+        "trajectory": trajectory,
+        "tables": tables,
+        "misses": misses,
+        "designs": designs,
+        "other_designs": len(others),
+        "symmetries": meta.get("symmetries", {}),
+        "skipped": meta.get("skipped", {}),
+        "drive": meta.get("drive", {}),
+        "robot_id": meta.get("robot_id", ""),
+        "loss_sessions": meta.get("loss_sessions", []),
+    }
 
 
 def plain(value):
@@ -190,12 +240,14 @@ def build_report(
     ctx.update(summary=[], headline=[], refused=dict(sorted((refused or {}).items())))
     robot = Robot.from_config(config["robot"])
     drives: dict[str, dict[str, pd.DataFrame]] = {}  # per robot, per session
+    validations: dict[str, tuple[str, pd.DataFrame]] = {}  # per session: its trajectory, validation
     for s, files in sessions.items():
         energy = pd.read_parquet(files["energy"])
         power = pd.read_parquet(files["power"])
         model = pd.read_parquet(files["model"])
         validation = pd.read_parquet(files["validation"])
         summary = pd.read_parquet(files["energy_summary"])
+        validations[s] = (read_metadata(files["model"])["params"]["trajectory"], validation)
         drive = pd.read_parquet(files["drive"])
         robot_id = read_metadata(files["drive"])["params"].get("robot_id", "lab")
         drives.setdefault(robot_id, {})[s] = drive
@@ -289,6 +341,7 @@ def build_report(
             min_condition=config["path"]["min_condition"],
         )
         curves[f"alpha = ({a1:g}, {a2:g})"] = model_curves(arch, traj.t, res.q, res.qd, res.qdd)
+    ctx["compare_trajectory"] = ref_traj
     ctx["figs"] = {
         k: draw("two_architectures", curves, k, path=fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")
     }
@@ -302,11 +355,19 @@ def build_report(
         meta = read_metadata(files["de"])["params"]
         # the figure's columns only: the optimum's interval follows the sessions' losses, the
         # figure does not (kept while the landscape and the optima stand: report.figure_cache)
-        first = de.loc[de.objective == de.objective.iloc[0], ["start", "alpha1", "alpha2", *CELL_BOUNDS]]
+        first = de.loc[de.objective == de.objective.iloc[0], ["start", "alpha1", "alpha2", "design", *CELL_BOUNDS]]
+        marks = architectures([(r["name"], *r["alpha"]) for r in meta.get("references", [])])  # each place once
         fig17 = draw(
-            "landscape", land, first, f"{t}: cycle energy over the architectures", path=fig_dir / f"fig17_{t}.png"
+            "landscape",
+            land,
+            first,
+            f"{t}: cycle energy over the architectures",
+            marks,
+            path=fig_dir / f"fig17_{t}.png",
         )
-        ctx["headline"].append(_headline(t, de, meta))
+        comparison = pd.read_parquet(files["comparison"])
+        misses = model_misses({s: v for s, (traj_, v) in validations.items() if traj_ == t})
+        ctx["headline"].append(_headline(t, de, meta, comparison, misses))
         primary = de[de.objective == de.objective.iloc[0]]
         best = primary[primary.start == "domain"].iloc[0].to_dict()
         timing = json.loads(Path(files["timing"]).read_text())
@@ -334,5 +395,6 @@ def build_report(
     ctx["versions"] = {"python": platform.python_version(), **{p: _version(p) for p in PACKAGES}}
     ctx["config_yaml"] = yaml.safe_dump(config, sort_keys=False)
     writer.wait()  # every figure written before the page embeds it
-    html = env.get_template("index.html.j2").render(**ctx, fmt=_fmt, band=_band)
+    captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
+    html = env.get_template("index.html.j2").render(**ctx, fmt=_fmt, band=_band, deg=_deg, captions=captions)
     write_text_atomic(out_html, html)

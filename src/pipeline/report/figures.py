@@ -12,7 +12,9 @@ import pandas as pd  # noqa: E402
 plt.rcParams.update(
     {
         "figure.dpi": 100,
+        "savefig.dpi": 150,
         "font.size": 9,
+        "legend.fontsize": 9,
         "axes.grid": True,
         "grid.alpha": 0.3,
         "svg.hashsalt": "r3energy",
@@ -74,7 +76,7 @@ def cycles_overlay(synced: pd.DataFrame, run: str, axis: int, title: str):
         ax_.plot(mean.phase, mean.value, "k--", lw=1, label="mean of all runs")
         ax_.set_xlabel("cycle time [s]")
         ax_.set_ylabel(label)
-    axes[0].legend(loc="best", fontsize=7)
+    axes[0].legend(loc="best")
     fig.suptitle(title, y=1.04)
     return fig
 
@@ -90,7 +92,7 @@ def model_vs_experiment_velocity(model: pd.DataFrame, synced: pd.DataFrame, mse:
         ax_.set_title(r"$\dot\theta_%d$, MSE %.3g rad$^2$/s$^2$" % (axis, mse.get(axis, np.nan)))
         ax_.set_xlabel("cycle time [s]")
         ax_.set_ylabel("rad/s")
-    axes[0].legend(fontsize=7)
+    axes[0].legend()
     fig.suptitle(title, y=1.04)
     return fig
 
@@ -114,7 +116,7 @@ def model_vs_experiment_energy(model: pd.DataFrame, power: pd.DataFrame, mse: di
         )
         ax_.set_xlabel("cycle time [s]")
         ax_.set_ylabel("J")
-    axes[0].legend(fontsize=7)
+    axes[0].legend()
     fig.suptitle(title, y=1.04)
     return fig
 
@@ -148,19 +150,33 @@ def two_architectures(curves: dict[str, pd.DataFrame], kind: str):
             ax_.plot(c.phase, y, color=colour, label=name)
         ax_.set_ylabel(label)
         ax_.set_xlabel("time [s]")
-    axes.ravel()[0].legend(fontsize=7)
+    axes.ravel()[0].legend()
     fig.tight_layout()
     return fig
 
 
-def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str):
-    """Fig. 17/18: the energy over (alpha1, alpha2), infeasible masked, DE optima marked."""
+def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str, marks: list[tuple[str, float, float]] = ()):
+    """Fig. 17: the energy over (alpha1, alpha2) on a log scale (a clipped 2–98 % range where an
+    energy is not positive), infeasible architectures grey and named, the DE optima of the cells
+    (the starting regions of Fig. 18) and of the whole domain, the members of the optimum's design
+    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm);
+    the legend under the map, nothing cut by the frame."""
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.patches import Patch
+
     a1 = np.unique(land.alpha1)
     a2 = np.unique(land.alpha2)
     E = land.sort_values(["alpha1", "alpha2"]).energy.to_numpy().reshape(a1.size, a2.size)
-    fig, ax = plt.subplots(figsize=(6.2, 5))
-    mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label="cycle energy [J]")
+    finite = E[np.isfinite(E)]
+    if finite.size and finite.min() > 0:
+        norm, scale = LogNorm(vmin=finite.min(), vmax=finite.max()), "log scale"
+    else:
+        lo, hi = np.percentile(finite, [2, 98]) if finite.size else (0.0, 1.0)
+        norm, scale = Normalize(vmin=lo, vmax=hi), "clipped to its 2–98 % range"
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
+    fig, ax = plt.subplots(figsize=(6.4, 6.2))
+    mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap=cmap, norm=norm)
+    fig.colorbar(mesh, ax=ax, label=f"cycle energy [J], {scale}")
     cells = de[de.start != "domain"]
     for c in cells.itertuples():
         ax.add_patch(
@@ -174,11 +190,19 @@ def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str):
                 color="w",
             )
         )
-    ax.plot(cells.alpha2, cells.alpha1, "o", mfc="none", mec="w", ms=6, label="DE optimum of each cell")
+    handles = [Patch(facecolor="0.8", edgecolor="0.5", label="infeasible: cannot follow the path")]
+    handles += ax.plot(cells.alpha2, cells.alpha1, "o", mfc="w", mec="k", ms=5, label="DE optimum of each cell")
     best = de[de.start == "domain"].iloc[0]
-    ax.plot(best.alpha2, best.alpha1, "r*", ms=14, label="DE optimum, whole domain")
+    if "design" in de and best.design > 0:
+        family = de[(de.design == best.design) & (de.start != "domain")]
+        handles += ax.plot(family.alpha2, family.alpha1, "x", color="r", ms=8, mew=1.5, label="the same design")
+    for k, (name, m1, m2) in enumerate(marks):
+        handles += ax.plot(m2, m1, "^v<>sD"[k % 6], mfc="w", mec="k", ms=8, clip_on=False, label=name)
+    handles += ax.plot(best.alpha2, best.alpha1, "r*", ms=15, mec="k", clip_on=False, label="DE optimum, whole domain")
+    ax.set_xlim(a2.min(), a2.max())
+    ax.set_ylim(a1.min(), a1.max())
     ax.set_xlabel(r"$\alpha_2$ [rad]")
     ax.set_ylabel(r"$\alpha_1$ [rad]")
     ax.set_title(title)
-    ax.legend(loc="lower left", fontsize=7)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, -0.1), ncol=2, frameon=False)
     return fig

@@ -26,3 +26,19 @@ def figures(sessions: list[str], trajectories: list[str]) -> list[Figure]:
 def figure_names(sessions: list[str], trajectories: list[str]) -> list[str]:
     """Every figure file the report writes (the rule's outputs)."""
     return [f.name for f in figures(sessions, trajectories)]
+
+
+def caption(kind: str) -> str:
+    """The caption of a figure kind: the text of ``captions/{kind}.rst``, the one source that
+    Snakemake's report (``report(caption=...)``) and the HTML report's ``<figcaption>`` share."""
+    from importlib.resources import files
+
+    return " ".join(files(__package__).joinpath("captions", f"{kind}.rst").read_text(encoding="utf-8").split())
+
+
+def caption_html(kind: str) -> str:
+    """:func:`caption` as HTML: escaped, its reStructuredText literals (````x````) as ``<code>``."""
+    import html
+    import re
+
+    return re.sub(r"``(.+?)``", r"<code>\1</code>", html.escape(caption(kind)))

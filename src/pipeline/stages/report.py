@@ -11,7 +11,7 @@ from ._spec import File, Spec
 MEASURED = ("energy", "energy_summary", "synced")
 PER_SESSION = ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
 PER_RUN = {"parsed": "parsed", "resampled": "resampled", "cycle_tables": "cycle_table"}
-PER_TRAJECTORY = ("landscape", "de", "timing")
+PER_TRAJECTORY = ("landscape", "de", "comparison", "timing")
 
 SPEC = Spec(
     help="the HTML report (reports/index.html)",
@@ -28,7 +28,7 @@ SPEC = Spec(
         "figures": File("the figure files (reports/figures/*.png)", many=True),
     },
     config=("robot", "trajectories", "sweep", "path"),  # report.build.SECTIONS
-    data=("report/templates",),
+    data=("report/templates", "report/captions"),
     # refused: {session folder: the one-line reason it was refused before any job ran}; cache: a
     # folder that keeps each figure between runs (pipeline.report.figure_cache), or none
     params=("refused", "cache"),

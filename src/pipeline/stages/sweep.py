@@ -18,6 +18,7 @@ SPEC = Spec(
     },
     outputs={
         "de": File("de.parquet: the DE optimum over the domain and from each cell, and per objective"),
+        "comparison": File("comparison.parquet: every optimum and comparison architecture under every measure"),
         "timing": File("timing.json: wall-clock times of the grid and of each DE"),
     },
     config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
@@ -90,24 +91,10 @@ def require_copper(objective: str, train) -> None:
 #: the orthogonal architecture (alpha1, alpha2) [rad], the reference the optima are set against
 ORTHOGONAL = (-1.5707963268, 3.1415926536)
 
-#: draws of the losses behind each optimum's energy interval
+#: draws of the losses behind each optimum's energy interval and each saving's
 DRAWS = 200
-
-
-def energy_interval(energy, alpha, table, overrides, rng) -> tuple[float, float]:
-    """2.5 and 97.5 percentiles of an optimum's energy over :data:`DRAWS` draws of the pooled
-    losses (:func:`pipeline.analysis.identify.drive_train_draws`; the config's values are held)."""
-    import numpy as np
-
-    from ..analysis.identify import drive_train_draws
-
-    base = energy.drive
-    values = [
-        float(energy.with_drive(train)(*alpha).energy)
-        for train in drive_train_draws(table, DRAWS, rng, overrides, base.copper, base.coulomb_speed)
-    ]
-    low, high = np.nanpercentile(values, [2.5, 97.5])
-    return float(low), float(high)
+#: why the electrical objective is left out when it is
+SKIPPED_ELECTRICAL = "no winding resistance is given (drive.winding_resistance or the sessions' axes)"
 
 
 def run(
@@ -120,19 +107,25 @@ def run(
     drives: list[str],
     session_yamls: list[str],
     de: str,
+    comparison: str,
     timing: str,
     threads: int = 1,
 ) -> None:
     """The DE optimum of every objective of ``sweep.objectives`` on one trajectory, beside the
     searches on ``sweep.objective`` that ``landscape`` holds (:func:`pipeline.analysis.sweep.sweep`),
-    each with the interval the losses' uncertainty gives its energy; DE progress to stderr (the
-    job log)."""
+    each with the interval the losses' uncertainty gives its energy, grouped into designs with
+    its tolerance region; every optimum and comparison architecture under every measure
+    (:mod:`pipeline.analysis.comparison`); DE progress to stderr (the job log)."""
     import json
     import sys
 
     import numpy as np
 
     from ..analysis import primary_part
+    from ..analysis.comparison import UNITS as COMPARISON_UNITS
+    from ..analysis.comparison import architectures, comparison_table, same_architecture
+    from ..analysis.designs import annotate
+    from ..analysis.identify import drive_train_draws
     from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
@@ -151,7 +144,7 @@ def run(
 
     skipped = [o for o in sw["objectives"] if o == "electrical" and train.copper is None]
     for o in skipped:
-        print(f"objective {o}: skipped, no winding resistance is given (drive.winding_resistance)", file=sys.stderr)
+        print(f"objective {o}: skipped, {SKIPPED_ELECTRICAL}", file=sys.stderr)
     primary = measure(sw["objective"], regen)
     others = {o: computed(o) for o in sw["objectives"] if o not in skipped and measure(o, regen) != primary}
 
@@ -163,36 +156,58 @@ def run(
     if read_measure != energy.measure:
         raise ConfigError(f"{landscape}: holds the sweep on {read_measure}, not on sweep.objective's {energy.measure}")
     _, table, compare, times = sweep(energy, sw, progress, others, primary=tuple(part))
-    # the energy of every objective's optimum with the interval the losses' uncertainty gives it
-    rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2]))
-    low, high = [], []
-    for r in table.itertuples():
-        if r.start == "domain" and r.feasible and measure(r.objective, regen).startswith(("drive", "electrical")):
-            ce = others.get(r.objective) or computed(r.objective)
-            lo, hi = energy_interval(ce, (r.alpha1, r.alpha2), pooled_table, dc.get("parameters"), rng)
-        else:
-            lo = hi = r.energy if r.start == "domain" else np.nan
-        low.append(lo)
-        high.append(hi)
-    table = table.assign(energy_ci_low=low, energy_ci_high=high)
-    # what the optima save: each objective's energy of the orthogonal arm and of the sessions'
-    # architectures on this trajectory
-    references = [{"name": "the orthogonal arm", "alpha": list(ORTHOGONAL)}]
+    measures = {sw["objective"]: energy, **others}  # one per measure, each optimum under every one
+    draws = drive_train_draws(  # paired: the same draws for every architecture and measure
+        pooled_table,
+        DRAWS,
+        np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2])),
+        dc.get("parameters"),
+        train.copper,
+        train.coulomb_speed,
+    )
+    domain = table[(table.start == "domain") & table.feasible]
+    optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
+    references = [("the orthogonal arm", *ORTHOGONAL)]
     for path_ in session_yamls:
         session = read_session(path_)
         if session.trajectory == trajectory:
-            references.append({"name": f"session {session.name}", "alpha": [float(a) for a in session.alpha]})
-    for ref in references:
-        ref["energy"] = {
-            o: float(ce(*ref["alpha"]).energy)
-            for o, ce in {sw["objective"]: computed(sw["objective"]), **others}.items()
-        }
+            references.append((f"session {session.name}", *(float(a) for a in session.alpha)))
+    rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + references)
+    compared = comparison_table(measures, rows, optima, draws)
+    # each domain optimum's energy interval is its own measure's row of the comparison
+    own = {
+        r.measure: (r.energy_low, r.energy_high)
+        for r in compared.itertuples()
+        if r.measure in optima and same_architecture(optima[r.measure], (r.alpha1, r.alpha2))
+    }
+    domain_row = (table.start == "domain").to_numpy()
+    low = [own.get(o, (np.nan,) * 2)[0] if d else np.nan for o, d in zip(table.objective, domain_row)]
+    high = [own.get(o, (np.nan,) * 2)[1] if d else np.nan for o, d in zip(table.objective, domain_row)]
+    table = table.assign(energy_ci_low=low, energy_ci_high=high)
+    bounds = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
+    rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 3]))
+    table, symmetries_found = annotate(table, measures, bounds, rng)
+    comparison_meta = {
+        "trajectory": trajectory,
+        "measures": {o: ce.measure for o, ce in measures.items()},
+        "draws": DRAWS,
+        "saving": "what the optimum of the measure saves against the architecture, in % of its energy",
+        "skipped": {o: SKIPPED_ELECTRICAL for o in skipped},
+        **whose,
+    }
+    write_parquet(compared, comparison, "sweep", comparison_meta, COMPARISON_UNITS)
+    references = [  # de.parquet's: each objective's energy of the orthogonal arm and the sessions'
+        {"name": name, "alpha": [a1, a2], "energy": {o: float(ce(a1, a2).energy) for o, ce in measures.items()}}
+        for name, a1, a2 in references
+    ]
     meta = {
         "trajectory": trajectory,
         "objective": sw["objective"],
         "objectives": list(others),
         "compare": compare,
         "references": references,
+        "symmetries": symmetries_found,  # name: largest relative energy difference under it
+        "skipped": {o: SKIPPED_ELECTRICAL for o in skipped},
         "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
         **whose,  # robot_id, loss_sessions: whose losses the drive objectives pooled
     }

@@ -1,0 +1,122 @@
+"""Like with like: every optimum and every comparison architecture of a trajectory under every
+objective's measure, each energy with the interval the losses' uncertainty gives it, and what the
+optimum of that measure saves against it (``comparison.parquet``).
+
+The intervals come from paired draws of the pooled losses (:func:`pipeline.analysis.identify.
+drive_train_draws`): draw k is the same drive train for every architecture, so a saving's interval
+is that of the difference, not of two independent energies. The links' own measure (mechanical,
+Σ∫|τθ̇|, Eq. 16 absolute) has no loss parameter: its interval is its value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+COLUMNS = (
+    "architecture",
+    "alpha1",
+    "alpha2",
+    "measure",
+    "energy",
+    "energy_low",
+    "energy_high",
+    "saving",
+    "saving_low",
+    "saving_high",
+)
+UNITS = {
+    "alpha1": "rad",
+    "alpha2": "rad",
+    "energy": "J",
+    "energy_low": "J",
+    "energy_high": "J",
+    "saving": "%",
+    "saving_low": "%",
+    "saving_high": "%",
+}
+#: the percentiles of an interval
+PERCENTILES = (2.5, 97.5)
+
+
+def same_architecture(a, b) -> bool:
+    """Two architectures at the same angles (to 1e-9 rad, across the ±π seam too)."""
+    d = (np.asarray(a, float) - np.asarray(b, float) + np.pi) % (2 * np.pi) - np.pi
+    return bool(np.all(np.abs(d) < 1e-9))
+
+
+def architectures(candidates: Sequence[tuple[str, float, float]]) -> list[tuple[str, float, float]]:
+    """The rows to compare, once each, in order (the optima first, then the orthogonal arm and the
+    sessions' architectures): one at the angles of one before it joins that row's name ("optimum
+    of drive = session x") instead of making a row of its own."""
+    rows: list[list] = []
+    for name, a1, a2 in candidates:
+        row = next((r for r in rows if same_architecture((a1, a2), r[1:])), None)
+        if row is None:
+            rows.append([name, float(a1), float(a2)])
+        else:
+            row[0] = f"{row[0]} = {name}"
+    return [tuple(r) for r in rows]
+
+
+def _interval(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The :data:`PERCENTILES` over the draws (axis 0) per column; NaN where a column has none."""
+    out = np.full((2, values.shape[1]), np.nan)
+    ok = np.isfinite(values).any(axis=0)
+    if ok.any():
+        out[:, ok] = np.nanpercentile(values[:, ok], PERCENTILES, axis=0)
+    return out[0], out[1]
+
+
+def comparison_table(
+    energies: Mapping[str, object],
+    rows: Sequence[tuple[str, float, float]],
+    best: Mapping[str, tuple[float, float] | None],
+    draws: Sequence[object],
+) -> pd.DataFrame:
+    """``comparison.parquet``: ``energies`` maps each measure's name to its
+    :class:`~pipeline.analysis.sweep.ComputedEnergy`; ``rows`` are the (name, α1, α2) to compare;
+    ``best`` maps each measure to its optimum's angles (None: no feasible optimum, no
+    saving); ``draws`` are drive trains of the
+    losses (paired: one draw serves every architecture). Per measure and architecture: the energy
+    a cycle with its 95 % interval, and the optimum's saving against it [% of its energy] with the
+    interval of that paired difference."""
+    names = [r[0] for r in rows]
+    a1 = np.array([r[1] for r in rows])
+    a2 = np.array([r[2] for r in rows])
+    out = []
+    for measure, ce in energies.items():
+        point = np.asarray(ce(a1, a2).energy, float)
+        k = next(
+            (
+                i
+                for i, r in enumerate(rows)
+                if best.get(measure) is not None and same_architecture(best[measure], r[1:])
+            ),
+            None,
+        )
+        if ce.measure.startswith(("drive", "electrical")) and draws:
+            drawn = np.array([ce.with_drive(train)(a1, a2).energy for train in draws])  # (draws, rows)
+        else:
+            drawn = point[None, :]  # no loss parameter: the draws change nothing
+        nan = np.full_like(point, np.nan)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            saving = 100.0 * (drawn - drawn[:, [k]]) / drawn if k is not None else np.full_like(drawn, np.nan)
+            s_point = 100.0 * (point - point[k]) / point if k is not None else nan
+        e_lo, e_hi = _interval(drawn)
+        s_lo, s_hi = _interval(saving)
+        for i, name in enumerate(names):
+            feasible = np.isfinite(point[i])
+            cells = (point[i], e_lo[i], e_hi[i], s_point[i], s_lo[i], s_hi[i])
+            out.append(
+                {
+                    "architecture": name,
+                    "alpha1": a1[i],
+                    "alpha2": a2[i],
+                    "measure": measure,
+                    **dict(zip(COLUMNS[4:], (c if feasible else np.nan for c in cells))),
+                }
+            )
+    return pd.DataFrame(out, columns=list(COLUMNS))
