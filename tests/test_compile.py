@@ -45,6 +45,13 @@ def test_a_workflow_run_after_pipeline_compile_compiles_no_kernel(tmp_path, monk
     proc = snakemake(new_workdir(tmp_path / "w", config))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert _compiled(cache) == compiled, f"compiled in the jobs: {sorted(_compiled(cache) - compiled)}"
+    # the console: nothing to compile said, and its last line of ours names the report
+    console = proc.stdout + proc.stderr
+    assert "not cached yet" not in console
+    assert f"r3energy: the report is {(tmp_path / 'w' / 'reports' / 'index.html').resolve()}" in console
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "empty"))  # a first run: said once, before any job
+    proc = snakemake(tmp_path / "w", "--forcerun", "publish")
+    assert proc.returncode == 0 and (proc.stdout + proc.stderr).count("the numba kernels are not cached yet") == 1
 
 
 def test_the_cache_is_said_to_hold_a_kernel_only_with_its_machine_code(tmp_path, monkeypatch):

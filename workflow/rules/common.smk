@@ -40,6 +40,10 @@ TRAJECTORIES = list(config["trajectories"])
 landscape_reads_sessions = reads_sessions(config)
 
 
+#: the kernels the first jobs compile where the cache lacks them (rules simulate, landscape)
+COMPILED = ("servo._servo_loop", "sweep_kernel._sweep_loop")
+
+
 def compile_slot(kernel):
     """1 while the kernel cache lacks ``kernel`` (the run's first jobs compile it), else 0: the
     default profile allows one such job of a rule at a time (resources compile_rig and

@@ -43,8 +43,8 @@ PAPER = {
     "mse": {"velocity_2": 0.34, "velocity_3": 0.1, "energy_2": 1e-5},
     "table_vi_percent": 7.5,
 }
-#: the config sections the report reads (and shows at its end)
-SECTIONS = ("robot", "trajectories", "sweep", "path")
+#: the config sections the report reads (and shows whole at its end)
+SECTIONS = ("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal")
 #: the figure kinds of the page, each with its caption (report/captions/{kind}.rst)
 FIGURE_KINDS = ("raw", "cycles", "fig12", "fig13", "fig14", "fig15", "fig16", "fig17")
 #: de.parquet's columns that bound a DE's search (a cell of Fig. 18)
@@ -156,6 +156,45 @@ def model_misses(validations: Mapping[str, pd.DataFrame]) -> list[dict]:
     return rows
 
 
+#: validation.parquet's names in words
+QUANTITIES = {"velocity": "joint velocity θ̇", "energy": "signed energy E", "energy_abs": "absolute energy |E|"}
+MODELS = {
+    "rigid": "mechanical (no losses), on the plan",
+    "drive": "drive model, on the plan",
+    "drive_measured": "drive model, on the measured motion",
+}
+#: a signed energy smaller than this share of the axis's |E| is near zero: no relative error of it
+NEAR_ZERO = 0.05
+
+
+def validation_tables(validation: pd.DataFrame) -> dict[str, list[dict]]:
+    """A session's validation as the report's tables, one measure each: the MSE of every quantity
+    against the mean measured cycle, and per energy the cycle totals with the relative error in
+    per cent (None where a signed energy is near zero against the axis's |E|: :data:`NEAR_ZERO`)."""
+    order = {name: k for k, name in enumerate([*QUANTITIES, *MODELS])}  # the words' order
+    v = validation.sort_values(["axis", "quantity", "model"], key=lambda c: c.map(order) if c.name != "axis" else c)
+    absolute = v[(v.quantity == "energy_abs") & (v.model == "rigid")].set_index("axis").experiment_total
+    rows = []
+    for r in v.to_dict("records"):
+        scale = abs(float(absolute.get(r["axis"], np.nan)))
+        tiny = r["quantity"] == "energy" and abs(r["experiment_total"]) < NEAR_ZERO * scale
+        rows.append(
+            {
+                **r,
+                "quantity_words": QUANTITIES.get(r["quantity"], r["quantity"]),
+                "model_words": MODELS.get(r["model"], r["model"]),
+                "unit_words": str(r["unit"]).replace("^2", "²"),
+                "percent": None if tiny or not np.isfinite(r["rel_error"]) else 100.0 * r["rel_error"],
+                "share_percent": 100.0 * r["error_share_abs"] if np.isfinite(r["error_share_abs"]) else None,
+            }
+        )
+    return {
+        "mse": rows,
+        "energy_abs": [r for r in rows if r["quantity"] == "energy_abs"],
+        "energy": [r for r in rows if r["quantity"] == "energy"],
+    }
+
+
 def _headline(trajectory: str, de: pd.DataFrame, meta: dict, comparison: pd.DataFrame, misses: list[dict]) -> dict:
     """One task's headline: per measure (the energy the motors draw first) every optimum and
     comparison architecture with its energy and what that measure's optimum saves against it,
@@ -229,7 +268,7 @@ def build_report(
     simulated rig made (every other one is measured; the report says which is which)."""
     writer = figures or FigureWriter()
     draw = writer.draw
-    config = plain({k: config[k] for k in SECTIONS})  # what the page shows of the config
+    config = plain({k: config[k] for k in SECTIONS if k in config})  # what the page shows: all of it
     trajectories = list(sweeps)
     fig_dir = Path(fig_dir)
     fig_dir.mkdir(parents=True, exist_ok=True)
@@ -302,7 +341,7 @@ def build_report(
                 "shown_run": show,
                 "signal": signal_note,
                 "table_v": _table_v(energy, period),
-                "validation": validation.sort_values(["axis", "quantity", "model"]).to_dict("records"),
+                "validation": validation_tables(validation),
                 "validation_source": read_metadata(files["validation"])["params"].get("drive_from", ""),
                 "drive": drive.to_dict("records"),
                 "energy_summary": summary.to_dict("records"),

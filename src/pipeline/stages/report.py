@@ -27,7 +27,7 @@ SPEC = Spec(
         "html": File("reports/index.html"),
         "figures": File("the figure files (reports/figures/*.png)", many=True),
     },
-    config=("robot", "trajectories", "sweep", "path"),  # report.build.SECTIONS
+    config=("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal"),  # the page shows them all
     data=("report/templates", "report/captions"),
     # refused: {session folder: the one-line reason it was refused before any job ran}; cache: a
     # folder that keeps each figure between runs (pipeline.report.figure_cache), or none
