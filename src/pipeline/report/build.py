@@ -93,6 +93,18 @@ def _fmt(x, n: int = 4) -> str:
     return "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
 
 
+def _with_drive(model: pd.DataFrame, values: dict | None, axis: int) -> pd.DataFrame | None:
+    """Fig. 13's drive-model curves of ``axis``: the model's energies through the drive train the
+    validation used (its metadata's ``drive`` values), or None for a validation without them."""
+    if not values:
+        return None
+    from ..analysis.validation import model_curves_with_drive
+    from ..model.drive import DriveTrain
+
+    curves = model_curves_with_drive(model, DriveTrain.from_values({k: np.asarray(v) for k, v in values.items()}))
+    return curves[["phase", f"energy_{axis}", f"energy_abs_{axis}"]]
+
+
 def _deg(radians) -> str:
     """An angle [rad] in degrees, to 0.1°."""
     return f"{np.rad2deg(radians):.1f}°"
@@ -328,7 +340,14 @@ def build_report(
                 "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=fig_dir / f"fig12_{s}.png"
             ),
             "fig13": draw(
-                "model_vs_experiment_energy", model, power, en_mse, 2, f"{s}: Fig. 13", path=fig_dir / f"fig13_{s}.png"
+                "model_vs_experiment_energy",
+                model,
+                power,
+                en_mse,
+                2,
+                f"{s}: Fig. 13",
+                _with_drive(model, read_metadata(files["validation"])["params"].get("drive"), 2),
+                path=fig_dir / f"fig13_{s}.png",
             ),
         }
         ctx["sessions"].append(

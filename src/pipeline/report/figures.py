@@ -23,6 +23,7 @@ plt.rcParams.update(
 )
 EXPERIMENT = "tab:green"
 MODEL = "tab:blue"
+DRIVE = "tab:orange"
 
 
 def save(fig, path) -> None:
@@ -97,11 +98,16 @@ def model_vs_experiment_velocity(model: pd.DataFrame, synced: pd.DataFrame, mse:
     return fig
 
 
-def model_vs_experiment_energy(model: pd.DataFrame, power: pd.DataFrame, mse: dict, axis: int, title: str):
-    """Fig. 13: energy and absolute energy of one axis over a cycle, analytic and experimental."""
+def model_vs_experiment_energy(
+    model: pd.DataFrame, power: pd.DataFrame, mse: dict, axis: int, title: str, with_drive: pd.DataFrame | None = None
+):
+    """Fig. 13: energy and absolute energy of one axis over a cycle, analytic (without and, given
+    ``with_drive``, with the drive train the session was validated with) and experimental."""
     fig, axes = plt.subplots(1, 2, figsize=(8, 3))
     for ax_, value, col in ((axes[0], "energy", f"energy_{axis}"), (axes[1], "energy_abs", f"energy_abs_{axis}")):
-        ax_.plot(model.phase, model[col], color=MODEL, label="analytic")
+        ax_.plot(model.phase, model[col], color=MODEL, label="analytic, no losses")
+        if with_drive is not None:
+            ax_.plot(with_drive.phase, with_drive[col], color=DRIVE, ls="--", label="analytic, with the drive train")
         for k, (_, c) in enumerate(power[power.axis == axis].groupby(["run", "cycle"])):
             ax_.plot(
                 c.phase,

@@ -41,6 +41,7 @@ def run(
     ``robot_id``, ``loss_sessions``)."""
     import sys
 
+    import numpy as np
     import pandas as pd
 
     from ..analysis.identify import drive_values, measured_curves, pooled
@@ -80,4 +81,5 @@ def run(
     measured = measured_curves(synced_table, planned, robot)
     table = validate(planned, synced_table, pd.read_parquet(power), train, measured, draws)
     meta = {"session": session, "drive_from": source, "robot_id": own.robot_id, "loss_sessions": loss_sessions}
+    meta["drive"] = {k: np.asarray(v, float).tolist() for k, v in train.values().items()}  # the losses used
     write_parquet(table, validation, "validate", meta, {})
