@@ -8,6 +8,7 @@ job that fails on an input error says why in one line and leaves the previous re
 
 from __future__ import annotations
 
+import copy
 import shutil
 import time
 from pathlib import Path
@@ -62,6 +63,18 @@ def _corpus(root: Path) -> dict[str, str]:
     spec = yaml.safe_load((posing / "session.yaml").read_text())
     (posing / "session.yaml").write_text(yaml.safe_dump({**spec, "robot_id": "simulated"}))
     expect["posing"] = "is the simulated rig's robot"
+    for name, alpha, phrase in (
+        ("nan_alpha", [float("nan"), 0.0], "alpha.0: nan is not a finite number"),
+        ("inf_alpha", [0.5, float("inf")], "alpha.1: inf is not a finite number"),
+        ("degrees", [-90.0, 180.0], "radians expected; did you give degrees?"),
+    ):
+        folder = user_session(root, name)
+        spec = yaml.safe_load((folder / "session.yaml").read_text())
+        (folder / "session.yaml").write_text(yaml.safe_dump({**spec, "alpha": alpha}))
+        expect[name] = phrase
+    twice = user_session(root, "twice")
+    (twice / "session.yaml").write_text((twice / "session.yaml").read_text() + "alpha: [0.1, 0.2]\n")
+    expect["twice"] = "key 'alpha' given twice"
     return expect
 
 
@@ -114,7 +127,7 @@ def test_bad_sessions_are_quarantined_and_the_good_ones_and_the_report_complete(
     assert "Session mine" in html and "Session orthogonal" in html
     for name, phrase in expect.items():
         assert phrase.replace("'", "&#39;") in html or phrase in html, name
-    assert "11 session folders" in html
+    assert f"{len(expect)} session folders" in html
     for name in expect:
         assert not (workdir / "data" / "processed" / name).exists()
 
@@ -134,6 +147,56 @@ def test_a_bad_config_stops_everything_before_any_job(small_workflow, tmp_path):
         out = proc.stdout + proc.stderr
         assert proc.returncode != 0 and phrase in out, out[-2000:]
         assert "Traceback" not in out and "rule " not in out.split(phrase)[0][-2000:].lower().replace("rules", "")
+
+
+def test_a_config_gets_the_guards_of_a_session_yaml_and_names_only_known_keys(small_workflow, tmp_path):
+    """A typo at the top, a key twice, an alias bomb, a number that is not finite, a joint program
+    file that is missing or too large: each stops the run before any job, in one line, fast."""
+    from pipeline.errors import MAX_PROGRAM_BYTES as MAX_BYTES
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    path = workdir / "config" / "config.yaml"
+    good = (small_workflow / "config" / "config.yaml").read_text()
+    cfg = yaml.safe_load(good)
+    missing = {**cfg, "trajectories": {**cfg["trajectories"], "mine": {"kind": "joint_file", "file": "no/such.csv",
+               "cycle": 9.0, "reference_alpha": [-1.5707963268, 3.1415926536]}}}  # fmt: skip
+    huge = workdir / "huge.csv"
+    with open(huge, "wb") as fh:  # sparse: the size is refused before a byte is read
+        fh.truncate(MAX_BYTES + 1)
+    too_big = copy.deepcopy(missing)
+    too_big["trajectories"]["mine"]["file"] = str(huge)
+    for text, phrase in (
+        (good + "\nsweeep: {grid: [3, 3]}\n", "'sweeep' was unexpected"),
+        (good + "\npath: {max_step: 0.2}\n", "key 'path' given twice"),
+        (ALIAS_BOMB, "anchors and aliases"),
+        (yaml.safe_dump({**cfg, "path": {**cfg.get("path", {}), "max_step": float("nan")}}), "path.max_step: nan"),
+        (yaml.safe_dump(missing, sort_keys=False), "no such joint program file: no/such.csv"),
+        (yaml.safe_dump(too_big, sort_keys=False), f"more than the {MAX_BYTES} a joint program file may hold"),
+    ):
+        path.write_text(text)
+        t0 = time.perf_counter()
+        proc = snakemake(workdir, "-n")
+        out = proc.stdout + proc.stderr
+        assert proc.returncode != 0 and phrase in out, (phrase, out[-2000:])
+        assert time.perf_counter() - t0 < 60.0 and "Traceback" not in out
+        assert max(len(line) for line in out.splitlines() if phrase in line) <= 300
+
+
+def test_a_run_without_a_complete_cycle_is_left_out_and_named(small_workflow, tmp_path):
+    """An aborted run (its log 4 s of a 9 s cycle): left out of its session with its reason, the
+    session's other runs analysed, the report naming the run and why."""
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    mine = user_session(workdir, "mine")
+    lines = (mine / "run02.csv").read_text().splitlines()
+    head = [ln for ln in lines if not ln[:1].isdigit()]
+    body = [ln for ln in lines if ln[:1].isdigit()]
+    t0 = float(body[0].split(",")[0])
+    (mine / "run02.csv").write_text("\n".join(head + [ln for ln in body if float(ln.split(",")[0]) - t0 < 4000]) + "\n")
+    proc = snakemake(workdir)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and "Traceback" not in out, out[-3000:]
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "Session mine" in html and "left out: run02 (the log (4.0 s) is shorter than one cycle" in html
 
 
 def test_a_session_refused_by_one_of_its_jobs_is_quarantined_too(small_workflow, tmp_path):
@@ -242,7 +305,7 @@ def test_inspect_refuses_exactly_what_discovery_refuses(small_workflow, tmp_path
     """``pipeline inspect DIR`` runs the discovery's checks: every folder of the corpus exits 2 with
     the very reason the workflow gives it; a good one passes and is summarised."""
     from pipeline.cli import main
-    from pipeline.io.discover import discover
+    from pipeline.io.discover import discover, refusal_line
 
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     config_file = workdir / "config" / "config.yaml"
@@ -258,7 +321,78 @@ def test_inspect_refuses_exactly_what_discovery_refuses(small_workflow, tmp_path
     for name, reason in refused.items():
         status = main(["inspect", str(workdir / "data" / "raw" / name), "--config", str(config_file)])
         err = capsys.readouterr().err
-        assert status == 2 and err.strip() == f"pipeline: session {name!r} refused: {reason}", (name, err)
+        line = refusal_line("pipeline:", name, f": {reason}")  # the reason, within 300 characters
+        assert status == 2 and err.strip() == line and len(line) <= 300, (name, err)
     status = main(["inspect", str(workdir / "data" / "raw" / "mine"), "--config", str(config_file)])
     out = capsys.readouterr()
     assert status == 0 and "session 'mine'" in out.out and not out.err
+
+
+def test_a_bug_in_a_sessions_job_quarantines_that_session_and_the_job_succeeds(tmp_path, monkeypatch, capsys):
+    """An unexpected exception (a bug no check foresaw) in a stage of one session's job: one line on
+    the console naming the stage, the session and the exception, the traceback in the job's log
+    only, refusals for the stage's outputs (the session's later stages pass them on), exit 0."""
+    from pipeline import stages
+    from pipeline.io.parquet import refusal_of
+    from pipeline.stages import energy
+
+    def broken(config, **files):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(energy, "run", broken)
+    spec = energy.SPEC
+    files = {k: str(tmp_path / "data" / "interim" / "s" / f"{k}.parquet") for k in spec.inputs}
+    files |= {k: str(tmp_path / "data" / "processed" / "s" / f"{k}.parquet") for k in spec.outputs}
+    (tmp_path / "data" / "processed" / "s").mkdir(parents=True)
+    log = tmp_path / "energy.log"
+    assert stages.run_job("energy", {}, files, {"session": "s"}, str(log)) == 0
+    console = capsys.readouterr().err.strip().splitlines()
+    assert len(console) == 1 and len(console[0]) <= 300
+    assert console[0].startswith("energy: unexpected ZeroDivisionError: float division by zero (session s refused")
+    assert "Traceback (most recent call last)" in log.read_text() and "Traceback" not in console[0]
+    for k in spec.outputs:
+        assert refusal_of(files[k]).startswith("energy: unexpected ZeroDivisionError")
+
+
+@pytest.mark.parametrize(
+    "error",
+    [OSError(28, "No space left on device"), OSError("IOError: No space left on device. Detail: [errno 28]")],
+    ids=["a write", "pyarrow's message only"],
+)
+def test_a_full_disk_is_one_line_naming_the_file(tmp_path, error):
+    from pipeline.io.atomic import atomic_path
+
+    target = tmp_path / "data" / "processed" / "s" / "energy.parquet"
+    with pytest.raises(OSError) as caught:
+        with atomic_path(target) as tmp:
+            tmp.write_bytes(b"partial")
+            raise error
+    assert refusal(caught.value) == f"no space left on device writing {target}"
+    assert not target.exists() and not list(target.parent.iterdir())  # no partial output
+
+
+def test_every_yaml_refuses_a_key_twice_and_a_config_a_number_that_is_not_finite(tmp_path):
+    from pipeline.errors import ConfigError, LogFormatError
+    from pipeline.io.config import load_config, non_finite
+
+    twice = tmp_path / "twice.yaml"
+    twice.write_text("a: 1\nb:\n  c: 2\n  c: 3\n")
+    with pytest.raises(LogFormatError, match=r"twice.yaml:4: key 'c' given twice in one mapping"):
+        load_yaml(twice)
+    found = list(non_finite({"a": [1.0, float("nan")], "b": {"c": float("-inf"), "d": 2}, "e": "nan"}))
+    assert [f for f, _ in found] == ["a.1", "b.c"] and found[1][1] == float("-inf")
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text() + "\nsimulate: false\n")
+    with pytest.raises(ConfigError, match="key 'simulate' given twice"):
+        load_config(cfg)
+
+
+def test_a_joint_program_file_is_bounded_before_it_is_read(tmp_path):
+    from pipeline.errors import LogFormatError, program_file_problem
+    from pipeline.motion.joint_file import MAX_ROWS, read_joint_file
+
+    assert program_file_problem(tmp_path / "none.csv") == f"no such joint program file: {tmp_path / 'none.csv'}"
+    long = tmp_path / "long.csv"
+    long.write_text("t,q1,q2,q3\n" + "".join(f"{i * 1e-5:.5f},0,0,0\n" for i in range(MAX_ROWS + 5)))
+    with pytest.raises(LogFormatError, match=f"more than {MAX_ROWS} rows"):
+        read_joint_file(long, 1.0)

@@ -303,9 +303,12 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "pipeline.cli", *map(str, args)], capture_output=True, text=True)
 
 
-def test_segment_and_synchronise_commands_refuse_with_one_line(config, data, tmp_path):
-    """The commands the rules run: exit status 2, one line naming the file, no output left."""
-    from pipeline.io.parquet import write_parquet
+def test_segment_leaves_a_run_out_and_synchronise_refuses_with_one_line(config, data, tmp_path):
+    """The commands the rules run. A run in which segment finds no cycle is left out (one line
+    naming the file, a cycle table of no cycle whose metadata says why, exit 0: the session's
+    other runs go on); synchronise refuses runs it cannot put on one clock: exit status 2, one
+    line naming the run, no output left."""
+    from pipeline.io.parquet import read_metadata, write_parquet
 
     dst = _copy_session(data, tmp_path)
     parsed, _ = ingest(read_session(dst), dst / "run01.csv")
@@ -328,8 +331,10 @@ def test_segment_and_synchronise_commands_refuse_with_one_line(config, data, tmp
         "--cycle-table",
         table,
     )
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
-    assert "still.parquet: no cycle found" in proc.stderr and not out.exists() and not table.exists()
+    assert proc.returncode == 0 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "run left out" in proc.stderr and "still.parquet: no cycle found" in proc.stderr
+    assert pd.read_parquet(table).empty and (pd.read_parquet(out).cycle == 0).all()
+    assert read_metadata(table)["params"]["left_out"].startswith("no cycle found (best correlation")
 
     qd = joint_program(config["trajectories"]["table_i"]).evaluate(np.arange(1800) * 0.005)[1]
     interim = tmp_path / "interim"

@@ -67,3 +67,22 @@ def refusal(exc: BaseException) -> str | None:
     else:
         return None
     return bounded(text)
+
+
+#: the largest joint program file read [bytes] (a 9 s cycle at 1 kHz is about 0.4 MB of CSV)
+MAX_PROGRAM_BYTES = 16 * 1024 * 1024
+
+
+def program_file_problem(path, max_bytes: int = MAX_PROGRAM_BYTES) -> str | None:
+    """Why the joint program file ``path`` cannot be read, before reading it (missing, not a
+    file, larger than ``max_bytes``), or None: the one check of it before any job (the config's)
+    and before a stage reads it."""
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        return f"no such joint program file: {path}"
+    size = path.stat().st_size
+    if size > max_bytes:
+        return f"{path}: {size} bytes, more than the {max_bytes} a joint program file may hold"
+    return None

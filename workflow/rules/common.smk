@@ -11,7 +11,7 @@ from pipeline import _numba_cache
 from pipeline.io import layout
 from pipeline.errors import ConfigError
 from pipeline.io.config import check_config, command_line_switches, validate_config
-from pipeline.io.discover import discover
+from pipeline.io.discover import discover, refusal_line
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
 from pipeline.stages import command, job_fields, rule_config_json, shell_prefix
@@ -98,7 +98,7 @@ def user_sessions():
         raise WorkflowError(refused[clash[0]])
     for name, reason in refused.items():
         logger.warning(
-            f"r3energy: session {name!r} refused (the others go on): {reason}"
+            refusal_line("r3energy:", name, f" (the others go on): {reason}")
         )
     return accepted, refused
 

@@ -4,6 +4,7 @@ description: >-
   the architecture sweep, the simulated rig and the signal stages. SI units throughout (m, kg, rad,
   s) unless a key says otherwise.
 type: object
+additionalProperties: false
 definitions:
   vec3:
     type: array

@@ -21,6 +21,11 @@ def atomic_path(path: str | Path):
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as exc:  # a full disk names no file (a failed write or flush): name the target
+        if exc.filename is None or str(exc.filename) == str(tmp):
+            code = exc.errno if exc.errno is not None else _errno_of(exc)
+            raise OSError(code, exc.strerror or str(exc), str(path)) from exc
+        raise
     finally:
         if tmp.exists():
             tmp.unlink()
@@ -31,3 +36,17 @@ def write_text_atomic(path: str | Path, text: str) -> None:
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
             fh.write(text)
+
+
+def _errno_of(exc: OSError) -> int | None:
+    """The errno an OSError's message states (pyarrow's IO errors carry the text only)."""
+    import errno
+
+    text = str(exc).lower()
+    if "no space left" in text:
+        return errno.ENOSPC
+    if "quota" in text:
+        return errno.EDQUOT
+    if "permission denied" in text:
+        return errno.EACCES
+    return None

@@ -83,21 +83,38 @@ def validate_config(config: dict, source: str = "config", schema: dict | None = 
         field = ".".join(str(p) for p in err.absolute_path) or "(top level)"
         # the validator's message repeats the whole value: keep the line short whatever it holds
         raise ConfigError(bounded(f"{source}: field {shorten(field, 80)}: {shorten(err.message, 160)}"))
+    bad = next(non_finite(config), None)  # a schema's "number" takes .nan and .inf
+    if bad is not None:
+        field, value = bad
+        raise ConfigError(bounded(f"{source}: field {shorten(field, 80)}: {value!r} is not a finite number"))
     return config
+
+
+def non_finite(value, field: str = ""):
+    """Every (field, number) of a YAML document (mappings and lists, any depth) that is NaN or
+    infinite, by its dotted field."""
+    import math
+
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from non_finite(v, f"{field}.{k}" if field else str(k))
+    elif isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            yield from non_finite(v, f"{field}.{i}" if field else str(i))
+    elif isinstance(value, float) and not math.isfinite(value):
+        yield field or "(top level)", value
 
 
 def load_config(path: str | Path = DEFAULT_CONFIG) -> dict[str, Any]:
     """Read a YAML config file and validate it."""
+    from ..errors import LogFormatError
+    from .guard import MAX_CONFIG_YAML_BYTES, load_yaml
+
     path = Path(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            config = yaml.load(fh, Loader=SAFE_LOADER)  # noqa: S506 (a safe loader)
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else "?"
-        raise ConfigError(f"{path}: {where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    try:  # the guards of session.yaml: size, no anchors or aliases, no key twice
+        config = load_yaml(path, MAX_CONFIG_YAML_BYTES)
+    except LogFormatError as exc:
+        raise ConfigError(str(exc)) from None
     if not isinstance(config, dict):
         raise ConfigError(f"{path}: the config must be a mapping of sections")
     return check_config(validate_config(config, str(path)))
@@ -203,7 +220,8 @@ def _ordered(path: str, pair, strict: bool = True) -> None:
 def check_config(config: dict) -> dict:
     """The rules across fields that a schema cannot state (after :func:`validate_config`): bounds
     ordered and the domain not empty, sizes at least what the stage needs and at most what keeps a
-    job bounded in time and memory (:data:`LIMITS`). :class:`ConfigError`, one line, if broken."""
+    job bounded in time and memory (:data:`LIMITS`), a joint program file that exists within its
+    size. :class:`ConfigError`, one line, if broken."""
     sw = config.get("sweep", {})
     for key in ("alpha1", "alpha2"):
         if key in sw:
@@ -227,6 +245,12 @@ def check_config(config: dict) -> dict:
         for key in ("samples", "cycle"):
             if key in spec:
                 _range(f"trajectories.{name}.{key}", spec[key], *LIMITS[f"trajectories.{key}"])
+        if spec.get("kind") == "joint_file" and "file" in spec:
+            from ..errors import program_file_problem
+
+            problem = program_file_problem(spec["file"])
+            if problem:
+                raise ConfigError(bounded(f"config: field trajectories.{name}.file: {problem}"))
         if spec.get("kind") == "joint_scurve" and "return_at" in spec and "cycle" in spec:
             if not 0.0 < spec["return_at"] < spec["cycle"]:
                 raise ConfigError(f"config: field trajectories.{name}.return_at: must lie inside the cycle (0, cycle)")

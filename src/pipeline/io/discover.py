@@ -121,3 +121,13 @@ def discover(raw: str | Path, config: Mapping) -> tuple[list[str], dict[str, str
         elif user:
             accepted.append(folder.name)
     return accepted, refused
+
+
+def refusal_line(prefix: str, name: str, reason: str) -> str:
+    """The console line of a refused folder ``name``: ``{prefix} session 'name' refused{reason}``
+    within :data:`pipeline.errors.MAX_LINE` characters, a long folder name shortened (with an
+    ellipsis) wherever it appears, so that the reason itself stays whole."""
+    from ..errors import MAX_LINE, bounded, shorten
+
+    short = shorten(name, 40)
+    return bounded(f"{prefix} session {short!r} refused{reason.replace(name, short)}", MAX_LINE)

@@ -18,6 +18,8 @@ from ..errors import LogFormatError, shorten
 SESSION_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
 #: the largest session.yaml read [bytes] (a hand-written one is well under 4 KiB)
 MAX_SESSION_YAML_BYTES = 64 * 1024
+#: the largest config file read [bytes] (the documented one is about 12 KiB)
+MAX_CONFIG_YAML_BYTES = 1024 * 1024
 
 
 def session_name_problem(name: str) -> str | None:
@@ -32,7 +34,19 @@ def session_name_problem(name: str) -> str | None:
 
 class _NoAliasLoader(yaml.SafeLoader):
     """A safe YAML loader that refuses anchors and aliases (a few hundred bytes of nested aliases
-    expand to gigabytes): a session description has no use for them."""
+    expand to gigabytes: a session description or a config has no use for them) and a key given
+    twice in one mapping (YAML lets the last silently win)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"key {shorten(repr(key), 40)} given twice in one mapping", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
@@ -50,7 +64,7 @@ class _NoAliasLoader(yaml.SafeLoader):
 
 def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
     """The YAML document at ``path``: refused (:class:`LogFormatError`, one line) when larger than
-    ``max_bytes``, not UTF-8, not YAML, or using anchors or aliases."""
+    ``max_bytes``, not UTF-8, not YAML, using anchors or aliases, or giving a key twice."""
     path = Path(path)
     try:
         size = path.stat().st_size
@@ -64,6 +78,6 @@ def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
         raise LogFormatError(path, None, "not UTF-8 text") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
-        raise LogFormatError(
-            path, mark.line + 1 if mark else None, f"not valid YAML ({shorten(getattr(exc, 'problem', exc), 80)})"
-        ) from None
+        problem = getattr(exc, "problem", exc)
+        what = problem if "twice" in str(problem) or "anchors" in str(problem) else f"not valid YAML ({problem})"
+        raise LogFormatError(path, mark.line + 1 if mark else None, shorten(str(what), 120)) from None

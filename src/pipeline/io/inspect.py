@@ -32,7 +32,7 @@ def inspect(targets, out, config: Mapping | None = None, err=None) -> int:
     same one line on ``err``. Returns the exit status: 2 if any folder was refused."""
     import sys
 
-    from .discover import folder_refusal
+    from .discover import folder_refusal, refusal_line
 
     err = sys.stderr if err is None else err
     status = 0
@@ -41,7 +41,7 @@ def inspect(targets, out, config: Mapping | None = None, err=None) -> int:
             if config is not None:
                 _, reason = folder_refusal(target, config)
                 if reason is not None:
-                    err.write(f"pipeline: session {target.name!r} refused: {reason}\n")
+                    err.write(refusal_line("pipeline:", target.name, f": {reason}") + "\n")
                     status = 2
                     continue
             session = read_session(target)

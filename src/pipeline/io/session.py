@@ -101,6 +101,11 @@ def read_session(path: str | Path) -> Session:
         raw = validate_config(raw, str(path), load_schema(SESSION_SCHEMA))
     except ConfigError as exc:
         raise LogFormatError(path, None, str(exc).split(": ", 1)[1]) from None
+    for k, a in enumerate(raw["alpha"]):
+        if abs(a) > 2.0 * math.pi:
+            raise LogFormatError(
+                path, None, f"field alpha.{k}: {a:g} is outside [-2π, 2π]: radians expected; did you give degrees?"
+            )
     return Session(
         name=folder.name,
         folder=folder,

@@ -17,10 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LogFormatError
+from ..errors import LogFormatError, program_file_problem
 
 COLUMNS = ("t", "q1", "q2", "q3")
 MIN_ROWS = 10
+#: the most rows a joint program file may hold (a 9 s cycle at 1 kHz is 9,000); its bytes:
+#: pipeline.errors.MAX_PROGRAM_BYTES
+MAX_ROWS = 100_000
 
 
 def read_joint_file(path: str | Path, cycle: float) -> tuple[np.ndarray, np.ndarray]:
@@ -28,8 +31,14 @@ def read_joint_file(path: str | Path, cycle: float) -> tuple[np.ndarray, np.ndar
     import pandas as pd
 
     path = Path(path)
+    problem = program_file_problem(path)
+    if problem:
+        raise LogFormatError(path, None, problem.removeprefix(f"{path}: "))
     try:
-        frame = pd.read_parquet(path) if path.suffix.lower() == ".parquet" else pd.read_csv(path)
+        if path.suffix.lower() == ".parquet":
+            frame = pd.read_parquet(path)
+        else:
+            frame = pd.read_csv(path, nrows=MAX_ROWS + 1)  # no more than a bounded read
     except FileNotFoundError:
         raise LogFormatError(path, None, "no such joint program file") from None
     except (OSError, ValueError, pd.errors.ParserError) as exc:
@@ -49,6 +58,8 @@ def read_joint_file(path: str | Path, cycle: float) -> tuple[np.ndarray, np.ndar
         raise LogFormatError(path, line(int(bad[0])), "not a finite number (NaN, empty or text) in t, q1, q2 or q3")
     if len(values) < MIN_ROWS:
         raise LogFormatError(path, None, f"{len(values)} rows: a cycle needs at least {MIN_ROWS}")
+    if len(values) > MAX_ROWS:
+        raise LogFormatError(path, None, f"more than {MAX_ROWS} rows: a joint program of one cycle needs far fewer")
     t, q = values[:, 0], values[:, 1:]
     back = np.flatnonzero(np.diff(t) <= 0)
     if back.size:

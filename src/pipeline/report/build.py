@@ -322,7 +322,11 @@ def build_report(
             "delays_ms": resampling["delays_ms"],
             "aligned_on": offsets.aligned_on.iloc[0],
             "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples() if np.isfinite(r.offset_s)},
-            "left_out": [r.run for r in offsets.itertuples() if not np.isfinite(r.offset_s)],
+            "left_out": {  # each run without a complete cycle, and why
+                r.run: read_metadata(run_files[r.run]["cycle_table"])["params"].get("left_out", "no complete cycle")
+                for r in offsets.itertuples()
+                if not np.isfinite(r.offset_s) and r.run in run_files
+            },
         }
         rigid = validation[validation.model == "rigid"]
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}

@@ -206,6 +206,15 @@ def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, sessi
         if not refuse:
             raise SystemExit(2) from None
         _refuse(name, outputs, line)
+    except Exception as exc:  # a bug: in a session's job it quarantines that session only
+        if not quarantine:
+            raise
+        traceback.print_exc(file=sys.stderr)  # the job's log
+        tail = f" (session {session} refused, the others go on; the traceback in the job's log)"
+        line = bounded(f"{name}: unexpected {type(exc).__name__}: {exc}", MAX_LINE - len(tail)) + tail
+        print(line, file=sys.stderr)
+        print(line, file=console)
+        _refuse(name, outputs, line)
 
 
 def run_job(name: str, config: Mapping, files: Mapping, values: Mapping, log: str) -> int:
@@ -218,8 +227,8 @@ def run_job(name: str, config: Mapping, files: Mapping, values: Mapping, log: st
     (:func:`pipeline.io.parquet.write_refusal`) for its outputs and the job succeeds, the
     session's later stages pass the refusal on without running, the sweep pools only the other
     sessions and the report lists the session with its reason. Elsewhere it fails the job, exit
-    status 2. Anything else (a bug) fails the job with one line on the console, the traceback in
-    the log."""
+    status 2. Anything else (a bug) quarantines the session the same way in a job of one session,
+    and elsewhere fails the job; either way one line on the console, the traceback in the log."""
     console = sys.stderr
     with open(log, "w") as out:
         sys.stderr = out

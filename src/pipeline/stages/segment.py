@@ -6,6 +6,29 @@ from __future__ import annotations
 from ..motion import JOINT_PROGRAMS
 from ._spec import PROGRAMS, SESSION_YAML, File, Spec, trajectory_kind
 
+#: the cycle table's columns (pipeline.signals.segment.segment)
+CYCLE_COLUMNS = {
+    "cycle": "int64",
+    "start_ms": "float64",
+    "end_ms": "float64",
+    "clock_ms": "float64",
+    "motion_start_ms": "float64",
+    "motion_end_ms": "float64",
+    "quality": "float64",
+    "complete": "bool",
+    "period_s": "float64",
+    "joints": "object",
+}
+
+
+def left_out(resampled):
+    """A run with no cycle: its samples in no cycle (``cycle`` 0, ``phase`` NaN) and no cycle row."""
+    import numpy as np
+    import pandas as pd
+
+    samples = resampled.assign(cycle=np.zeros(len(resampled), dtype=np.int64), phase=np.nan)
+    return samples, pd.DataFrame({c: pd.Series(dtype=t) for c, t in CYCLE_COLUMNS.items()})
+
 
 def _config(config, fields) -> tuple[str, ...]:
     # the template is the planned joint motion: a joint program needs its spec only, a Cartesian
@@ -35,9 +58,11 @@ def run(
     config, *, parsed: str, resampled: str, session_yaml: str, programs: list[str], cycles: str, cycle_table: str
 ) -> None:
     """Find the cycles of one run against the planned cycle (:func:`pipeline.signals.segment.segment`)."""
+    import sys
+
     import pandas as pd
 
-    from ..errors import InfeasibleError, LogFormatError
+    from ..errors import InfeasibleError, LogFormatError, SegmentError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
     from ..motion.planned import session_template
@@ -54,7 +79,12 @@ def run(
         raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
     raw = pd.read_parquet(parsed)
     delays = reading_delays_ms(session, raw.columns)
-    samples, table = segment(frame, template, period, min_quality, str(resampled), raw, delays)
     params = {"session": session.name, "trajectory": session.trajectory, "min_quality": min_quality}
+    try:
+        samples, table = segment(frame, template, period, min_quality, str(resampled), raw, delays)
+    except SegmentError as exc:  # a run without a cycle (aborted, too short): left out, the others go on
+        samples, table = left_out(frame)
+        params["left_out"] = str(exc).rsplit(": ", 1)[-1] if ": " in str(exc) else str(exc)
+        print(f"segment: run left out of session {session.name}: {exc}", file=sys.stderr)
     write_parquet(table, cycle_table, "segment", params, {"start_ms": "ms", "end_ms": "ms", "period_s": "s"})
     write_parquet(samples, cycles, "segment", params, column_units(samples))
