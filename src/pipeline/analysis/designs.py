@@ -22,8 +22,9 @@ RTOL, NEAR = 1e-6, 0.01
 PROBES = 64
 #: the energy bands of the tolerance region, as a share of the optimum's energy
 BANDS = (0.01, 0.05)
-#: how far from the optimum the tolerance region is looked for [deg], and in what steps
-REACH_DEG, STEP_DEG = 45.0, 0.05
+#: how far from the optimum the tolerance region is looked for [deg], in what coarse steps, and to
+#: what resolution
+REACH_DEG, COARSE_DEG, STEP_DEG = 45.0, 0.5, 0.05
 
 
 def wrap(angle):
@@ -72,21 +73,32 @@ def symmetries(energy: Callable, domain, rng: np.random.Generator, probes: int =
 def tolerance(energy: Callable, alpha, bands=BANDS) -> np.ndarray:
     """The tolerance region about ``alpha``: per band (a share of the energy there) and angle, the
     half-width [deg] over which ``energy`` stays within that band, the other angle held; the lesser
-    of the two directions' first departure, sampled every :data:`STEP_DEG` up to :data:`REACH_DEG`
-    (inf: it never departs that far). An infeasible architecture counts as a departure. Shape
-    (bands, 2)."""
+    of the two directions' first departure, to :data:`STEP_DEG` (a scan every :data:`COARSE_DEG` up
+    to :data:`REACH_DEG`, then every :data:`STEP_DEG` inside the step where it departs; inf: it never
+    departs that far). An infeasible architecture counts as a departure. Shape (bands, 2)."""
     a = np.asarray(alpha, float)
     e0 = float(np.asarray(energy(a[0], a[1])))
-    steps = np.deg2rad(np.arange(1, int(round(REACH_DEG / STEP_DEG)) + 1) * STEP_DEG)
-    probe = np.repeat(a[None, None, :], 4, axis=0).repeat(steps.size, axis=1)  # (direction, step, angle)
-    for d, (axis, sign) in enumerate(itertools.product((0, 1), (-1.0, 1.0))):
-        probe[d, :, axis] += sign * steps
-    e = np.asarray(energy(probe[..., 0], probe[..., 1]), float)  # (direction, step)
+    directions = list(itertools.product((0, 1), (-1.0, 1.0)))  # (angle, sign)
+
+    def evaluate(offsets_deg):  # (direction, k) offsets [deg] -> energies, one call
+        probe = np.repeat(a[None, None, :], len(directions), axis=0).repeat(offsets_deg.shape[1], axis=1)
+        for d, (axis, sign) in enumerate(directions):
+            probe[d, :, axis] += sign * np.deg2rad(offsets_deg[d])
+        return np.asarray(energy(probe[..., 0], probe[..., 1]), float)
+
+    def first_out(e, offsets_deg, band):  # per direction the first offset departing the band (inf)
+        out = ~np.isfinite(e) | (e > (1.0 + band) * e0)
+        return np.where(out.any(axis=1), np.take_along_axis(offsets_deg, out.argmax(axis=1)[:, None], 1)[:, 0], np.inf)
+
+    coarse = np.tile(np.arange(1, int(round(REACH_DEG / COARSE_DEG)) + 1) * COARSE_DEG, (len(directions), 1))
+    e_coarse = evaluate(coarse)
     widths = np.full((len(bands), 2), np.inf)
     for b, band in enumerate(bands):
-        out = ~np.isfinite(e) | (e > (1.0 + band) * e0)
-        first = np.where(out.any(axis=1), np.rad2deg(steps[np.argmax(out, axis=1)]) - STEP_DEG, np.inf)
-        widths[b] = first.reshape(2, 2).min(axis=1)
+        hit = first_out(e_coarse, coarse, band)  # the coarse step where each direction departs
+        start = np.where(np.isfinite(hit), hit - COARSE_DEG, 0.0)
+        fine = start[:, None] + np.arange(1, int(round(COARSE_DEG / STEP_DEG)) + 1) * STEP_DEG
+        found = np.minimum(first_out(evaluate(fine), fine, band), hit)  # the fine step inside it
+        widths[b] = np.where(np.isfinite(found), found - STEP_DEG, np.inf).reshape(2, 2).min(axis=1)
     return widths
 
 
