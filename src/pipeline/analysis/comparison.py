@@ -15,6 +15,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from .designs import wrap
+
 COLUMNS = (
     "architecture",
     "alpha1",
@@ -43,8 +45,7 @@ PERCENTILES = (2.5, 97.5)
 
 def same_architecture(a, b) -> bool:
     """Two architectures at the same angles (to 1e-9 rad, across the ±π seam too)."""
-    d = (np.asarray(a, float) - np.asarray(b, float) + np.pi) % (2 * np.pi) - np.pi
-    return bool(np.all(np.abs(d) < 1e-9))
+    return bool(np.all(np.abs(wrap(np.asarray(a, float) - np.asarray(b, float))) < 1e-9))
 
 
 def architectures(candidates: Sequence[tuple[str, float, float]]) -> list[tuple[str, float, float]]:

@@ -298,12 +298,13 @@ def build_report(
         model = pd.read_parquet(files["model"])
         validation = pd.read_parquet(files["validation"])
         summary = pd.read_parquet(files["energy_summary"])
-        validations[s] = (read_metadata(files["model"])["params"]["trajectory"], validation)
+        validation_meta = read_metadata(files["validation"])["params"]  # whose losses, and their values
         drive = pd.read_parquet(files["drive"])
         robot_id = read_metadata(files["drive"])["params"].get("robot_id", "lab")
         drives.setdefault(robot_id, {})[s] = drive
         synced = pd.read_parquet(files["synced"])
         meta = read_metadata(files["model"])["params"]
+        validations[s] = (meta["trajectory"], validation)
         period = float(config["trajectories"][meta["trajectory"]]["cycle"])
         run_files = files["runs"]
         runs = sorted(run_files)
@@ -350,7 +351,7 @@ def build_report(
                 en_mse,
                 2,
                 f"{s}: Fig. 13",
-                _with_drive(model, read_metadata(files["validation"])["params"].get("drive"), 2),
+                _with_drive(model, validation_meta.get("drive"), 2),
                 path=fig_dir / f"fig13_{s}.png",
             ),
         }
@@ -365,7 +366,7 @@ def build_report(
                 "signal": signal_note,
                 "table_v": _table_v(energy, period),
                 "validation": validation_tables(validation),
-                "validation_source": read_metadata(files["validation"])["params"].get("drive_from", ""),
+                "validation_source": validation_meta.get("drive_from", ""),
                 "drive": drive.to_dict("records"),
                 "energy_summary": summary.to_dict("records"),
                 "figs": figs,

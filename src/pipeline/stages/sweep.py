@@ -196,8 +196,16 @@ def run(
         **whose,
     }
     write_parquet(compared, comparison, "sweep", comparison_meta, COMPARISON_UNITS)
-    references = [  # de.parquet's: each objective's energy of the orthogonal arm and the sessions'
-        {"name": name, "alpha": [a1, a2], "energy": {o: float(ce(a1, a2).energy) for o, ce in measures.items()}}
+    references = [  # de.parquet's: each objective's energy of the orthogonal arm and the sessions' (the comparison's)
+        {
+            "name": name,
+            "alpha": [a1, a2],
+            "energy": {
+                r.measure: float(r.energy)
+                for r in compared.itertuples()
+                if same_architecture((a1, a2), (r.alpha1, r.alpha2))
+            },
+        }
         for name, a1, a2 in references
     ]
     meta = {
