@@ -61,7 +61,6 @@ def _mutate(text: str, old: str, new: str, count: int = 1) -> str:
 
 MALFORMED = {
     "empty file": (lambda t: "", None, "empty file"),
-    "header only": (lambda t: "\n".join(t.splitlines()[:10]) + "\n", 10, "no data rows"),
     "no channel declared": (
         lambda t: "\n".join(ln for ln in t.splitlines() if not ln.startswith("; channel")) + "\n",
         None,
@@ -98,7 +97,26 @@ MALFORMED = {
     "truncated last line": (lambda t: t[:-7], 16, "truncated last line"),
     "wrong encoding": (lambda t: _mutate(t, "ACR9640", "ACR\xe99640"), 2, "not UTF-8"),
     "not a log": (lambda t: "hello,world\n1,2\n", 1, "ACR-View"),
+    "time in seconds": (
+        lambda t: (
+            "\n".join(
+                f"{float(ln.split(',')[0]) / 1000:.3f},{ln.split(',', 1)[1]}" if ln[:1].isdigit() else ln
+                for ln in t.splitlines()
+            )
+            + "\n"
+        ),
+        11,
+        "were seconds given?",
+    ),
 }
+
+
+def test_a_header_with_no_rows_is_an_empty_run(tmp_path):
+    """An aborted recording: the header, no record; segmentation leaves such a run out."""
+    path = tmp_path / "run01.csv"
+    path.write_text("\n".join(_valid_text().splitlines()[:10]) + "\n")
+    log = read_log(path)
+    assert log.channels == tuple(CHANNELS) and log.values.shape == (0, 4) and log.time_ms.size == 0
 
 
 @pytest.mark.parametrize("kind", sorted(MALFORMED))

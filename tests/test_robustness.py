@@ -9,6 +9,7 @@ job that fails on an input error says why in one line and leaves the previous re
 from __future__ import annotations
 
 import copy
+import re
 import shutil
 import time
 from pathlib import Path
@@ -35,6 +36,8 @@ def _corpus(root: Path) -> dict[str, str]:
     expect["with space"] = "not a session name"
     user_session(root, "-dash")
     expect["-dash"] = "not a session name"
+    user_session(root, "lab_" + "0" * 20)  # Snakemake would take it for a runaway wildcard
+    expect["lab_" + "0" * 20] = "ends in one piece repeated 20 times"
     bomb = user_session(root, "bomb")
     (bomb / "session.yaml").write_text(ALIAS_BOMB)
     expect["bomb"] = "aliases"
@@ -75,6 +78,25 @@ def _corpus(root: Path) -> dict[str, str]:
     twice = user_session(root, "twice")
     (twice / "session.yaml").write_text((twice / "session.yaml").read_text() + "alpha: [0.1, 0.2]\n")
     expect["twice"] = "key 'alpha' given twice"
+    deep = user_session(root, "deep")
+    (deep / "session.yaml").write_text("trajectory: " + "[" * 5000 + "]" * 5000 + "\n")
+    expect["deep"] = "nested more than 20 levels deep"
+    for name, edit, phrase in (
+        ("gear", lambda s: s["axes"][0].update(gear_ratio=1e300), "axes.0.gear_ratio: 1e+300 is greater than"),
+        ("millimetres", lambda s: s.update(robot={"a": [150.0, 250.0, 200.0]}), "robot.a.0: 150.0 is greater than"),
+    ):
+        folder = user_session(root, name)
+        spec = yaml.safe_load((folder / "session.yaml").read_text())
+        edit(spec)
+        (folder / "session.yaml").write_text(yaml.safe_dump(spec))
+        expect[name] = phrase
+    dangling = user_session(root, "dangling")
+    (dangling / "run01.csv").unlink()
+    (dangling / "run01.csv").symlink_to(root / "no" / "such.csv")
+    expect["dangling"] = "run01.csv: a link to nothing"
+    folder_log = user_session(root, "folder_log")
+    (folder_log / "run07.csv").mkdir()
+    expect["folder_log"] = "run07.csv: not a file"
     return expect
 
 
@@ -171,6 +193,13 @@ def test_a_config_gets_the_guards_of_a_session_yaml_and_names_only_known_keys(sm
         (ALIAS_BOMB, "anchors and aliases"),
         (yaml.safe_dump({**cfg, "path": {**cfg.get("path", {}), "max_step": float("nan")}}), "path.max_step: nan"),
         (yaml.safe_dump(missing, sort_keys=False), "no such joint program file: no/such.csv"),
+        (yaml.safe_dump({**cfg, "sweep": {**cfg["sweep"], "alpha1": [-180, 180]}}), "radians expected; did you give"),
+        (good.replace("pick_and_place:", "t" + "x" * 30 + ":"), "ends in one piece repeated 20 times"),
+        ("!!python/object/apply:os.system ['touch INJECTED']\n", "not valid YAML (could not determine a constructor"),
+        (
+            yaml.safe_dump({**cfg, "rig": {**cfg["rig"], "logger": {**cfg["rig"]["logger"], "lead": [1e6, 1e6]}}}),
+            "more than 2000000",
+        ),  # fmt: skip
         (yaml.safe_dump(too_big, sort_keys=False), f"more than the {MAX_BYTES} a joint program file may hold"),
     ):
         path.write_text(text)
@@ -178,25 +207,54 @@ def test_a_config_gets_the_guards_of_a_session_yaml_and_names_only_known_keys(sm
         proc = snakemake(workdir, "-n")
         out = proc.stdout + proc.stderr
         assert proc.returncode != 0 and phrase in out, (phrase, out[-2000:])
-        assert time.perf_counter() - t0 < 60.0 and "Traceback" not in out
+        assert time.perf_counter() - t0 < 60.0 and "Traceback" not in out and 'File "' not in out, out[-2000:]
         assert max(len(line) for line in out.splitlines() if phrase in line) <= 300
+    assert not list(workdir.rglob("INJECTED"))
+    # a --configfile is parsed by Snakemake, not by the guard: its values are counted before any walk
+    path.write_text(good)
+    (workdir / "bomb.yaml").write_text(ALIAS_BOMB)
+    t0 = time.perf_counter()
+    proc = snakemake(workdir, "-n", "--configfile", str(workdir / "bomb.yaml"))
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "config: more than 100000 values" in out and "Traceback" not in out, out[-2000:]
+    assert time.perf_counter() - t0 < 60.0
 
 
-def test_a_run_without_a_complete_cycle_is_left_out_and_named(small_workflow, tmp_path):
-    """An aborted run (its log 4 s of a 9 s cycle): left out of its session with its reason, the
-    session's other runs analysed, the report naming the run and why."""
-    workdir = copy_workdir(small_workflow, tmp_path / "w")
-    mine = user_session(workdir, "mine")
-    lines = (mine / "run02.csv").read_text().splitlines()
+def _cut(log: Path, keep) -> None:
+    """Keep the header of ``log`` and those of its records ``keep(k, time since the first [ms])`` holds."""
+    lines = log.read_text().splitlines()
     head = [ln for ln in lines if not ln[:1].isdigit()]
     body = [ln for ln in lines if ln[:1].isdigit()]
     t0 = float(body[0].split(",")[0])
-    (mine / "run02.csv").write_text("\n".join(head + [ln for ln in body if float(ln.split(",")[0]) - t0 < 4000]) + "\n")
+    log.write_text("\n".join(head + [ln for k, ln in enumerate(body) if keep(k, float(ln.split(",")[0]) - t0)]) + "\n")
+
+
+def test_a_run_without_a_complete_cycle_is_left_out_and_named(small_workflow, tmp_path):
+    """Aborted runs (a log of 4 s of a 9 s cycle, a header with no record, three records): each
+    left out of its session with its reason, the session's other runs analysed, the report naming
+    each run and why; a session whose every run is aborted is refused, each run named once."""
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    mine = user_session(workdir, "mine")
+    _cut(mine / "run02.csv", lambda k, t: t < 4000)
+    _cut(mine / "run03.csv", lambda k, t: False)
+    _cut(mine / "run04.csv", lambda k, t: k < 3)
+    aborted = user_session(workdir, "aborted")
+    for log in aborted.glob("run*.csv"):
+        _cut(log, lambda k, t: k < 2)
     proc = snakemake(workdir)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0 and "Traceback" not in out, out[-3000:]
     html = (workdir / "reports" / "index.html").read_text()
     assert "Session mine" in html and "left out: run02 (the log (4.0 s) is shorter than one cycle" in html
+    assert "run03 (the log of 0 records is too short to hold a cycle" in html
+    assert "run04 (the log of 3 records is too short to hold a cycle" in html
+    refusals = [ln for ln in out.splitlines() if "session aborted refused" in ln]
+    assert len(refusals) == 1 and len(refusals[0]) <= 300, refusals
+    assert (
+        "no run has a complete cycle to synchronise (run01, run02, run03, run04, run05, run06: the log of 2"
+        in (refusals[0])
+    )
+    assert "Session aborted" not in html and "<code>aborted</code>" in html
 
 
 def test_a_session_refused_by_one_of_its_jobs_is_quarantined_too(small_workflow, tmp_path):
@@ -228,9 +286,21 @@ def test_a_session_refused_by_one_of_its_jobs_is_quarantined_too(small_workflow,
 
 
 def test_a_failed_report_job_keeps_the_previous_report(small_workflow, tmp_path):
+    """A session's file the report cannot read (overwritten by hand, newer: the report reruns)
+    leaves that session out of the report, named with the error in one line; a sweep's file it
+    cannot read fails the report job, and the previous report stays."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     before = (workdir / "reports" / "index.html").read_bytes()
-    (workdir / "data/processed/orthogonal/energy.parquet").write_bytes(b"not parquet")  # newer: the report reruns
+    (workdir / "data/processed/orthogonal/energy.parquet").write_bytes(b"not parquet")
+    proc = snakemake(workdir)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and "Traceback" not in out, out[-3000:]
+    lines = [ln for ln in out.splitlines() if ln.startswith("report: unexpected")]
+    assert len(lines) == 1 and "(session orthogonal left out, the rest goes on" in lines[0] and len(lines[0]) <= 300
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "Session orthogonal" not in html and "<code>orthogonal</code>" in html
+    before = (workdir / "reports" / "index.html").read_bytes()
+    (workdir / "data/processed/sweep/table_i/de.parquet").write_bytes(b"not parquet")
     proc = snakemake(workdir, "--keep-going")
     assert proc.returncode != 0
     assert (workdir / "reports" / "index.html").read_bytes() == before
@@ -354,6 +424,61 @@ def test_a_bug_in_a_sessions_job_quarantines_that_session_and_the_job_succeeds(t
         assert refusal_of(files[k]).startswith("energy: unexpected ZeroDivisionError")
 
 
+#: a bug planted in the jobs (not in the workflow's own process): each ``pipeline`` job imports it
+#: at start-up through PYTHONPATH; the stage named for a session raises in that session's job
+FAULTS = """
+import os, sys
+faults = dict(f.split("=") for f in os.environ.get("R3ENERGY_TEST_FAULTS", "").split(",") if f)
+if faults and os.path.basename(sys.argv[0]) == "pipeline":
+    import importlib
+    for session, stage in faults.items():
+        module = importlib.import_module("pipeline.stages." + stage)
+        def broken(config, _run=module.run, _session=session, **kwargs):
+            if kwargs.get("session") == _session or f"/{_session}/" in "/" + str(kwargs.get("session_yaml")):
+                raise ZeroDivisionError("planted by the test")
+            return _run(config, **kwargs)
+        module.run = broken
+"""
+
+
+def test_a_bug_in_any_job_of_a_session_quarantines_it_and_the_run_completes(small_workflow, tmp_path):
+    """A bug no check foresaw (planted: an exception in a stage), in the session's own job
+    (analyse_session's energy) or in the job of every session (validate_sessions' validate): one
+    line naming the stage, the session and the exception, no traceback on the console (it is in
+    the job's log), exit 0 with plain ``snakemake``, the other sessions and the report complete."""
+    import os
+    import subprocess
+    from html import unescape
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    for name in ("broken", "late", "mine"):
+        user_session(workdir, name)
+    plant = tmp_path / "plant"
+    plant.mkdir()
+    (plant / "sitecustomize.py").write_text(FAULTS)
+    env = {**os.environ, "PYTHONPATH": str(plant), "R3ENERGY_TEST_FAULTS": "broken=energy,late=validate"}
+    proc = subprocess.run(snakemake_command(workdir), capture_output=True, text=True, env=env)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and "Traceback" not in out, out[-3000:]
+    lines = [ln for ln in out.splitlines() if "planted by the test" in ln]
+    assert len(lines) == 2 and all(len(ln) <= 300 for ln in lines), lines
+    assert any(
+        ln.startswith("energy: unexpected ZeroDivisionError: planted by the test (session broken refused")
+        for ln in lines
+    )
+    assert any(
+        ln.startswith("validate: unexpected ZeroDivisionError: planted by the test (session late refused")
+        for ln in lines
+    )
+    assert "Traceback (most recent call last)" in (workdir / "logs" / "analyse_session" / "broken.log").read_text()
+    assert "Traceback (most recent call last)" in (workdir / "logs" / "validate_sessions.log").read_text()
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "Session mine" in html and "Session orthogonal" in html and "Session broken" not in html
+    assert "<code>broken</code>" in html and "late: measured, not modelled" in html
+    page = unescape(html)
+    assert all(ln in page for ln in lines), "the console and the report name the same stage and reason"
+
+
 @pytest.mark.parametrize(
     "error",
     [OSError(28, "No space left on device"), OSError("IOError: No space left on device. Detail: [errno 28]")],
@@ -396,3 +521,216 @@ def test_a_joint_program_file_is_bounded_before_it_is_read(tmp_path):
     long.write_text("t,q1,q2,q3\n" + "".join(f"{i * 1e-5:.5f},0,0,0\n" for i in range(MAX_ROWS + 5)))
     with pytest.raises(LogFormatError, match=f"more than {MAX_ROWS} rows"):
         read_joint_file(long, 1.0)
+
+
+SESSION_YAML = {
+    "trajectory": "table_i",
+    "alpha": [-1.5707963268, 3.1415926536],
+    "axes": [
+        {"gear_ratio": 20.0, "encoder_counts_per_rev": 65536, "torque_constant": 0.123, "continuous_current": 4.0}
+        for _ in range(3)  # three mappings, not one thrice (safe_dump would write it with an anchor)
+    ],
+}
+
+
+def _repo_config():
+    from pipeline.io.config import load_config
+
+    return load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+
+
+@pytest.mark.parametrize(
+    "make, phrase",
+    [
+        (lambda log: log.symlink_to("/nonexistent/run01.csv"), "a link to nothing"),
+        (lambda log: log.mkdir(), "not a file"),
+    ],
+    ids=["dangling link", "a folder named like a log"],
+)
+def test_discovery_refuses_a_log_that_is_not_a_file_in_one_line(tmp_path, make, phrase):
+    folder = tmp_path / "raw" / "mine"
+    folder.mkdir(parents=True)
+    (folder / "session.yaml").write_text(yaml.safe_dump(SESSION_YAML))
+    make(folder / "run01.csv")
+    reason = check_session(folder, _repo_config())
+    assert reason == f"{folder / 'run01.csv'}: {phrase} (each run*.csv is one ACR-View log)"
+
+
+@pytest.mark.parametrize(
+    "edit, phrase",
+    [
+        (
+            lambda s: s["axes"][0].update(gear_ratio=1e300),
+            "axes.0.gear_ratio: 1e+300 is greater than the maximum of 10000",
+        ),
+        (lambda s: s["axes"][1].update(gear_efficiency=1e-9), "axes.1.gear_efficiency: 1e-09 is less than the minimum"),
+        (lambda s: s["axes"][2].update(velocity_delay_ms=1e9), "axes.2.velocity_delay_ms"),
+        (lambda s: s.update(robot={"a": [150.0, 250.0, 200.0]}), "robot.a.0: 150.0 is greater than the maximum of 10"),
+        (lambda s: s.update(robot={"masses": {"m1": 2300.0}}), "robot.masses.m1: 2300.0 is greater than the maximum"),
+    ],
+    ids=["gear ratio", "efficiency", "velocity delay", "link length in mm", "mass in g"],
+)
+def test_a_session_number_outside_its_physical_range_is_refused_naming_the_field(tmp_path, edit, phrase):
+    from pipeline.errors import LogFormatError
+    from pipeline.io.session import read_session
+
+    spec = copy.deepcopy(SESSION_YAML)
+    edit(spec)
+    (tmp_path / "session.yaml").write_text(yaml.safe_dump(spec))
+    with pytest.raises(LogFormatError, match=re.escape(phrase)):
+        read_session(tmp_path)
+
+
+def test_yaml_nested_past_the_limit_is_refused_before_the_parser_recurses(tmp_path):
+    from pipeline.errors import LogFormatError
+    from pipeline.io.guard import MAX_YAML_DEPTH
+
+    path = tmp_path / "session.yaml"
+    path.write_text("a: " + "[" * 30_000 + "]" * 30_000 + "\n")  # deeper than Python's recursion limit, under 64 KiB
+    with pytest.raises(LogFormatError, match=f"nested more than {MAX_YAML_DEPTH} levels deep"):
+        load_yaml(path)
+    # the limit counts every node: the top mapping, 18 lists, the number are 20
+    path.write_text("a: " + "[" * (MAX_YAML_DEPTH - 2) + "1" + "]" * (MAX_YAML_DEPTH - 2) + "\n")
+    value = load_yaml(path)["a"]
+    for _ in range(MAX_YAML_DEPTH - 3):
+        value = value[0]
+    assert value == [1]
+    path.write_text("a: " + "[" * (MAX_YAML_DEPTH - 1) + "1" + "]" * (MAX_YAML_DEPTH - 1) + "\n")
+    with pytest.raises(LogFormatError, match="nested more than"):
+        load_yaml(path)
+
+
+def test_a_run_too_short_for_a_grid_is_left_out_by_segmentation():
+    """Fewer records than an interpolation needs (an aborted run): an empty grid, and segment
+    names the run as too short instead of failing."""
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.errors import SegmentError
+    from pipeline.signals.resample import MIN_SAMPLES, resample
+    from pipeline.signals.segment import segment
+
+    for n in range(MIN_SAMPLES):
+        parsed = pd.DataFrame({"time_ms": 1000.0 + 30.0 * np.arange(n), "t": 0.03 * np.arange(n),
+                               "velocity_1": np.ones(n), "torque_1": np.ones(n)})  # fmt: skip
+        grid = resample(parsed, 200.0, "cubic", 100.0)
+        assert len(grid) == 0 and list(grid.columns) == ["time_ms", "t", "velocity_1", "torque_1", "gap"]
+        with pytest.raises(SegmentError, match=f"the log of {n} record.? is too short to hold a cycle"):
+            segment(grid, {1: np.ones(1800)}, 9.0, parsed=parsed)
+
+
+def test_a_session_with_no_usable_run_names_each_run_with_its_reason_once():
+    import pandas as pd
+
+    from pipeline.errors import SyncError
+    from pipeline.signals.synchronise import synchronise
+
+    empty = (pd.DataFrame(), pd.DataFrame({"complete": pd.Series(dtype=bool)}))
+    runs = {"run01": empty, "run02": empty, "run03": empty}
+    reasons = {"run01": "too short", "run02": "too short", "run03": "no cycle found"}
+    with pytest.raises(SyncError) as info:
+        synchronise(runs, 9.0, 0.005, 0.5, source="data/raw/s", reasons=reasons)
+    assert str(info.value) == (
+        "data/raw/s: no run has a complete cycle to synchronise (run01, run02: too short; run03: no cycle found)"
+    )
+
+
+def test_a_refused_session_in_a_job_of_many_leaves_the_others_to_run(tmp_path, monkeypatch, capsys):
+    """validate_sessions runs every session's validation in one job: a session that fails is
+    refused (one line), every later part of it passes the refusal on, and the other sessions run."""
+    from pipeline import stages
+    from pipeline.io.parquet import refusal_of
+    from pipeline.stages import validate
+
+    ran = []
+
+    def fake(config, *, session, validation, **files):
+        if session == "bad":
+            raise ZeroDivisionError("float division by zero")
+        ran.append(session)
+        Path(validation).write_text("validated")
+
+    monkeypatch.setattr(validate, "run", fake)
+    names = ["a", "bad", "c"]
+    files = {
+        plural: [str(tmp_path / "data" / "processed" / s / f"{single}.parquet") for s in names]
+        for single, plural in stages.stage("validate_sessions").SESSION_ITEMS
+        if plural != "sessions"
+    }
+    for s in names:
+        (tmp_path / "data" / "processed" / s).mkdir(parents=True)
+    assert stages.run_job("validate_sessions", {}, files, {"sessions": names}, str(tmp_path / "v.log")) == 0
+    console = capsys.readouterr().err.strip().splitlines()
+    assert ran == ["a", "c"] and len(console) == 1 and "session bad refused" in console[0]
+    assert refusal_of(files["validations"][1]).startswith("validate: unexpected ZeroDivisionError")
+    assert [Path(p).read_text() for p in (files["validations"][0], files["validations"][2])] == ["validated"] * 2
+
+
+def test_a_config_angle_in_degrees_a_simulated_run_too_long_and_a_task_that_cannot_be_planned_are_refused():
+    from pipeline.errors import ConfigError
+    from pipeline.io.config import check_config
+    from pipeline.motion.trajectory import check_plans
+
+    def waypoint_twice(c):
+        points = c["trajectories"]["pick_and_place"]["waypoints"]
+        points.insert(1, list(points[0]))
+
+    slow = {"velocity": 0.1, "acceleration": 3.0, "deceleration": 3.0, "jerk": 15.0}
+    for edit, phrase in (
+        (waypoint_twice, "trajectories.pick_and_place: two consecutive waypoints coincide"),
+        (lambda c: c["trajectories"]["pick_and_place"]["waypoints"].__setitem__(1, [5.0, 5.0, 5.0]),
+         "trajectories.pick_and_place: the moves take 48.213 s, longer than the 9.000 s cycle"),
+        (lambda c: c["trajectories"]["table_i"].update(limits=slow), "move 1 of axis 1 lasts 21.063 s and overlaps"),
+        (lambda c: c["trajectories"]["table_i"].update(return_at=8.0), "the return move of joint 2 ends at 10.567 s"),
+        (lambda c: c["trajectories"]["table_i"].update(target=[0, 0, 0]), "every target distance is 0"),
+        (lambda c: c["sweep"].update(alpha1=[-180.0, 180.0]), "sweep.alpha1.0: -180 is outside [-2π, 2π]: radians"),
+        (lambda c: c["sweep"]["compare"].append([90.0, 0.0]), "sweep.compare.2.0: 90 is outside"),
+        (lambda c: c["rig"]["sessions"]["orthogonal"].update(alpha=[-90.0, 180.0]), "rig.sessions.orthogonal.alpha.0"),
+        (lambda c: c["rig"]["logger"].update(lead=[1e6, 1e6]), "servo periods at rig.servo_rate, more than 2000000"),
+        (lambda c: c["rig"]["logger"].update(mean_interval_ms=0.05, interval_ms=[0, 1]), "more than signal.max_log"),
+    ):  # fmt: skip
+        cfg = _repo_config()
+        edit(cfg)
+        with pytest.raises(ConfigError, match=re.escape(phrase)):
+            check_plans(check_config(cfg))
+    check_plans(check_config(_repo_config()))  # the documented config passes
+
+
+@pytest.mark.parametrize(
+    "text, phrase",
+    [
+        ("t,q1,q2,q3\n" + "".join(f"{i * 0.01:.2f},{'nan' if i == 50 else 0.01 * i},0,0\n" for i in range(901)),
+         "prog.csv:52: not a finite number"),
+        ("t,q1,q2,q3\n" + "".join(f"{(900 - i) * 0.01:.2f},0,0,0\n" for i in range(901)), "is not after"),
+        ("time,a,b\n0,0,0\n9,0,0\n", "columns must include"),
+        ("t,q1,q2,q3\n" + "".join(f"{i * 0.01:.2f},0,0,0\n" for i in range(901)), "the cycle does not move"),
+    ],
+    ids=["NaN", "time backwards", "columns", "no motion"],
+)  # fmt: skip
+def test_a_joint_program_file_that_is_not_one_cycle_is_refused_before_any_job(tmp_path, text, phrase):
+    from pipeline.errors import ConfigError
+    from pipeline.motion.trajectory import check_plans
+
+    (tmp_path / "prog.csv").write_text(text)
+    cfg = _repo_config()
+    cfg["trajectories"]["mine"] = {"kind": "joint_file", "file": str(tmp_path / "prog.csv"), "cycle": 9.0,
+                                   "reference_alpha": [-1.5707963268, 3.1415926536], "samples": 300}  # fmt: skip
+    with pytest.raises(ConfigError, match=f"config: field trajectories.mine.file: .*{re.escape(phrase)}"):
+        check_plans(cfg)
+
+
+def test_an_electrical_objective_with_no_winding_resistance_anywhere_is_refused(tmp_path):
+    from pipeline.io.discover import objective_problem
+
+    cfg = _repo_config()
+    cfg["sweep"]["objective"] = "electrical"
+    folder = tmp_path / "raw" / "mine"
+    folder.mkdir(parents=True)
+    spec = copy.deepcopy(SESSION_YAML)
+    (folder / "session.yaml").write_text(yaml.safe_dump(spec))
+    assert "electrical needs a winding resistance per axis" in objective_problem(cfg, tmp_path / "raw", ["mine"])
+    for axis in spec["axes"]:
+        axis["winding_resistance"] = 1.2
+    (folder / "session.yaml").write_text(yaml.safe_dump(spec))
+    assert objective_problem(cfg, tmp_path / "raw", ["mine"]) is None
+    assert objective_problem({**cfg, "drive": {"winding_resistance": [1.0, 1.0, 1.0]}}, tmp_path / "raw", []) is None

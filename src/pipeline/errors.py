@@ -51,6 +51,32 @@ def bounded(message, limit: int = MAX_LINE) -> str:
     return shorten(" ".join(str(message).split()), limit)
 
 
+def unexpected(stage: str, exc: BaseException, part: str) -> str:
+    """A bug met in one ``part`` of a job that goes on without it (one session's part of the
+    report): the traceback to stderr (the job's log), one line of at most :data:`MAX_LINE`
+    characters to the console (the process's own stderr) too; returns the line."""
+    import sys
+    import traceback
+
+    traceback.print_exception(exc, file=sys.stderr)
+    tail = f" ({part} left out, the rest goes on; the traceback in the job's log)"
+    line = bounded(f"{stage}: unexpected {type(exc).__name__}: {exc}", MAX_LINE - len(tail)) + tail
+    print(line, file=sys.stderr)
+    if sys.__stderr__ is not None and sys.stderr is not sys.__stderr__:
+        print(line, file=sys.__stderr__)
+    return line
+
+
+def stop(message) -> None:
+    """Stop the workflow while Snakemake parses it (a bad config, no session): ``message`` as one
+    bounded line on stderr and exit status 1, nothing else (a ``WorkflowError`` would add
+    Snakemake's frame of the Snakefile to the console)."""
+    import sys
+
+    print(bounded(message), file=sys.stderr)
+    raise SystemExit(1)
+
+
 def refusal(exc: BaseException) -> str | None:
     """The one line (at most :data:`MAX_LINE` characters) to print for an input error or a failed
     write (a full disk, a denied folder); None for anything else (a bug: let it raise)."""

@@ -9,20 +9,22 @@ from snakemake.utils import validate
 
 from pipeline import _numba_cache
 from pipeline.io import layout
-from pipeline.errors import ConfigError
+from pipeline.errors import ConfigError, stop
 from pipeline.io.config import check_config, command_line_switches, validate_config
-from pipeline.io.discover import discover, refusal_line
+from pipeline.io.discover import discover, objective_problem, refusal_line
+from pipeline.motion.trajectory import check_plans
 from pipeline.report.names import figures
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
 from pipeline.stages import command, job_fields, rule_config_json, shell_prefix
 from pipeline.stages.landscape import reads_sessions
 
 # a bad config stops everything before any job, in one line naming the field: the schema (the
-# same file Snakemake's validate reads, defaults filled), then the rules across fields
+# same file Snakemake's validate reads, defaults filled), then the rules across fields, then
+# whether each trajectory's moves can be planned inside its cycle
 try:
-    check_config(validate_config(command_line_switches(config), "config"))
+    check_plans(check_config(validate_config(command_line_switches(config), "config")))
 except ConfigError as exc:
-    raise WorkflowError(str(exc)) from None
+    stop(exc)
 validate(config, schema="../schemas/config.schema.yaml")
 
 # every rule's shell: is `pipeline <stage> ...` (pipeline.stages.command), run by this Python
@@ -95,7 +97,7 @@ def user_sessions():
     accepted, refused = discover(layout.RAW, config)
     clash = sorted(set(refused) & set(SIMULATED))
     if clash:
-        raise WorkflowError(refused[clash[0]])
+        stop(refused[clash[0]])
     for name, reason in refused.items():
         logger.warning(
             refusal_line("r3energy:", name, f" (the others go on): {reason}")
@@ -104,9 +106,11 @@ def user_sessions():
 
 
 USER, REFUSED = user_sessions()
+if problem := objective_problem(config, layout.RAW, USER):
+    stop(problem)
 SESSIONS = SIMULATED + USER
 if not SESSIONS:
-    raise WorkflowError(
+    stop(
         "r3energy: no session to analyse: simulate is false and data/raw/ holds no measured session "
         "(a folder of session.yaml and run*.csv logs; see docs/usage.md)"
     )

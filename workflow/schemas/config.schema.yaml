@@ -28,6 +28,13 @@ definitions:
     minItems: 3
     maxItems: 3
   nonneg: {type: number, minimum: 0}
+  # the robot's numbers in a physical range (as in session.schema.yaml): outside it, a typo or a unit slip
+  vec3length:
+    type: array
+    items: {type: number, minimum: -10, maximum: 10}
+    minItems: 3
+    maxItems: 3
+  mass: {type: number, minimum: 0, maximum: 1000}
   limits:
     type: object
     description: jerk-limited move limits (ACR VEL/ACC/DEC/JRK), joint side (rad/s, rad/s², rad/s³) or along the path (m/s, m/s², m/s³)
@@ -84,30 +91,30 @@ properties:
     type: object
     description: the 3R robot of the analytic model (distal DH, Eq. 1; point masses of Sec. 8.1)
     properties:
-      a: {$ref: "#/definitions/vec3", description: "DH link lengths a1..a3 [m]"}
-      d: {$ref: "#/definitions/vec3", description: "DH offsets d1..d3 [m]"}
+      a: {$ref: "#/definitions/vec3length", description: "DH link lengths a1..a3 [m], within ±10 m"}
+      d: {$ref: "#/definitions/vec3length", description: "DH offsets d1..d3 [m], within ±10 m"}
       alpha: {$ref: "#/definitions/vec3", description: "DH torsion angles alpha1..alpha3 [rad] (alpha1, alpha2 are what a session or the sweep sets)"}
       masses:
         type: object
         description: point masses [kg] (Sec. 8.1, Fig. 9)
         properties:
-          mE1: {$ref: "#/definitions/nonneg", description: "link 1, at the middle of its a-segment"}
-          m1: {$ref: "#/definitions/nonneg", description: "servo + reducer of joint 2, at the origin of frame 1"}
-          mE2: {$ref: "#/definitions/nonneg", description: "link 2, at the middle of its a-segment"}
-          m2: {$ref: "#/definitions/nonneg", description: "servo + reducer of joint 3, at the origin of frame 2"}
-          mE3: {$ref: "#/definitions/nonneg", description: "link 3, at the middle of its a-segment"}
-          mC: {$ref: "#/definitions/nonneg", description: "load, at the origin of frame 3"}
+          mE1: {$ref: "#/definitions/mass", description: "link 1, at the middle of its a-segment (0 to 1000)"}
+          m1: {$ref: "#/definitions/mass", description: "servo + reducer of joint 2, at the origin of frame 1 (0 to 1000)"}
+          mE2: {$ref: "#/definitions/mass", description: "link 2, at the middle of its a-segment (0 to 1000)"}
+          m2: {$ref: "#/definitions/mass", description: "servo + reducer of joint 3, at the origin of frame 2 (0 to 1000)"}
+          mE3: {$ref: "#/definitions/mass", description: "link 3, at the middle of its a-segment (0 to 1000)"}
+          mC: {$ref: "#/definitions/mass", description: "load, at the origin of frame 3 (0 to 1000)"}
         required: [mE1, m1, mE2, m2, mE3, mC]
         additionalProperties: false
-      base_inertia: {type: number, minimum: 0, default: 0.0, description: "rotational inertia of the rotating base about z0 [kg m²]"}
-      gravity: {type: number, default: 9.81, description: "gravity along -z0 [m/s²]"}
+      base_inertia: {type: number, minimum: 0, maximum: 1000, default: 0.0, description: "rotational inertia of the rotating base about z0 [kg m²], 0 to 1000"}
+      gravity: {type: number, minimum: -100, maximum: 100, default: 9.81, description: "gravity along -z0 [m/s²], within ±100"}
     required: [a, d, alpha, masses]
     additionalProperties: false
   trajectories:
     type: object
     description: the task trajectories by name (a session names one; the sweep runs every one)
     minProperties: 1
-    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]{1,64}$", description: "a trajectory name: letters, digits, _ -, at most 64 characters"}
     additionalProperties: {$ref: "#/definitions/trajectory"}
   path:
     type: object
@@ -205,29 +212,44 @@ properties:
     description: the simulated rig (pipeline simulate); nothing downstream reads its truth but the tests and the report's accuracy section
     properties:
       seed: {type: integer, minimum: 0, description: "seed of every run's numpy Generator"}
-      servo_rate: {type: number, minimum: 200, default: 1000, description: "servo loop and integration rate [Hz]"}
+      servo_rate: {type: number, minimum: 200, maximum: 20000, default: 1000, description: "servo loop and integration rate [Hz], 200 to 20000"}
       cycles_per_run: {type: integer, minimum: 1, default: 5, description: "cycles of the trajectory in each run"}
-      settle: {type: number, minimum: 0, default: 0.5, description: "rest at home before anything is logged or moved [s]"}
+      settle: {type: number, minimum: 0, maximum: 60, default: 0.5, description: "rest at home before anything is logged or moved [s], at most 60"}
       axes:
         type: object
         description: the drive train per axis (AXIS0 = joint 1), each a list of three
         properties:
-          gear_ratio: {$ref: "#/definitions/vec3pos", description: "motor turns per joint turn"}
+          gear_ratio:
+            description: motor turns per joint turn, 0.01 to 10000 (as in session.yaml)
+            type: array
+            items: {type: number, minimum: 0.01, maximum: 10000}
+            minItems: 3
+            maxItems: 3
           encoder_counts_per_rev:
             description: encoder counts per motor revolution
             type: array
             items: {type: integer, minimum: 1}
             minItems: 3
             maxItems: 3
-          torque_constant: {$ref: "#/definitions/vec3pos", description: "motor torque constant [N m / A]"}
-          continuous_current: {$ref: "#/definitions/vec3pos", description: "continuous current: the torque channels' 100 % [A]"}
+          torque_constant:
+            description: motor torque constant [N m / A], 0.0001 to 100
+            type: array
+            items: {type: number, minimum: 0.0001, maximum: 100}
+            minItems: 3
+            maxItems: 3
+          continuous_current:
+            description: "continuous current: the torque channels' 100 % [A], 0.001 to 1000"
+            type: array
+            items: {type: number, minimum: 0.001, maximum: 1000}
+            minItems: 3
+            maxItems: 3
           rotor_inertia: {$ref: "#/definitions/vec3nonneg", description: "rotor inertia at the motor [kg m²]"}
           coulomb_friction: {$ref: "#/definitions/vec3nonneg", description: "Coulomb friction at the motor [N m]"}
           viscous_friction: {$ref: "#/definitions/vec3nonneg", description: "viscous friction at the motor [N m s / rad]"}
           gear_efficiency:
-            description: reducer efficiency
+            description: reducer efficiency, 0.05 to 1
             type: array
-            items: {type: number, exclusiveMinimum: 0, maximum: 1}
+            items: {type: number, minimum: 0.05, maximum: 1}
             minItems: 3
             maxItems: 3
           torque_limit: {$ref: "#/definitions/vec3pos", description: "drive torque limit [% of continuous current]"}
@@ -258,7 +280,7 @@ properties:
         type: object
         description: sensor noise
         properties:
-          torque_percent: {$ref: "#/definitions/nonneg", description: "standard deviation of the current reading [% continuous]"}
+          torque_percent: {type: number, minimum: 0, maximum: 100, description: "standard deviation of the current reading [% continuous], at most 100"}
         required: [torque_percent]
         additionalProperties: false
       logger:
@@ -303,7 +325,7 @@ properties:
       sessions:
         type: object
         description: the simulated sessions by name (data/raw/{name})
-        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        propertyNames: {pattern: "^[A-Za-z0-9_-]{1,100}$", description: "a session name: letters, digits, _ -, at most 100 characters"}
         additionalProperties:
           type: object
           description: one simulated session

@@ -33,6 +33,9 @@ from .atomic import write_text_atomic
 __all__ = ["Channel", "LogFormatError", "RawLog", "format_log", "read_log", "write_text_atomic"]
 
 MAX_CHANNELS = 4
+#: the least median interval between records [ms]: ACR-View polls at about 30 ms, a fast logger
+#: at 1 ms; far below, the time column holds seconds, not the milliseconds its header names
+MIN_MEDIAN_INTERVAL_MS = 0.5
 #: quantity -> unit of the channels a log may hold
 UNITS = {"actual position": "counts", "actual velocity": "RPM", "torque": "% continuous"}
 #: short names of the quantities, as used in tables and configs
@@ -221,8 +224,6 @@ def read_log(path: str | Path) -> RawLog:
         )
     rows = lines[i + 1 :]
     first = i + 2
-    if not rows:
-        raise LogFormatError(path, i + 1, "header only: no data rows")
     time_ms = np.empty(len(rows))
     values = np.empty((len(rows), n_ch))
     for r, line in enumerate(rows):
@@ -235,4 +236,8 @@ def read_log(path: str | Path) -> RawLog:
             values[r, k] = _number(fields[k + 1], path, lineno, f"channel {k + 1}")
         if r and time_ms[r] <= time_ms[r - 1]:
             raise LogFormatError(path, lineno, f"time {fields[0].strip()} ms is not after {time_ms[r - 1]:g} ms")
+    if time_ms.size > 2 and (median := float(np.median(np.diff(time_ms)))) < MIN_MEDIAN_INTERVAL_MS:
+        raise LogFormatError(
+            path, first, f"time stamps {median:.3g} ms apart (median): the column is time [ms]; were seconds given?"
+        )
     return RawLog(str(path), channels, time_ms, values, header, where)

@@ -6,6 +6,8 @@ config with one :class:`ConfigError` line naming the file, the field and what is
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +77,10 @@ def validate_config(config: dict, source: str = "config", schema: dict | None = 
     """Validate ``config`` in place (defaults filled) and return it; :class:`ConfigError` if bad."""
     import jsonschema
 
+    if values_beyond(config, MAX_VALUES) > MAX_VALUES:
+        raise ConfigError(
+            f"{source}: more than {MAX_VALUES} values (YAML aliases expanding, from a --configfile or --config?)"
+        )
     schema = load_schema() if schema is None else schema
     cls = _with_defaults(jsonschema.validators.validator_for(schema))
     errors = sorted(cls(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
@@ -88,6 +94,25 @@ def validate_config(config: dict, source: str = "config", schema: dict | None = 
         field, value = bad
         raise ConfigError(bounded(f"{source}: field {shorten(field, 80)}: {value!r} is not a finite number"))
     return config
+
+
+#: the most values (mappings, lists, scalars) a config or session.yaml may hold: the documented
+#: config holds a few hundred; counted before anything walks it, so that an alias bomb Snakemake
+#: parsed itself (``--configfile``) stops here at once
+MAX_VALUES = 100_000
+
+
+def values_beyond(document, limit: int) -> int:
+    """How many values ``document`` holds, counted up to ``limit + 1`` (no further)."""
+    stack, count = [document], 0
+    while stack and count <= limit:
+        value = stack.pop()
+        count += 1
+        if isinstance(value, dict):
+            stack.extend(value.values())
+        elif isinstance(value, (list, tuple)):
+            stack.extend(value)
+    return count
 
 
 def non_finite(value, field: str = ""):
@@ -201,6 +226,7 @@ LIMITS = {
     "trajectories.samples": (20, 100_000),
     "trajectories.cycle": (0.5, 3600.0),
     "rig.cycles_per_run": (1, 200),
+    "rig.servo_steps": (1, 2_000_000),  # servo periods the rig integrates a run over
 }
 
 
@@ -217,11 +243,33 @@ def _ordered(path: str, pair, strict: bool = True) -> None:
         )
 
 
+def angles(config: Mapping):
+    """(field, value) of every torsion angle the config gives [rad]: robot.alpha, the sweep's
+    domain and comparison architectures, each trajectory's reference_alpha, each simulated
+    session's alpha."""
+    lists = [("robot.alpha", config.get("robot", {}).get("alpha", []))]
+    sw = config.get("sweep", {})
+    lists += [(f"sweep.{k}", sw.get(k, [])) for k in ("alpha1", "alpha2")]
+    lists += [(f"sweep.compare.{i}", pair) for i, pair in enumerate(sw.get("compare", []))]
+    for name, spec in config.get("trajectories", {}).items():
+        lists.append((f"trajectories.{name}.reference_alpha", spec.get("reference_alpha", [])))
+    for name, spec in config.get("rig", {}).get("sessions", {}).items():
+        lists.append((f"rig.sessions.{name}.alpha", spec.get("alpha", [])))
+    for field, values in lists:
+        for k, value in enumerate(values):
+            yield f"{field}.{k}", value
+
+
 def check_config(config: dict) -> dict:
     """The rules across fields that a schema cannot state (after :func:`validate_config`): bounds
     ordered and the domain not empty, sizes at least what the stage needs and at most what keeps a
     job bounded in time and memory (:data:`LIMITS`), a joint program file that exists within its
-    size. :class:`ConfigError`, one line, if broken."""
+    size, torsion angles in radians. :class:`ConfigError`, one line, if broken."""
+    for field, value in angles(config):
+        if isinstance(value, (int, float)) and abs(value) > 2.0 * math.pi:
+            raise ConfigError(
+                f"config: field {field}: {value:g} is outside [-2π, 2π]: radians expected; did you give degrees?"
+            )
     sw = config.get("sweep", {})
     for key in ("alpha1", "alpha2"):
         if key in sw:
@@ -241,6 +289,13 @@ def check_config(config: dict) -> dict:
     sig = config.get("signal", {})
     if "resample_hz" in sig:
         _range("signal.resample_hz", sig["resample_hz"], *LIMITS["signal.resample_hz"])
+    from .guard import name_problem
+
+    for section in ("trajectories", "rig.sessions"):
+        names = config.get("rig", {}).get("sessions", {}) if section == "rig.sessions" else config.get(section, {})
+        for name in names:
+            if problem := name_problem(name):
+                raise ConfigError(bounded(f"config: field {section}: {problem}"))
     for name, spec in config.get("trajectories", {}).items():
         for key in ("samples", "cycle"):
             if key in spec:
@@ -254,6 +309,7 @@ def check_config(config: dict) -> dict:
         if spec.get("kind") == "joint_scurve" and "return_at" in spec and "cycle" in spec:
             if not 0.0 < spec["return_at"] < spec["cycle"]:
                 raise ConfigError(f"config: field trajectories.{name}.return_at: must lie inside the cycle (0, cycle)")
+
     rig = config.get("rig", {})
     if "cycles_per_run" in rig:
         _range("rig.cycles_per_run", rig["cycles_per_run"], *LIMITS["rig.cycles_per_run"])
@@ -261,4 +317,47 @@ def check_config(config: dict) -> dict:
     for key in ("interval_ms", "lead", "tail", "host_start_ms"):
         if key in logger:
             _ordered(f"rig.logger.{key}", logger[key], strict=False)
+    _simulated_run_size(config)
     return config
+
+
+def simulated_run_seconds(config: Mapping) -> float:
+    """The longest a simulated run can last [s]: its rest, the log's longest lead, its cycles of
+    the longest trajectory a simulated session runs (at the program's period), the longest tail;
+    0 when nothing is simulated."""
+    rig = config.get("rig", {})
+    trajectories = config.get("trajectories", {})
+    cycles = [float(trajectories[s["trajectory"]]["cycle"]) for s in rig.get("sessions", {}).values()
+              if s.get("trajectory") in trajectories and "cycle" in trajectories[s["trajectory"]]]  # fmt: skip
+    if not config.get("simulate", True) or not cycles:
+        return 0.0
+    logger = rig.get("logger", {})
+    lead = max(float(logger.get("lead", [0.0, 0.0])[1]), 0.0)
+    tail = max(float(logger.get("tail", [0.0, 0.0])[1]), 0.0)
+    period = max(cycles) * float(rig.get("program", {}).get("period_scale", 1.0))
+    return float(rig.get("settle", 0.5)) + lead + int(rig.get("cycles_per_run", 5)) * period + tail
+
+
+def _simulated_run_size(config: Mapping) -> None:
+    """A simulated run stays within the servo periods a job integrates (:data:`LIMITS`) and the
+    records a log may hold (``signal.max_log_records``): a lead or a rate typed too large would
+    make the rig's job run for hours and take all memory."""
+    seconds = simulated_run_seconds(config)
+    if not seconds:
+        return
+    rig = config.get("rig", {})
+    steps = seconds * float(rig.get("servo_rate", 1000))
+    lo, hi = LIMITS["rig.servo_steps"]
+    if steps > hi:
+        raise ConfigError(
+            f"config: field rig: a simulated run lasts up to {seconds:.4g} s, {steps:.3g} servo periods at "
+            f"rig.servo_rate, more than {hi} (rig.settle, rig.logger.lead/tail, rig.cycles_per_run, the cycle)"
+        )
+    mean_ms = float(rig.get("logger", {}).get("mean_interval_ms", 30.0))
+    records = seconds * 1000.0 / mean_ms
+    limit = int(config.get("signal", {}).get("max_log_records", 200_000))
+    if records > limit:
+        raise ConfigError(
+            f"config: field rig.logger: a simulated run of up to {seconds:.4g} s logs about {records:.3g} "
+            f"records at rig.logger.mean_interval_ms, more than signal.max_log_records ({limit})"
+        )

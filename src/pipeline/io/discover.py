@@ -44,7 +44,16 @@ def _header_session(path: Path) -> tuple[str | None, int | None]:
 
 
 def check_session(folder: Path, config: Mapping) -> str | None:
-    """Why the user session in ``folder`` is refused (one line), or None."""
+    """Why the user session in ``folder`` is refused (one line), or None. A file that cannot be
+    read (a dangling link, a folder named like a log, no permission) refuses the session naming it."""
+    try:
+        return _check_session(folder, config)
+    except OSError as exc:
+        where = exc.filename or folder
+        return f"{where}: cannot be read ({exc.strerror or type(exc).__name__})"
+
+
+def _check_session(folder: Path, config: Mapping) -> str | None:
     from .session import SESSION_FILE, read_session
 
     name_problem = session_name_problem(folder.name)
@@ -74,6 +83,9 @@ def check_session(folder: Path, config: Mapping) -> str | None:
     for log in logs:
         if session_name_problem(log.stem):
             return f"{shorten(str(log), 120)}: a log's name is run followed by letters, digits, _ . - (rename it)"
+        if not log.is_file():
+            what = "a link to nothing" if log.is_symlink() and not log.exists() else "not a file"
+            return f"{log}: {what} (each run*.csv is one ACR-View log)"
         size = log.stat().st_size
         if size > limit * BYTES_PER_RECORD:
             return (
@@ -131,3 +143,21 @@ def refusal_line(prefix: str, name: str, reason: str) -> str:
 
     short = shorten(name, 40)
     return bounded(f"{prefix} session {short!r} refused{reason.replace(name, short)}", MAX_LINE)
+
+
+def objective_problem(config: Mapping, raw: str | Path, accepted: list[str]) -> str | None:
+    """Why ``sweep.objective`` cannot be computed from what the workflow holds, before any job, or
+    None: ``electrical`` needs a winding resistance per axis, from the config's
+    ``drive.winding_resistance`` or every axis of some measured session (``accepted``, under
+    ``raw``); the simulated rig's sessions give none."""
+    from .session import read_session
+
+    if config.get("sweep", {}).get("objective") != "electrical" or config.get("drive", {}).get("winding_resistance"):
+        return None
+    for name in accepted:
+        if all(ax.winding_resistance is not None for ax in read_session(Path(raw) / name).axes):
+            return None
+    return (
+        "config: field sweep.objective: electrical needs a winding resistance per axis, and neither "
+        "drive.winding_resistance nor any measured session's axes give one"
+    )

@@ -20,22 +20,43 @@ SESSION_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
 MAX_SESSION_YAML_BYTES = 64 * 1024
 #: the largest config file read [bytes] (the documented one is about 12 KiB)
 MAX_CONFIG_YAML_BYTES = 1024 * 1024
+#: the deepest nesting of lists and mappings read (the config's deepest is 4)
+MAX_YAML_DEPTH = 20
+
+
+#: a name ending in a piece repeated 20 times: what Snakemake refuses as a runaway (periodic) wildcard
+PERIODIC_TAIL = re.compile(r"(.+?)\1{19,}$")
+
+
+def name_problem(name: str) -> str | None:
+    """Why a session's or a trajectory's ``name`` (a wildcard of the workflow's paths) cannot be
+    one, or None: its tail repeated 20 times (``aaaa…``, ``_0_0_0…``) would stop Snakemake's
+    DAG with a "periodic wildcard" error."""
+    if PERIODIC_TAIL.search(name):
+        return (
+            f"{shorten(repr(name), 40)} ends in one piece repeated 20 times or more, which Snakemake refuses in a path"
+        )
+    return None
 
 
 def session_name_problem(name: str) -> str | None:
     """Why ``name`` cannot be a session's name, or None."""
-    if SESSION_NAME.fullmatch(name):
-        return None
-    return (
-        f"folder name {shorten(repr(name), 40)} is not a session name (letters, digits, _ . -, "
-        "not starting with . or -, at most 100 characters): rename the folder"
-    )
+    if not SESSION_NAME.fullmatch(name):
+        return (
+            f"folder name {shorten(repr(name), 40)} is not a session name (letters, digits, _ . -, "
+            "not starting with . or -, at most 100 characters): rename the folder"
+        )
+    problem = name_problem(name)
+    return f"folder name {problem}: rename the folder" if problem else None
 
 
 class _NoAliasLoader(yaml.SafeLoader):
     """A safe YAML loader that refuses anchors and aliases (a few hundred bytes of nested aliases
     expand to gigabytes: a session description or a config has no use for them) and a key given
-    twice in one mapping (YAML lets the last silently win)."""
+    twice in one mapping (YAML lets the last silently win), and nesting deeper than
+    :data:`MAX_YAML_DEPTH` (a few kilobytes of brackets would exhaust the parser's recursion)."""
+
+    _depth = 0
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -59,7 +80,15 @@ class _NoAliasLoader(yaml.SafeLoader):
             raise yaml.constructor.ConstructorError(
                 None, None, "YAML anchors and aliases (&name, *name) are not accepted", event.start_mark
             )
-        return super().compose_node(parent, index)
+        if self._depth >= MAX_YAML_DEPTH:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"nested more than {MAX_YAML_DEPTH} levels deep", event.start_mark
+            )
+        self._depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
@@ -79,5 +108,6 @@ def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", exc)
-        what = problem if "twice" in str(problem) or "anchors" in str(problem) else f"not valid YAML ({problem})"
+        ours = any(w in str(problem) for w in ("twice", "anchors", "nested more"))
+        what = problem if ours else f"not valid YAML ({problem})"
         raise LogFormatError(path, mark.line + 1 if mark else None, shorten(str(what), 120)) from None

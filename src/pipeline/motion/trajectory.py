@@ -109,6 +109,54 @@ def cartesian_scurve(name: str, spec: dict, t: np.ndarray) -> TaskTrajectory:
     return TaskTrajectory(name, t, p, v, a)
 
 
+def plan_problem(name: str, spec: dict) -> str | None:
+    """Why the moves of trajectory ``name`` cannot be planned inside its cycle (waypoints that
+    coincide, moves that overlap or outlast the cycle, a joint program file that does not read as
+    one cycle), or None: the workflow checks it before any job (no robot, no path following), so
+    that no sweep job fails on it."""
+    cycle = float(spec["cycle"])
+    try:
+        if spec["kind"] == "joint_file":  # read whole (bounded: 16 MiB, 100,000 rows) and checked
+            from ..errors import LogFormatError
+            from .joint_file import read_joint_file
+
+            try:
+                _, q = read_joint_file(spec["file"], cycle)
+            except LogFormatError as exc:
+                return str(exc)
+            if not np.ptp(q, axis=0).any():
+                return f"{spec['file']}: q1, q2, q3 never change: the cycle does not move"
+        elif spec["kind"] == "cartesian_scurve":
+            cartesian_scurve(name, spec, cycle_times(cycle, 2))
+        elif spec["kind"] == "joint_scurve":
+            if not np.any(np.asarray(spec["target"], float)):
+                return "every target distance is 0: the cycle does not move"
+            program = joint_program(spec)
+            ends = program.starts[:, -1] + program.move_durations[:, -1]
+            if ends.max() > cycle + 1e-9:
+                axis = int(np.argmax(ends))
+                return (
+                    f"the return move of joint {axis + 1} ends at {ends[axis]:.3f} s, after the {cycle:g} s cycle: "
+                    "raise the limits or lengthen the cycle"
+                )
+    except ValueError as exc:
+        return str(exc).removeprefix(f"trajectory {name!r}: ")
+    return None
+
+
+def check_plans(config: dict) -> dict:
+    """Every trajectory of a validated config whose moves can be planned (:func:`plan_problem`);
+    :class:`~pipeline.errors.ConfigError`, one line naming it, if one cannot: the workflow's
+    check before any job, beside :func:`pipeline.io.config.check_config`."""
+    from ..errors import ConfigError, bounded
+
+    for name, spec in config.get("trajectories", {}).items():
+        if problem := plan_problem(name, spec):
+            field = f"trajectories.{name}.file" if spec["kind"] == "joint_file" else f"trajectories.{name}"
+            raise ConfigError(bounded(f"config: field {field}: {problem}"))
+    return config
+
+
 def build_trajectory(name: str, spec: dict, robot: Robot, samples: int | None = None) -> TaskTrajectory:
     """Sample the trajectory ``name`` of the config over one cycle."""
     t = cycle_times(spec["cycle"], samples if samples is not None else spec["samples"])

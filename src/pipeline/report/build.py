@@ -27,6 +27,7 @@ from markupsafe import Markup
 from ..analysis.comparison import architectures
 from ..analysis.curves import model_curves
 from ..analysis.sweep import ComputedEnergy
+from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
 from ..model import Robot
@@ -269,7 +270,7 @@ def build_report(
     figures: FigureWriter | None = None,
     unmodelled: dict[str, dict] | None = None,
     simulated: set[str] | None = None,
-) -> None:
+) -> dict[str, str]:
     """Write the report: ``sessions`` maps each session to its files (``energy``, ``power``,
     ``model``, ``validation``, ``synced``, ``offsets`` and ``runs``: per run ``parsed``,
     ``resampled``, ``cycle_table``); ``sweeps`` each trajectory to ``landscape``, ``de``, ``timing``.
@@ -277,7 +278,8 @@ def build_report(
     figures (:class:`~pipeline.report.render.FigureWriter`; by default this process). ``unmodelled``:
     the sessions whose energy stands but whose model was refused (``reason``, ``energy_summary``):
     their measured |E| in the summary table, the reason beside it. ``simulated``: the sessions the
-    simulated rig made (every other one is measured; the report says which is which)."""
+    simulated rig made (every other one is measured; the report says which is which). Returns the
+    refused sessions with their reasons: those given, and any whose part of the report met a bug."""
     writer = figures or FigureWriter()
     draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS if k in config})  # what the page shows: all of it
@@ -292,7 +294,8 @@ def build_report(
     robot = Robot.from_config(config["robot"])
     drives: dict[str, dict[str, pd.DataFrame]] = {}  # per robot, per session
     validations: dict[str, tuple[str, pd.DataFrame]] = {}  # per session: its trajectory, validation
-    for s, files in sessions.items():
+
+    def add_session(s: str, files: dict) -> None:
         energy = pd.read_parquet(files["energy"])
         power = pd.read_parquet(files["power"])
         model = pd.read_parquet(files["model"])
@@ -372,6 +375,17 @@ def build_report(
                 "figs": figs,
             }
         )
+
+    for s, files in sessions.items():
+        try:
+            add_session(s, files)
+        except Exception as exc:  # a bug in one session's part: that session is listed, the report goes on
+            ctx["summary"] = [row for row in ctx["summary"] if row.get("name") != s]
+            ctx["sessions"] = [entry for entry in ctx["sessions"] if entry["name"] != s]
+            validations.pop(s, None)
+            for per_robot in drives.values():
+                per_robot.pop(s, None)
+            ctx["refused"][s] = unexpected("report", exc, f"session {s}")
     for s, u in sorted((unmodelled or {}).items()):  # measured, not modelled: the summary's rows only
         params = read_metadata(u["energy_summary"]).get("params", {})
         row = _summary_row(
@@ -386,11 +400,15 @@ def build_report(
     ref_traj = "table_i" if "table_i" in config["trajectories"] else trajectories[0]
     traj = build_trajectory(ref_traj, config["trajectories"][ref_traj], robot)
     curves = {}
+    # Figs. 14-16 are the link's torques and powers: the branch of least link energy (a drive or
+    # electrical objective's needs the losses, which these figures do not draw)
+    objective = config["sweep"]["objective"]
+    link_objective = "mechanical" if objective in ("drive", "electrical") else objective
     for a1, a2 in compare:
         arch = robot.with_alpha(a1, a2)
-        ev = ComputedEnergy(
-            robot, traj, config["sweep"]["objective"], config["path"]["max_step"], config["path"]["min_condition"]
-        )(a1, a2)
+        ev = ComputedEnergy(robot, traj, link_objective, config["path"]["max_step"], config["path"]["min_condition"])(
+            a1, a2
+        )
         if not ev.feasible:
             continue
         res = follow_path(
@@ -461,3 +479,4 @@ def build_report(
     captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
     html = env.get_template("index.html.j2").render(**ctx, fmt=_fmt, band=_band, deg=_deg, captions=captions)
     write_text_atomic(out_html, html)
+    return ctx["refused"]

@@ -103,6 +103,13 @@ def compare_with_truth(result: dict, truth: str | Path) -> dict:
     starts, runs = [], []
     for name, (_, cycles) in result["runs"].items():
         tr = truth[truth.run_name == name].reset_index(drop=True)
+        if cycles.empty:  # a run segmentation left out: every cycle its log holds whole is dropped
+            whole = int(tr.complete_in_log.sum())
+            runs.append(
+                {"run": name, "period_error_ms": np.nan, "period_rel_error": np.nan, "counted": 0, "present": whole}
+                | {"incomplete_counted": 0, "complete_dropped": whole, "borderline": 0}
+            )
+            continue
         match = _match(cycles, tr)
         counted = set(tr.cycle.iloc[match[cycles.complete.to_numpy()]])
         whole = set(tr.cycle[tr.complete_in_log])
@@ -141,7 +148,9 @@ def compare_with_truth(result: dict, truth: str | Path) -> dict:
                     "clock_error_ms": c.clock_ms - t.motion_clock_host_ms,
                 }
             )
-    starts = pd.DataFrame(starts)
+    starts = pd.DataFrame(
+        starts, columns=["run", "cycle", "truth_cycle", "start_error_ms", "end_error_ms", "clock_error_ms"]
+    )
     energy = result["energy"].merge(starts[["run", "cycle", "truth_cycle"]], on=["run", "cycle"])
     rows = []
     for e in energy.itertuples():

@@ -50,7 +50,8 @@ def ingest(session: Session, log_path: str | Path) -> tuple[pd.DataFrame, dict]:
     header_run = log.header.get("run")
     if m and header_run is not None and header_run.strip().isdigit() and int(header_run) != int(m.group(1)):
         raise LogFormatError(path, log.lines.get("run"), f"header names run {header_run}, but the file is {path.name}")
-    frame = {"time_ms": log.time_ms, "t": (log.time_ms - log.time_ms[0]) / 1000.0}
+    start = log.time_ms[0] if log.time_ms.size else 0.0  # a header with no rows: an empty run
+    frame = {"time_ms": log.time_ms, "t": (log.time_ms - start) / 1000.0}
     units = {"time_ms": "ms", "t": "s"}
     for k, ch in enumerate(log.channels):
         if ch.axis >= len(session.axes):

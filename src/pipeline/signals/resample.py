@@ -29,13 +29,21 @@ def interpolate(t: np.ndarray, y: np.ndarray, tq: np.ndarray, method: str) -> np
     raise ValueError(f"unknown interpolation {method!r}; choose one of {', '.join(METHODS)}")
 
 
+#: the fewest records a run is interpolated from (a cubic spline needs four)
+MIN_SAMPLES = 4
+
+
 def resample(
     parsed: pd.DataFrame, rate: float, method: str, max_gap_ms: float, delays_ms: dict[str, float] | None = None
 ) -> pd.DataFrame:
-    """The parsed run on a uniform grid: ``time_ms`` (host), ``t`` [s], the channels, ``gap``."""
+    """The parsed run on a uniform grid: ``time_ms`` (host), ``t`` [s], the channels, ``gap``.
+    A run of fewer than :data:`MIN_SAMPLES` records (an aborted run) has an empty grid: it holds
+    no cycle, and segmentation leaves it out."""
     t_ms = parsed["time_ms"].to_numpy(float)
-    if t_ms.size < 4:
-        raise ValueError("too few samples to resample (need 4)")
+    if t_ms.size < MIN_SAMPLES:
+        columns = [c for c in parsed.columns if c not in ("time_ms", "t")]
+        empty = {c: np.empty(0) for c in ("time_ms", "t", *columns)}
+        return pd.DataFrame({**empty, "gap": np.empty(0, dtype=bool)})
     step = 1000.0 / float(rate)
     grid = t_ms[0] + step * np.arange(int(np.floor((t_ms[-1] - t_ms[0]) / step)) + 1)
     # a grid point lies in a gap if the raw interval around it is longer than the limit

@@ -85,6 +85,9 @@ def segment(
     if not cols:
         raise SegmentError(f"{source}: no velocity channel to find the cycles on")
     t_ms = resampled["time_ms"].to_numpy(float)
+    if t_ms.size < 2:
+        records = "" if parsed is None else f" of {len(parsed)} record{'s' * (len(parsed) != 1)}"
+        raise SegmentError(f"{source}: the log{records} is too short to hold a cycle ({period:g} s)")
     step_ms = float(np.median(np.diff(t_ms)))
     raw = resampled[cols].to_numpy(float)
     sig = np.nan_to_num(raw)

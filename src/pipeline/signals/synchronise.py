@@ -78,14 +78,20 @@ def synchronise(
     step: float,
     max_lag: float,
     source: str = "session",
+    reasons: dict[str, str] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Runs ``{name: (samples, cycles)}`` -> (synced long table, per-run offsets table). A run
     without a complete cycle (a log shorter than a cycle and its rests, an aborted run) is left
-    out: its offset is NaN, ``aligned_on`` says why; with no run left the session is refused."""
+    out: its offset is NaN, ``aligned_on`` says why; with no run left the session is refused,
+    naming each run with its reason from ``reasons`` (segmentation's) where given."""
     names = sorted(name for name, (_, cycles) in runs.items() if cycles["complete"].any())
     left_out = sorted(set(runs) - set(names))
     if not names:
-        raise SyncError(f"{source}: no run has a complete cycle to synchronise ({', '.join(left_out)})")
+        by_reason: dict[str, list[str]] = {}  # runs of one reason named together
+        for r in left_out:
+            by_reason.setdefault((reasons or {}).get(r, ""), []).append(r)
+        why = [", ".join(rs) + (f": {reason}" if reason else "") for reason, rs in by_reason.items()]
+        raise SyncError(f"{source}: no run has a complete cycle to synchronise ({'; '.join(why)})")
     phase = np.arange(int(round(period / step))) * step
     means: dict[str, dict[str, np.ndarray]] = {}
     per_cycle: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}

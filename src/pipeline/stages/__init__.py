@@ -179,9 +179,9 @@ def run_stage(name: str, config: Mapping, files: Mapping, values: Mapping) -> No
             stage(part.stage).run(config, **_kwargs(part.spec, item, item_values))
 
 
-def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, session: str | None, console) -> None:
+def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, session: str | None, console) -> str | None:
     """Run stage ``name`` (not a composite) on the named ``files``; its input error in a job of
-    one session refuses that session (see :func:`run_job`)."""
+    one session refuses that session (see :func:`run_job`): the refusal's line, else None."""
     module = stage(name)
     spec = module.SPEC
     inputs, outputs = _select(spec.inputs, files), _select(spec.outputs, files)
@@ -191,7 +191,7 @@ def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, sessi
     if upstream:
         print(f"{name}: session {session} refused upstream: {upstream}", file=sys.stderr)
         _refuse(name, outputs, upstream)
-        return
+        return upstream
     try:
         module.run(config, **kwargs)
     except (*INPUT_ERRORS, OSError, MemoryError) as exc:
@@ -206,6 +206,7 @@ def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, sessi
         if not refuse:
             raise SystemExit(2) from None
         _refuse(name, outputs, line)
+        return line
     except Exception as exc:  # a bug: in a session's job it quarantines that session only
         if not quarantine:
             raise
@@ -215,6 +216,8 @@ def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, sessi
         print(line, file=sys.stderr)
         print(line, file=console)
         _refuse(name, outputs, line)
+        return line
+    return None
 
 
 def run_job(name: str, config: Mapping, files: Mapping, values: Mapping, log: str) -> int:
@@ -228,14 +231,23 @@ def run_job(name: str, config: Mapping, files: Mapping, values: Mapping, log: st
     session's later stages pass the refusal on without running, the sweep pools only the other
     sessions and the report lists the session with its reason. Elsewhere it fails the job, exit
     status 2. Anything else (a bug) quarantines the session the same way in a job of one session,
-    and elsewhere fails the job; either way one line on the console, the traceback in the log."""
+    and elsewhere fails the job; either way one line on the console, the traceback in the log.
+    Once a session is refused, the job's later parts and runs of that session pass the refusal on
+    without running: one line a session."""
     console = sys.stderr
     with open(log, "w") as out:
         sys.stderr = out
         try:
+            refused = {}  # session: the line that refused it
             for part in parts(name):
                 for item, item_values in _items(part, files, values):
-                    _run_part(part.stage, config, item, item_values, item_values.get("session"), console)
+                    session = item_values.get("session")
+                    if session in refused:
+                        _refuse(part.stage, _select(part.spec.outputs, item), refused[session])
+                        continue
+                    line = _run_part(part.stage, config, item, item_values, session, console)
+                    if line is not None and session is not None:
+                        refused[session] = line
         except SystemExit as exc:
             return int(exc.code or 0)
         except Exception as exc:  # a bug: the traceback goes to the log, one line to the console

@@ -66,6 +66,7 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
     """:func:`run`'s work, its figures drawn by ``writer``."""
     import pandas as pd
 
+    from ..errors import unexpected
     from ..io.parquet import refusal_of
     from ..report.build import build_report
     from ..signals.accuracy import accuracy_from_outputs
@@ -93,16 +94,22 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
         for p in files[kind]:
             sweeps[layout.trajectory_of(p)][kind] = p
     accuracy, truths = {}, {layout.session_of(p): p for p in truth_cycles}
-    for s in sessions:
+    for s in list(sessions):
         if s in truths:
             truth = truths[s]
             tables = {run: pd.read_parquet(f["cycle_table"]) for run, f in sessions[s]["runs"].items()}
-            accuracy[s] = accuracy_from_outputs(
-                tables, pd.read_parquet(sessions[s]["energy"]), pd.read_parquet(sessions[s]["offsets"]), truth
-            )
+            try:
+                accuracy[s] = accuracy_from_outputs(
+                    tables, pd.read_parquet(sessions[s]["energy"]), pd.read_parquet(sessions[s]["offsets"]), truth
+                )
+            except Exception as exc:  # a bug in one session's part of the report: the report goes on without it
+                refused[s] = unexpected("report", exc, f"session {s}")
+                del sessions[s]
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, set(truths))
+    refused = build_report(
+        config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, set(truths)
+    )
     from ..report import figures as F
 
     for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why

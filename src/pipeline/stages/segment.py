@@ -63,7 +63,7 @@ def run(
     import pandas as pd
 
     from ..errors import InfeasibleError, LogFormatError, SegmentError
-    from ..io.parquet import write_parquet
+    from ..io.parquet import read_metadata, write_parquet
     from ..io.session import read_session
     from ..motion.planned import session_template
     from ..signals.ingest import column_units, reading_delays_ms
@@ -73,6 +73,8 @@ def run(
     min_quality = config["signal"]["min_quality"]
     frame = pd.read_parquet(resampled)
     step = float(frame["time_ms"].diff().median()) / 1000.0
+    if not step > 0.0:  # a run too short for a grid (left out below): the grid's rate
+        step = 1.0 / float(read_metadata(resampled)["params"]["rate_hz"])
     try:
         template, period = session_template(session, config, step)
     except InfeasibleError as exc:

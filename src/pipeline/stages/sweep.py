@@ -126,6 +126,7 @@ def run(
     from ..analysis.comparison import architectures, comparison_table, same_architecture
     from ..analysis.designs import annotate
     from ..analysis.identify import drive_train_draws
+    from ..analysis.robots import drive_robots
     from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
@@ -168,9 +169,10 @@ def run(
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
     references = [("the orthogonal arm", *ORTHOGONAL)]
+    analysed = {s for s, r in drive_robots(drives).items() if r is not None}  # a refused session is no reference
     for path_ in session_yamls:
         session = read_session(path_)
-        if session.trajectory == trajectory:
+        if session.trajectory == trajectory and session.name in analysed:
             references.append((f"session {session.name}", *(float(a) for a in session.alpha)))
     rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + references)
     compared = comparison_table(measures, rows, optima, draws)

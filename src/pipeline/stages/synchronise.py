@@ -24,7 +24,7 @@ def run(config, *, cycles: list[str], cycle_tables: list[str], session_yaml: str
 
     import pandas as pd
 
-    from ..io.parquet import write_parquet
+    from ..io.parquet import read_metadata, write_parquet
     from ..io.session import read_session
     from ..signals.synchronise import NO_COMPLETE_CYCLE, synchronise
 
@@ -36,7 +36,9 @@ def run(config, *, cycles: list[str], cycle_tables: list[str], session_yaml: str
         layout.run_of(p): (pd.read_parquet(p), pd.read_parquet(tables[layout.run_of(p)]))
         for p in sorted(cycles, key=layout.run_of)
     }
-    frame, offsets_table = synchronise(runs, period, step, max_lag, source=str(session.folder))
+    reasons = {run: read_metadata(p).get("params", {}).get("left_out") for run, p in tables.items()}
+    reasons = {run: why for run, why in reasons.items() if why}
+    frame, offsets_table = synchronise(runs, period, step, max_lag, source=str(session.folder), reasons=reasons)
     for r in offsets_table[offsets_table.aligned_on == NO_COMPLETE_CYCLE].itertuples():
         print(f"synchronise: {session.name}/{r.run}: no complete cycle, left out", file=sys.stderr)  # the job log
     params = {"session": session.name, "step_s": step, "max_lag_s": max_lag}
