@@ -93,3 +93,21 @@ def test_a_damaged_slot_is_drawn_again(tmp_path):
         writer.draw("refused", "s1", "a reason", path=tmp_path / "a.png")
         writer.wait()
     assert (writer.drawn, writer.copied) == (1, 0) and (tmp_path / "a.png").read_bytes() == good
+
+
+def test_a_landscape_on_a_small_domain_leaves_the_marks_off_it_out(tmp_path):
+    """Fig. 17 of a domain a milliradian wide: the orthogonal arm (π/2 away) is not drawn, and
+    the figure keeps its size (an unclipped marker that far off would stretch it to gigabytes)."""
+    import matplotlib.image as mpimg
+
+    from pipeline.report import figures
+
+    a = np.linspace(0.0, 0.001, 5)
+    a1, a2 = np.meshgrid(a, a, indexing="ij")
+    land = pd.DataFrame({"alpha1": a1.ravel(), "alpha2": a2.ravel(), "energy": 1.0 + a1.ravel() + a2.ravel()})
+    de = pd.DataFrame({"start": ["domain"], "alpha1": [0.0005], "alpha2": [0.0005], "design": [1]})
+    fig = figures.landscape(land, de, "tiny", marks=[("the orthogonal arm", -1.5707963268, 3.1415926536)])
+    assert "the orthogonal arm" not in [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    figures.save(fig, tmp_path / "fig17.png")
+    height, width = mpimg.imread(tmp_path / "fig17.png").shape[:2]
+    assert width < 2000 and height < 2000

@@ -431,6 +431,14 @@ import os, sys
 faults = dict(f.split("=") for f in os.environ.get("R3ENERGY_TEST_FAULTS", "").split(",") if f)
 if faults and os.path.basename(sys.argv[0]) == "pipeline":
     import importlib
+    full = faults.pop("full_disk", None)  # every Parquet write of that session's jobs: a full disk
+    if full:
+        import pyarrow.parquet as pq
+        def write_table(table, where, *args, _write=pq.write_table, **kwargs):
+            if f"/{full}/" in str(where):
+                raise OSError("IOError: No space left on device. Detail: [errno 28]")  # pyarrow's: no errno
+            return _write(table, where, *args, **kwargs)
+        pq.write_table = write_table
     for session, stage in faults.items():
         module = importlib.import_module("pipeline.stages." + stage)
         def broken(config, _run=module.run, _session=session, **kwargs):
@@ -477,6 +485,17 @@ def test_a_bug_in_any_job_of_a_session_quarantines_it_and_the_run_completes(smal
     assert "<code>broken</code>" in html and "late: measured, not modelled" in html
     page = unescape(html)
     assert all(ln in page for ln in lines), "the console and the report name the same stage and reason"
+    # a full disk: the job fails in one line naming the file, no partial output, no traceback
+    user_session(workdir, "filling")
+    env["R3ENERGY_TEST_FAULTS"] = "full_disk=filling"
+    proc = subprocess.run(snakemake_command(workdir), capture_output=True, text=True, env=env)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "Traceback" not in out, out[-3000:]
+    full = [ln for ln in out.splitlines() if "no space left on device writing" in ln]
+    assert len(full) == 1 and len(full[0]) <= 300, full
+    assert full[0].startswith("ingest: no space left on device writing data/interim/filling/runs/run0"), full[0]
+    written = [p for p in (workdir / "data").rglob("*") if "filling" in p.parts and p.is_file()]
+    assert all("raw" in p.parts for p in written), written  # no partial output beside the logs
 
 
 @pytest.mark.parametrize(

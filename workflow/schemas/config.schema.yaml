@@ -159,7 +159,13 @@ properties:
           popsize: {type: integer, minimum: 1, default: 20, description: "population size multiplier"}
           maxiter: {type: integer, minimum: 1, default: 300, description: "most generations"}
           tol: {$ref: "#/definitions/nonneg", default: 1.0e-4, description: "relative convergence tolerance"}
-          mutation: {$ref: "#/definitions/range", default: [0.5, 1.0], description: "dithered mutation constant (low, high)"}
+          mutation:
+            description: "dithered mutation constant (low, high), each in [0, 2) (scipy's differential_evolution)"
+            type: array
+            items: {type: number, minimum: 0, exclusiveMaximum: 2}
+            minItems: 2
+            maxItems: 2
+            default: [0.5, 1.0]
           recombination: {type: number, minimum: 0, maximum: 1, default: 0.7, description: "crossover probability"}
           penalty: {type: number, default: 1.0e+6, description: "objective of an infeasible architecture [J]"}
           strategy: {type: string, default: best1bin, description: "DE strategy"}

@@ -165,8 +165,8 @@ def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str, marks: list[tupl
     """Fig. 17: the energy over (alpha1, alpha2) on a log scale (a clipped 2–98 % range where an
     energy is not positive), infeasible architectures grey and named, the DE optima of the cells
     (the starting regions of Fig. 18) and of the whole domain, the members of the optimum's design
-    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm);
-    the legend under the map, nothing cut by the frame."""
+    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm)
+    that lie on the map; the legend under the map, nothing cut by the frame."""
     from matplotlib.colors import LogNorm, Normalize
     from matplotlib.patches import Patch
 
@@ -202,7 +202,10 @@ def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str, marks: list[tupl
     if "design" in de and best.design > 0:
         family = de[(de.design == best.design) & (de.start != "domain")]
         handles += ax.plot(family.alpha2, family.alpha1, "x", color="r", ms=8, mew=1.5, label="the same design")
-    for k, (name, m1, m2) in enumerate(marks):
+    inside = [  # a mark off the map is not drawn: unclipped, it would stretch the saved figure to reach it
+        (name, m1, m2) for name, m1, m2 in marks if a1.min() <= m1 <= a1.max() and a2.min() <= m2 <= a2.max()
+    ]
+    for k, (name, m1, m2) in enumerate(inside):
         handles += ax.plot(m2, m1, "^v<>sD"[k % 6], mfc="w", mec="k", ms=8, clip_on=False, label=name)
     handles += ax.plot(best.alpha2, best.alpha1, "r*", ms=15, mec="k", clip_on=False, label="DE optimum, whole domain")
     ax.set_xlim(a2.min(), a2.max())
