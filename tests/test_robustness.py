@@ -241,6 +241,9 @@ def test_a_run_without_a_complete_cycle_is_left_out_and_named(small_workflow, tm
     aborted = user_session(workdir, "aborted")
     for log in aborted.glob("run*.csv"):
         _cut(log, lambda k, t: k < 2)
+    untorqued = user_session(workdir, "untorqued")  # every torque channel logged as a position instead
+    for log in untorqued.glob("run*.csv"):
+        log.write_text(re.sub(r"AXIS(\d) torque \[% continuous\]", r"AXIS\1 actual position [counts]", log.read_text()))
     proc = snakemake(workdir)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0 and "Traceback" not in out, out[-3000:]
@@ -255,6 +258,9 @@ def test_a_run_without_a_complete_cycle_is_left_out_and_named(small_workflow, tm
         in (refusals[0])
     )
     assert "Session aborted" not in html and "<code>aborted</code>" in html
+    refusals = [ln for ln in out.splitlines() if "session untorqued refused" in ln]
+    assert len(refusals) == 1 and refusals[0].startswith("energy: data/raw/untorqued: no run logs an axis' velocity")
+    assert "Session untorqued" not in html and "<code>untorqued</code>" in html
 
 
 def test_a_session_refused_by_one_of_its_jobs_is_quarantined_too(small_workflow, tmp_path):

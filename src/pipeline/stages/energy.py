@@ -35,9 +35,10 @@ def run(
     """Energy of every complete cycle of every run (:func:`pipeline.signals.energy.run_energy`)."""
     import pandas as pd
 
+    from ..errors import LogFormatError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
-    from ..signals.energy import energy_summary, run_energy
+    from ..signals.energy import axes_with_power, energy_summary, run_energy
 
     session = read_session(session_yaml)
     by_run = {
@@ -51,6 +52,15 @@ def run(
         )
         energies.append(e)
         powers.append(p)
+    if all(e.empty for e in energies):  # a session with no energy to measure is refused, not shown empty
+        paired = any(axes_with_power(pd.read_parquet(p)) for p in parsed)
+        raise LogFormatError(
+            session.folder,
+            None,
+            "no run that logs an axis' velocity and torque together has a complete cycle"
+            if paired
+            else "no run logs an axis' velocity and torque together: there is no energy to measure",
+        )
     params = {"session": session.name, "trajectory": session.trajectory, "alpha": list(session.alpha)}
     curves_units = {"phase": "s", "power": "W", "energy": "J", "energy_abs": "J"}
     table_units = {"energy": "J", "energy_abs": "J", "start_ms": "ms", "end_ms": "ms"}
