@@ -187,3 +187,23 @@ def test_inverse_kinematics_vectorises_over_architectures(default_robot, rng):
     # the original joint vector is one of the branches at every sample
     dist = np.max(np.abs(np.angle(np.exp(1j * (Q - q[..., None, :])))), axis=-1)
     assert np.all(np.nanmin(dist, axis=-1) < 1e-6)
+
+
+def test_a_branch_that_misses_the_target_is_no_solution(default_robot, monkeypatch):
+    """Where two roots of the quartic nearly merge, a machine's rounding can polish one branch to
+    a point millimetres off the target (hypothesis found one on a CI machine, a = 0.3125 thrice,
+    d2 = 0.375, alpha = (1, 1, 0), q = (0, pi, 0)): such a branch is NaN, like one with no real root."""
+    from pipeline.model import kinematics
+
+    q = np.array([0.3, -0.4, 1.1])
+    p = forward_kinematics(default_robot, q)
+    exact = inverse_kinematics(default_robot, p)
+    solve = kinematics._ik_loop
+
+    def off_by_a_millimetre(P, pf, Q):
+        solve(P, pf, Q)
+        Q[..., 3, :] = Q[..., 2, :] + 0.01  # one branch polished off the target
+
+    monkeypatch.setattr(kinematics, "_ik_loop", off_by_a_millimetre)
+    Q = inverse_kinematics(default_robot, p)
+    assert np.isnan(Q[3]).all() and np.array_equal(Q[:3], exact[:3], equal_nan=True)

@@ -75,6 +75,10 @@ def jacobian_dot(robot: Robot, q, qd) -> np.ndarray:
     return unflatten(Jd, batch)
 
 
+#: how far a branch's end point may miss the target, relative to the robot's size (sum |a| + |d|)
+IK_TOLERANCE = 1e-7
+
+
 def inverse_kinematics(robot: Robot, p) -> np.ndarray:
     """Every real solution of the position problem: p (..., 3) -> q (..., 4, 3).
 
@@ -85,4 +89,11 @@ def inverse_kinematics(robot: Robot, p) -> np.ndarray:
     P, (pf,), batch, _ = flatten(robot, [p], [1])
     Q = np.empty(pf.shape[:2] + (4, 3))
     _ik_loop(P, pf, Q)
+    # a branch that does not reach the target is no solution (where two roots of the quartic nearly
+    # merge, the 2x2 system for theta2 can be ill-conditioned): NaN, like a branch with no real root
+    reached = np.empty((Q.shape[0], Q.shape[1] * 4, 3))
+    _fk_loop(P, np.nan_to_num(Q).reshape(Q.shape[0], -1, 3), reached)
+    miss = np.linalg.norm(reached.reshape(Q.shape) - pf[:, :, None, :], axis=-1)
+    scale = np.abs(P[:, :6]).sum(axis=-1)[:, None, None]  # packed a, d: the robot's sum |a| + |d|
+    Q[miss > IK_TOLERANCE * np.maximum(scale, 1e-12)] = np.nan
     return unflatten(Q, batch)
