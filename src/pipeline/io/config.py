@@ -243,6 +243,14 @@ def _ordered(path: str, pair, strict: bool = True) -> None:
         )
 
 
+def degrees_problem(angle: float) -> str | None:
+    """Why a torsion angle [rad] reads as one given in degrees (outside [-2π, 2π]), or None: the one
+    check of a session.yaml's alpha and of the config's angles."""
+    if abs(angle) > 2.0 * math.pi:
+        return f"{angle:g} is outside [-2π, 2π]: radians expected; did you give degrees?"
+    return None
+
+
 def angles(config: Mapping):
     """(field, value) of every torsion angle the config gives [rad]: robot.alpha, the sweep's
     domain and comparison architectures, each trajectory's reference_alpha, each simulated
@@ -266,10 +274,8 @@ def check_config(config: dict) -> dict:
     job bounded in time and memory (:data:`LIMITS`), a joint program file that exists within its
     size, torsion angles in radians. :class:`ConfigError`, one line, if broken."""
     for field, value in angles(config):
-        if isinstance(value, (int, float)) and abs(value) > 2.0 * math.pi:
-            raise ConfigError(
-                f"config: field {field}: {value:g} is outside [-2π, 2π]: radians expected; did you give degrees?"
-            )
+        if isinstance(value, (int, float)) and (problem := degrees_problem(value)):
+            raise ConfigError(f"config: field {field}: {problem}")
     sw = config.get("sweep", {})
     for key in ("alpha1", "alpha2"):
         if key in sw:
@@ -347,7 +353,7 @@ def _simulated_run_size(config: Mapping) -> None:
         return
     rig = config.get("rig", {})
     steps = seconds * float(rig.get("servo_rate", 1000))
-    lo, hi = LIMITS["rig.servo_steps"]
+    hi = LIMITS["rig.servo_steps"][1]
     if steps > hi:
         raise ConfigError(
             f"config: field rig: a simulated run lasts up to {seconds:.4g} s, {steps:.3g} servo periods at "

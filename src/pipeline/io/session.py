@@ -18,7 +18,7 @@ import yaml
 
 from ..errors import ConfigError, LogFormatError
 from .atomic import write_text_atomic
-from .config import REPO_ROOT, load_schema, validate_config
+from .config import REPO_ROOT, degrees_problem, load_schema, validate_config
 from .guard import load_yaml
 
 SESSION_SCHEMA = REPO_ROOT / "workflow" / "schemas" / "session.schema.yaml"
@@ -102,10 +102,8 @@ def read_session(path: str | Path) -> Session:
     except ConfigError as exc:
         raise LogFormatError(path, None, str(exc).split(": ", 1)[1]) from None
     for k, a in enumerate(raw["alpha"]):
-        if abs(a) > 2.0 * math.pi:
-            raise LogFormatError(
-                path, None, f"field alpha.{k}: {a:g} is outside [-2π, 2π]: radians expected; did you give degrees?"
-            )
+        if problem := degrees_problem(a):
+            raise LogFormatError(path, None, f"field alpha.{k}: {problem}")
     return Session(
         name=folder.name,
         folder=folder,
