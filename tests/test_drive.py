@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
 from scipy.stats import t as student_t
 
-from pipeline.analysis.identify import AxisSamples, coulomb_smoothing, drive_values, identify_axis, pooled
+from pipeline.analysis.identify import coulomb_smoothing, identify_axis
+from pipeline.analysis.measured_motion import AxisSamples
+from pipeline.analysis.pooled_losses import drive_values, pooled
 from pipeline.io.config import load_config
 from pipeline.model import Robot, inverse_dynamics
 from pipeline.model.drive import DriveTrain, motor_torque, objective_energies, power_flow
@@ -139,8 +143,21 @@ def test_a_parameter_the_motion_cannot_separate_is_reported_not_identifiable():
     qdd = np.cos(2 * np.pi * t / 3.0)
     rows = pd.DataFrame(identify_axis(_samples(DRIVE, qd, qdd, 0.08 * qdd + np.cos(t)), 1)).set_index("parameter")
     lost = rows[~rows.identifiable]
-    assert {"coulomb", "viscous"} & set(lost.index) and len(lost) < 4
-    assert lost.value.isna().all() and lost.reason.str.contains("not separable").all()
+    assert {"coulomb", "viscous"} <= set(lost.index) and len(lost) < 4
+    split = lost.loc[["coulomb", "viscous"]]
+    assert split.reason.str.contains("not separable").all()
+    # the split is not fixed, but it is reported with its (wide) interval, never dropped or defaulted
+    assert (split.ci_high - split.ci_low > 0.05).all() and split.value.notna().all()
+    # the combination the data fix: the friction at the one speed, Tc + B * 1
+    fixed = re.search(
+        r"the data fix coulomb ([+-][0-9.e+-]+) x viscous = ([0-9.e+-]+) \+- ([0-9.e+-]+)", split.reason.iloc[0]
+    )
+    assert fixed, split.reason.iloc[0]
+    slope, value, half = (float(x) for x in fixed.groups())
+    assert slope == pytest.approx(1.0, abs=0.02)
+    assert abs(value - (DRIVE.coulomb[0] + DRIVE.viscous[0])) <= half < 0.02
+    # and the values the drive model runs on keep that combination (held in the physical range together)
+    assert split.value.sum() == pytest.approx(DRIVE.coulomb[0] + DRIVE.viscous[0], abs=half)
     assert rows.loc["efficiency"].ci_low <= DRIVE.efficiency[0] <= rows.loc["efficiency"].ci_high
     # no acceleration at all: the rotor inertia is not excited
     flat = pd.DataFrame(identify_axis(_samples(DRIVE, qd, 0.0 * t, np.cos(t)), 1)).set_index("parameter")
@@ -156,8 +173,8 @@ def test_pooling_weights_the_sessions_by_their_intervals():
     p = pooled([a, b]).set_index(["axis", "parameter"]).loc[1]
     for name in ("coulomb", "efficiency"):
         va, vb = a.set_index("parameter").loc[name], b.set_index("parameter").loc[name]
-        wa, wb = 1 / (va.ci_high - va.ci_low) ** 2, 1 / (vb.ci_high - vb.ci_low) ** 2
-        assert p.loc[name, "value"] == pytest.approx((wa * va.value + wb * vb.value) / (wa + wb))
+        wa, wb = 1 / va.sd**2, 1 / vb.sd**2  # each session's unconstrained estimate by its standard deviation
+        assert p.loc[name, "value"] == pytest.approx((wa * va.estimate + wb * vb.estimate) / (wa + wb))
         assert p.loc[name, "ci_high"] - p.loc[name, "ci_low"] < va.ci_high - va.ci_low
     assert pooled([]).value.isna().all()
 
@@ -165,7 +182,7 @@ def test_pooling_weights_the_sessions_by_their_intervals():
 def test_random_effects_pooling_recovers_the_spread_between_sessions():
     """DerSimonian-Laird: sessions whose values scatter beyond their errors give that scatter as
     ``spread`` and an interval that holds the drive's mean; sessions that agree give no spread."""
-    from pipeline.analysis.identify import random_effects
+    from pipeline.analysis.pooled_losses import random_effects
 
     rng = np.random.default_rng(3)
     k, tau, mu = 400, 0.1, 1.0
@@ -190,7 +207,7 @@ def test_random_effects_pooling_recovers_the_spread_between_sessions():
 
 def test_the_draws_of_pooled_losses_carry_the_spread_between_sessions():
     """A new session's losses scatter by sqrt(se^2 + spread^2) about the pooled value."""
-    from pipeline.analysis.identify import drive_draws
+    from pipeline.analysis.pooled_losses import drive_draws
 
     table = pd.DataFrame(
         [
@@ -302,7 +319,9 @@ def test_noisy_regressors_bias_least_squares_and_the_other_cycles_instruments_do
         true = float(getattr(DRIVE, name)[0])
         assert rows.loc[name].ci_low <= true <= rows.loc[name].ci_high, (name, rows.loc[name].to_dict(), true)
     true = float(DRIVE.rotor_inertia[0])
-    assert not ols.loc["rotor_inertia"].ci_low <= true <= ols.loc["rotor_inertia"].ci_high, ols.loc["rotor_inertia"]
+    # least squares puts it many standard deviations below zero (its interval held at the bound is a one-sided one)
+    ols_j = ols.loc["rotor_inertia"]
+    assert ols_j.estimate + 3 * ols_j.sd < 0.0 < true and ols_j.at_bound, ols_j
 
 
 def test_an_estimate_the_fit_would_push_past_its_physical_bound_is_held_there_and_said():

@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.analysis.identify import drive_values, measured_curves, pooled
+from pipeline.analysis.measured_motion import measured_curves
+from pipeline.analysis.pooled_losses import drive_values, pooled
 from pipeline.analysis.validation import validate
 from pipeline.bench.drive import CASES, case_config, session_result, true_values
 from pipeline.io.config import load_config
@@ -55,7 +56,7 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
 def test_the_drive_models_band_spans_the_losses_uncertainty(tmp_path):
     """validation.parquet's model_low/high: the totals over draws of the losses; draws without any
     uncertainty collapse it onto the total, a spread between sessions widens it; rigid: no band."""
-    from pipeline.analysis.identify import drive_train_draws
+    from pipeline.analysis.pooled_losses import drive_train_draws
 
     cfg = load_config()
     raw, truth_dir = tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal"

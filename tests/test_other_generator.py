@@ -10,7 +10,9 @@ import pytest
 
 from pipeline.analysis.curves import model_curves
 from pipeline.analysis.departure import MAX_DEPARTURE, departures
-from pipeline.analysis.identify import drive_values, identify, measured_curves, pooled
+from pipeline.analysis.identify import identify
+from pipeline.analysis.measured_motion import measured_curves
+from pipeline.analysis.pooled_losses import drive_values, pooled
 from pipeline.analysis.validation import validate
 from pipeline.io.session import read_session
 from pipeline.model import Robot

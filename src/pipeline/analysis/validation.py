@@ -65,7 +65,7 @@ def band_draws(
     """The :data:`BAND_DRAWS` drive trains behind one session's band: draws of the pooled
     ``losses`` (:func:`pipeline.analysis.identify.drive_train_draws`, the config's ``overrides``
     held), seeded by the session's name (same inputs, same bytes)."""
-    from .identify import drive_train_draws
+    from .pooled_losses import drive_train_draws
 
     rng = np.random.default_rng(list(session.encode()))
     return drive_train_draws(losses, BAND_DRAWS, rng, overrides, speed=speed)

@@ -23,7 +23,9 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.curves import model_curves
-from ..analysis.identify import drive_values, identify, measured_curves, pooled
+from ..analysis.identify import identify
+from ..analysis.measured_motion import measured_curves
+from ..analysis.pooled_losses import drive_values, pooled
 from ..analysis.validation import band_draws, validate
 from ..io.config import load_config
 from ..io.session import read_session

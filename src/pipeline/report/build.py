@@ -78,7 +78,7 @@ def pooled_losses(drives: list[pd.DataFrame]) -> list[dict]:
     """The rows of the report's pooled-losses table: every session's drive.parquet pooled
     (:func:`pipeline.analysis.identify.pooled`, random effects) per axis and parameter, with the
     spread between sessions as a share of the value; none identified: left out."""
-    from ..analysis.identify import pooled
+    from ..analysis.pooled_losses import pooled
     from ..model.drive import UNITS
 
     table = pooled(drives)

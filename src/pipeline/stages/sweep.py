@@ -37,7 +37,7 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str],
     import numpy as np
     import pandas as pd
 
-    from ..analysis.identify import drive_values, pooled
+    from ..analysis.pooled_losses import drive_values, pooled
     from ..analysis.robots import drive_robots, sweep_robot
     from ..io import layout
     from ..io.session import read_session
@@ -125,7 +125,7 @@ def run(
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
     from ..analysis.comparison import architectures, comparison_table, same_architecture
     from ..analysis.designs import annotate
-    from ..analysis.identify import drive_train_draws
+    from ..analysis.pooled_losses import drive_train_draws
     from ..analysis.robots import drive_robots
     from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic

@@ -44,7 +44,8 @@ def run(
     import numpy as np
     import pandas as pd
 
-    from ..analysis.identify import drive_values, measured_curves, pooled
+    from ..analysis.measured_motion import measured_curves
+    from ..analysis.pooled_losses import drive_values, pooled
     from ..analysis.robots import drive_robots
     from ..analysis.validation import band_draws, validate
     from ..io import layout

@@ -1,0 +1,239 @@
+"""The instrumental-variable fit of one axis' drive model, and intervals valid at a bound.
+
+The torque of the drive model (:mod:`pipeline.model.drive`) is linear in six columns
+(:func:`regressors`) whose coefficients (:func:`coefficients`) are functions of the four
+joint-side parameters p = (N^2 Jm, N Tc, N^2 B, eta). Two-stage least squares (:class:`Moments`)
+with the other cycles' regressors as instruments (:func:`pipeline.analysis.measured_motion.axis_samples`)
+gives p (:func:`fit`).
+
+The intervals (:func:`intervals`) are those of the *unconstrained* estimator (losses below zero, an
+efficiency above one allowed: the scatter of a loss-free axis), intersected with the physical range
+afterwards, so an estimate on its bound gets a one-sided interval of the estimator's width, never the
+zero width of draws that all sit on the bound. Two spreads, the larger counts:
+
+* a bootstrap over cycles (:func:`bootstrap`): each cycle carries its own reading noise and
+  friction level;
+* a sandwich clustered by blocks of the cycle time (:func:`block_spread`): what every cycle shares,
+  a model that misses the same way each cycle (positions placed off, a friction law of another
+  shape, a lag), left in the residual curve, which the cycles' scatter cannot see.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
+
+from ..model.drive import NEUTRAL, PARAMETERS, smooth_sign
+from .measured_motion import AxisSamples
+
+#: the physical range of (N^2 Jm, N Tc, N^2 B, eta): no loss below zero, an efficiency in (0, 1]
+LOWER = np.array([0.0, 0.0, 0.0, 0.01])
+UPPER = np.array([np.inf, np.inf, np.inf, 1.0])
+#: the range the unconstrained estimator searches: any loss, an efficiency that keeps 1/eta finite
+FREE_LOWER = np.array([-np.inf, -np.inf, -np.inf, 0.05])
+FREE_UPPER = np.array([np.inf, np.inf, np.inf, 20.0])
+#: bootstrap draws over cycles behind every interval, and their seed (same data, same bytes)
+BOOTSTRAP = 400
+BOOTSTRAP_SEED = 20240614
+#: the blocks of cycle time [s] the shared misfit is clustered by (:func:`block_spread`)
+BLOCK_S = 0.5
+
+
+def regressors(tau_rb, qd, qdd, sign, motoring) -> np.ndarray:
+    """The model's six columns (n, 6): tau_rb and theta'' split by the power's direction (the ratio
+    k is 1/eta motoring, eta generating), the Coulomb sign and theta'; the torque is
+    ``regressors @ coefficients(p)``."""
+    m = motoring.astype(float)
+    g = 1.0 - m
+    return np.stack([tau_rb * m, qdd * m, tau_rb * g, qdd * g, sign, qd], 1)
+
+
+def coefficients(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The six columns' coefficients of (N^2 Jm, N Tc, N^2 B, eta) and their Jacobian (6, 4):
+    1/eta, N^2 Jm/eta, eta, N^2 Jm eta, N Tc, N^2 B."""
+    J, tc, b, eta = p
+    c = np.array([1.0 / eta, J / eta, eta, J * eta, tc, b])
+    dc = np.zeros((6, 4))
+    dc[0, 3] = -1.0 / eta**2
+    dc[1, 0], dc[1, 3] = 1.0 / eta, -J / eta**2
+    dc[2, 3] = 1.0
+    dc[3, 0], dc[3, 3] = eta, J
+    dc[4, 1] = 1.0
+    dc[5, 2] = 1.0
+    return c, dc
+
+
+@dataclass(frozen=True)
+class Moments:
+    """The samples' columns X (n, 6) and instruments Z (n, k), and per cycle g the moments
+    Z_g' X_g (G, k, 6), Z_g' tau_g (G, k), Z_g' Z_g (G, k, k): the two-stage least squares of any
+    weighting of the cycles is a sum of them (the bootstrap's draws reweight the cycles)."""
+
+    X: np.ndarray
+    Z: np.ndarray
+    tau: np.ndarray
+    zx: np.ndarray
+    zy: np.ndarray
+    zz: np.ndarray
+
+    @classmethod
+    def of(cls, s: AxisSamples, speed: float, rotor_inertia: float) -> Moments:
+        """The moments of the samples, the power's direction taken at ``rotor_inertia``."""
+        J = max(rotor_inertia, 0.0)
+        X = regressors(s.tau_rb, s.qd, s.qdd, smooth_sign(s.qd, speed), (s.tau_rb + J * s.qdd) * s.qd >= 0.0)
+        Z = regressors(
+            s.z_tau_rb, s.z_qd, s.z_qdd, smooth_sign(s.z_qd, speed), (s.z_tau_rb + J * s.z_qdd) * s.z_qd >= 0.0
+        )
+        used = np.linalg.norm(Z, axis=0) > 1e-12 * max(float(np.linalg.norm(Z)), 1e-300)
+        Z = Z[:, used]  # a column the other cycles never fill (no generating phase): no instrument
+        groups, index = np.unique(s.cluster, return_inverse=True)
+        zx = np.zeros((groups.size, Z.shape[1], 6))
+        zy = np.zeros((groups.size, Z.shape[1]))
+        zz = np.zeros((groups.size, Z.shape[1], Z.shape[1]))
+        np.add.at(zx, index, Z[:, :, None] * X[:, None, :])
+        np.add.at(zy, index, Z * s.tau[:, None])
+        np.add.at(zz, index, Z[:, :, None] * Z[:, None, :])
+        return cls(X, Z, s.tau, zx, zy, zz)
+
+    @property
+    def cycles(self) -> int:
+        return int(self.zy.shape[0])
+
+    def weighting(self, weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(W, A, b) of the two-stage least squares ||A c(p) - b||^2 with the cycles weighted by
+        ``weights`` (None: each once): A = W Z'X, b = W Z'tau, W = R^-1 S^-1 with R R' the
+        column-scaled Z'Z (Cholesky) and S its scale."""
+        w = np.ones(self.cycles) if weights is None else weights
+        zx, zy, zz = (np.tensordot(w, m, axes=1) for m in (self.zx, self.zy, self.zz))
+        scale = np.sqrt(np.clip(np.diag(zz), 1e-300, None))
+        zz = zz / np.outer(scale, scale) + 1e-12 * np.eye(zz.shape[0])  # instruments of any unit
+        W = np.linalg.solve(np.linalg.cholesky(zz), np.diag(1.0 / scale))
+        return W, W @ zx, W @ zy
+
+
+def fit(
+    moments: Moments,
+    free: np.ndarray,
+    weights: np.ndarray | None = None,
+    start: np.ndarray | None = None,
+    bounds: tuple[np.ndarray, np.ndarray] = (FREE_LOWER, FREE_UPPER),
+) -> np.ndarray:
+    """The parameters (4,) within ``bounds`` (by default unconstrained) minimising the two-stage
+    least squares, the ``free`` ones fitted, the others at their loss-free values."""
+    p0 = np.array([NEUTRAL[n] for n in PARAMETERS])
+    _, A, b = moments.weighting(weights)
+
+    def full(x):
+        p = p0.copy()
+        p[free] = x
+        return p
+
+    def residual(x):
+        return A @ coefficients(full(x))[0] - b
+
+    def jacobian(x):
+        return (A @ coefficients(full(x))[1])[:, free]
+
+    lo, hi = bounds[0][free], bounds[1][free]
+    x0 = np.array([1e-3, 1e-2, 1e-3, 0.9])[free] if start is None else start[free]
+    inner = np.where(np.isfinite(lo), lo + 1e-9 * np.maximum(1.0, np.abs(np.nan_to_num(lo))), -np.inf)
+    x0 = np.clip(x0, inner, np.where(np.isfinite(hi), hi - 1e-9, np.inf))
+    sol = least_squares(residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale="jac")
+    return full(sol.x)
+
+
+def jacobian(moments: Moments, p: np.ndarray) -> np.ndarray:
+    """The two-stage least squares' Jacobian (k, 4) at ``p``: what separates the parameters."""
+    _, A, _ = moments.weighting()
+    return A @ coefficients(p)[1]
+
+
+def variance_inflation(jac: np.ndarray) -> tuple[np.ndarray, float]:
+    """Variance inflation factor 1 / (1 - R^2) of every column of a Jacobian, R^2 of its least
+    squares on the other columns, and the condition number of the column-scaled Jacobian (a column
+    without excitation: infinite factor)."""
+    norms = np.linalg.norm(jac, axis=0)
+    vif = np.full(jac.shape[1], np.inf)
+    ok = np.flatnonzero(norms > 1e-12 * max(float(norms.max()), 1e-300))
+    if not ok.size:
+        return vif, np.inf
+    scaled = jac[:, ok] / norms[ok]
+    for k, j in enumerate(ok):
+        others = np.delete(scaled, k, axis=1)
+        if not others.shape[1]:
+            vif[j] = 1.0
+            continue
+        coef = np.linalg.lstsq(others, scaled[:, k], rcond=None)[0]
+        unexplained = float(np.sum((scaled[:, k] - others @ coef) ** 2))  # 1 - R^2 (unit norm)
+        vif[j] = 1.0 / max(unexplained, 1e-300)
+    return vif, float(np.linalg.cond(scaled))
+
+
+def cluster_intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray) -> np.ndarray:
+    """95 % half-widths of a least squares' parameters from the cluster-robust (sandwich) covariance."""
+    bread = np.linalg.inv(jac.T @ jac)
+    groups, index = np.unique(cluster, return_inverse=True)
+    scores = np.zeros((groups.size, jac.shape[1]))
+    np.add.at(scores, index, jac * residual[:, None])
+    G = groups.size
+    cov = bread @ (scores.T @ scores) @ bread * G / (G - 1)
+    return stdtrit(G - 1, 0.975) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
+def bootstrap(moments: Moments, free: np.ndarray, p: np.ndarray, axis: int, draws: int = BOOTSTRAP) -> np.ndarray:
+    """The unconstrained parameters refitted on ``draws`` resamplings of the cycles with
+    replacement (draws, 4): each cycle's regressors carry their own reading's noise."""
+    rng = np.random.default_rng(np.random.SeedSequence(BOOTSTRAP_SEED, spawn_key=(axis,)))
+    G = moments.cycles
+    counts = rng.multinomial(G, np.full(G, 1.0 / G), size=draws).astype(float)
+    return np.array([fit(moments, free, w, start=p) for w in counts])
+
+
+def block_spread(moments: Moments, p: np.ndarray, free: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, int]:
+    """Standard deviations (4,) of the parameters from the sandwich clustered by blocks of
+    :data:`BLOCK_S` of cycle time, every cycle's samples of a block in one cluster: a misfit the
+    cycles share (the same residual each cycle) adds up within its block instead of averaging
+    away; and the number of blocks. The influence of a sample's residual e_i on p is
+    (J'J)^-1 J' W Z_i e_i (the linearised two-stage least squares)."""
+    W, A, _ = moments.weighting()
+    jac = (A @ coefficients(p)[1])[:, free]
+    residual = moments.tau - moments.X @ coefficients(p)[0]
+    scores = (moments.Z @ W.T @ jac) * residual[:, None]  # (n, free)
+    blocks, index = np.unique(np.floor(phase / BLOCK_S).astype(int), return_inverse=True)
+    summed = np.zeros((blocks.size, scores.shape[1]))
+    np.add.at(summed, index, scores)
+    bread = np.linalg.pinv(jac.T @ jac)
+    B = blocks.size
+    cov = bread @ (summed.T @ summed) @ bread * B / max(B - 1, 1)
+    sd = np.zeros(p.size)
+    sd[free] = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return sd, B
+
+
+@dataclass(frozen=True)
+class Intervals:
+    """Per parameter (4,): the estimate held in the physical range, the 95 % interval, whether the
+    unconstrained estimate lay beyond a bound, the unconstrained estimate and its standard deviation."""
+
+    value: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    at_bound: np.ndarray
+    unconstrained: np.ndarray
+    sd: np.ndarray
+
+
+def intervals(p: np.ndarray, sd: np.ndarray, t: float | np.ndarray, value: np.ndarray | None = None) -> Intervals:
+    """The interval p +- t sd of the unconstrained estimator intersected with the physical range
+    (:data:`LOWER`, :data:`UPPER`); where it lies wholly beyond a bound (the data lean past the
+    physical range), the one-sided interval of the same width from that bound. The value is the
+    fit within the physical range (``value``; None: p held in the range), inside the interval."""
+    low, high = p - t * sd, p + t * sd
+    value = np.clip(p, LOWER, UPPER) if value is None else value
+    below, above = high <= LOWER, low >= UPPER
+    lo = np.where(below, LOWER, np.where(above, UPPER - t * sd, np.maximum(low, LOWER)))
+    hi = np.where(below, LOWER + t * sd, np.where(above, UPPER, np.minimum(high, UPPER)))
+    return Intervals(value, np.minimum(lo, value), np.maximum(hi, value), (p < LOWER) | (p > UPPER), p, sd)

@@ -1,0 +1,179 @@
+"""The motion a session's logs measured, as the drive identification sees it (docs/method.md).
+
+* :func:`measured_motion`: the session's mean cycle (theta', its Savitzky-Golay derivative theta'',
+  and the positions: the mean velocities integrated and placed where the planned motion rests, since
+  ACR-View logs no position in the paper's signal sets); a joint no run logs moves as planned.
+* :func:`axis_samples`: the regression data of one axis, every complete cycle that logs theta' and
+  tau of it, with the rigid-body torque (Eq. 13) of that cycle's motion and its instruments, the
+  same regressors of the mean of the *other* cycles (errors in variables: a coarse velocity reading
+  makes theta'' as noisy as the signal; the others' mean follows this cycle's motion with a
+  reading noise independent of its own).
+* :func:`velocity_resolution`: the step of the velocity reading in the raw logs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..model import Robot, inverse_dynamics
+from ..model.quadrature import cumulative_trapezoid
+
+#: the Savitzky-Golay window of theta'' [s] and its polynomial order
+DERIVATIVE_WINDOW_S = 0.1
+DERIVATIVE_ORDER = 3
+#: how far from any planned motion a sample counts as the servo holding the joint [s]
+REST_MARGIN_S = 0.2
+#: the sample step [s] of :class:`AxisSamples` given without their cycle times (the config's 100 Hz)
+DEFAULT_STEP = 0.01
+
+
+@dataclass(frozen=True)
+class Motion:
+    """The session's mean cycle as measured: phase (T,) and q, q', q'' (T, 3)."""
+
+    phase: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+def derivative(values: np.ndarray, step: float) -> np.ndarray:
+    """d/dt of a periodic signal on a uniform grid (Savitzky-Golay, wrapped at the cycle's ends)."""
+    from scipy.signal import savgol_filter  # 0.4 s to import: the sweep, which reads only the pooled losses, skips it
+
+    window = max(DERIVATIVE_ORDER + 2, int(round(DERIVATIVE_WINDOW_S / step)) | 1)
+    return savgol_filter(values, window, DERIVATIVE_ORDER, deriv=1, delta=step, mode="wrap", axis=0)
+
+
+def signal_rows(frame: pd.DataFrame, signal: str) -> pd.DataFrame:
+    """The rows of one signal (``velocity_j``, ``torque_j``) of a synchronised table."""
+    return frame[frame.signal == signal]
+
+
+def resting(phase: np.ndarray, model: pd.DataFrame, margin: float = REST_MARGIN_S) -> np.ndarray:
+    """Where on ``phase`` the planned motion rests (every joint), ``margin`` s away from any motion."""
+    qd = np.stack([np.interp(phase, model.phase, model[f"qd_{j}"]) for j in (1, 2, 3)], 1)
+    speed = np.abs(qd)
+    moving = np.any(speed > 1e-3 * np.maximum(speed.max(axis=0), 1e-12), axis=1)
+    step = float(np.median(np.diff(phase)))
+    reach = int(np.ceil(margin / step))
+    near = np.convolve(moving.astype(float), np.ones(2 * reach + 1), mode="same") > 0
+    return ~near
+
+
+def measured_motion(synced: pd.DataFrame, model: pd.DataFrame) -> Motion:
+    """The mean cycle's q, q', q'' per joint; a joint no run logs moves as planned (``model``)."""
+    mean = synced[synced.cycle == 0]
+    phase = np.sort(mean.phase.unique())
+    step = float(np.median(np.diff(phase)))
+    planned = {
+        n: np.stack([np.interp(phase, model.phase, model[f"{n}_{j}"]) for j in (1, 2, 3)], 1)
+        for n in ("q", "qd", "qdd")
+    }
+    q, qd, qdd = (planned[n].copy() for n in ("q", "qd", "qdd"))
+    rest = resting(phase, model, margin=0.0)
+    for j in (1, 2, 3):
+        v = signal_rows(mean, f"velocity_{j}").sort_values("phase")
+        if len(v) != phase.size or not np.isfinite(v.value).all():
+            continue
+        vel = v.value.to_numpy(float)
+        qd[:, j - 1] = vel
+        qdd[:, j - 1] = derivative(vel, step)
+        # a cycle returns home: integrate the velocity without its mean, place it where the plan rests
+        pos = cumulative_trapezoid(vel - vel.mean(), phase, initial=0.0)
+        at = rest if rest.any() else np.ones(phase.size, bool)
+        q[:, j - 1] = pos + np.mean(planned["q"][at, j - 1] - pos[at])
+    return Motion(phase, q, qd, qdd)
+
+
+def measured_curves(synced: pd.DataFrame, model: pd.DataFrame, robot: Robot) -> pd.DataFrame:
+    """The model stage's curves (:func:`pipeline.analysis.curves.model_curves`) of the measured
+    mean cycle (:func:`measured_motion`) instead of the plan."""
+    from .curves import model_curves
+
+    m = measured_motion(synced, model)
+    return model_curves(robot, m.phase, m.q, m.qd, m.qdd)
+
+
+@dataclass(frozen=True)
+class AxisSamples:
+    """The regression data of one axis: measured torque, rigid-body torque, theta', theta'' and the
+    cycle (cluster) and cycle time (phase) of every sample, as measured; and the same three regressors measured apart
+    from this sample's reading (``z_*``, the instruments, :func:`axis_samples`; by default the
+    measured ones: ordinary least squares)."""
+
+    tau: np.ndarray
+    tau_rb: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    cluster: np.ndarray
+    z_tau_rb: np.ndarray | None = None
+    z_qd: np.ndarray | None = None
+    z_qdd: np.ndarray | None = None
+    phase: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("tau_rb", "qd", "qdd"):
+            if getattr(self, f"z_{name}") is None:
+                object.__setattr__(self, f"z_{name}", getattr(self, name))
+        if self.phase is None:  # each cycle's samples in order, DEFAULT_STEP apart
+            first = np.r_[True, self.cluster[1:] != self.cluster[:-1]]
+            start = np.maximum.accumulate(np.where(first, np.arange(self.cluster.size), 0))
+            object.__setattr__(self, "phase", (np.arange(self.cluster.size) - start) * DEFAULT_STEP)
+
+    def subset(self, keep: np.ndarray) -> AxisSamples:
+        """The samples where ``keep``."""
+        return AxisSamples(*(x[keep] for x in vars(self).values()))
+
+
+def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) -> AxisSamples | None:
+    """Every complete cycle that logs theta' and tau of ``axis``, with tau_rb of its motion, and
+    its instruments: the same regressors of the mean of the *other* cycles (each joint's velocity
+    averaged over every cycle that logs it but this one). The cycles repeat one program, so the
+    others' mean follows this cycle's motion (the servo's tracking, a joint held by friction
+    included) while its reading's noise is independent of this cycle's."""
+    cyc = synced[synced.cycle > 0]
+    tau_rows = signal_rows(cyc, f"torque_{axis}")
+    step = float(np.median(np.diff(motion.phase)))
+    cycle_rows = {}
+    for j in (1, 2, 3):
+        for (run, cycle), vr in signal_rows(cyc, f"velocity_{j}").groupby(["run", "cycle"]):
+            v = vr.sort_values("phase").value.to_numpy(float)
+            if v.size == motion.phase.size and np.isfinite(v).all():
+                cycle_rows[(run, cycle, j)] = v
+    total = {j: sum((v for k, v in cycle_rows.items() if k[2] == j), np.zeros(motion.phase.size)) for j in (1, 2, 3)}
+    count = {j: sum(1 for k in cycle_rows if k[2] == j) for j in (1, 2, 3)}
+    parts = []
+    for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
+        vel = cycle_rows.get((run, cycle, axis))
+        tau = tr.sort_values("phase").value.to_numpy(float)
+        if vel is None or tau.size != motion.phase.size or not np.isfinite(tau).all() or count[axis] < 2:
+            continue
+        qd, qdd = motion.qd.copy(), motion.qdd.copy()
+        zd, zdd = motion.qd.copy(), motion.qdd.copy()
+        for j in (1, 2, 3):
+            own = cycle_rows.get((run, cycle, j))
+            if own is not None:  # a joint the run logs moves as in this cycle (its jitter)
+                qd[:, j - 1], qdd[:, j - 1] = own, derivative(own, step)
+                others = (total[j] - own) / (count[j] - 1) if count[j] > 1 else motion.qd[:, j - 1]
+                zd[:, j - 1], zdd[:, j - 1] = others, derivative(others, step)
+        tau_rb = inverse_dynamics(robot, motion.q, qd, qdd)[:, axis - 1]
+        z_tau_rb = inverse_dynamics(robot, motion.q, zd, zdd)[:, axis - 1]
+        a = axis - 1
+        cluster = np.full(tau.size, len(parts))
+        parts.append((tau, tau_rb, vel, qdd[:, a], cluster, z_tau_rb, zd[:, a], zdd[:, a], motion.phase))
+    if not parts:
+        return None
+    return AxisSamples(*(np.concatenate(x) for x in zip(*parts, strict=True)))
+
+
+def velocity_resolution(parsed: list[pd.DataFrame], axis: int) -> float:
+    """The step of the axis' velocity reading in the runs' raw samples [rad/s] (the coarsest over
+    the runs that log it; 0: not quantised, :func:`pipeline.signals.motion_events.reading_resolution`)."""
+    from ..signals.motion_events import reading_resolution
+
+    col = f"velocity_{axis}"
+    return max((reading_resolution(f[col].to_numpy(float)) for f in parsed if col in f), default=0.0)
