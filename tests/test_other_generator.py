@@ -9,11 +9,12 @@ import other_generator as og
 import pytest
 
 from pipeline.analysis.curves import model_curves
-from pipeline.analysis.departure import MAX_DEPARTURE, departures
+from pipeline.analysis.departure import MAX_DEPARTURE, MAX_WHOLE_DEPARTURE, check_motion, departures, whole_departure
 from pipeline.analysis.identify import identify
 from pipeline.analysis.measured_motion import measured_curves
 from pipeline.analysis.pooled_losses import drive_values, pooled
 from pipeline.analysis.validation import validate
+from pipeline.errors import LogFormatError
 from pipeline.io.session import read_session
 from pipeline.model import Robot
 from pipeline.model.drive import DriveTrain
@@ -47,7 +48,34 @@ def sessions(tmp_path_factory, config):
 
 def test_the_program_the_robot_ran_is_its_declared_trajectory(sessions):
     for s in sessions.values():
-        assert max(departures(s["result"]["synced"], s["model"]).values()) < MAX_DEPARTURE / 4
+        assert whole_departure(s["result"]["synced"], s["model"]) < MAX_WHOLE_DEPARTURE / 4
+        assert max(departures(s["result"]["synced"], s["model"]).values()) < MAX_DEPARTURE / 10
+
+
+def test_a_session_declaring_a_trajectory_it_did_not_run_is_refused(sessions, config):
+    """The same logs declared as table_i, which the robot did not run: refused, every session."""
+    for name, s in sessions.items():
+        spec = config["trajectories"]["table_i"]
+        model = model_curves(
+            s["robot"], *planned_motion("table_i", spec, 1.0 / config["signal"]["resample_hz"], s["robot"])
+        )
+        with pytest.raises(LogFormatError, match="the robot ran another motion than trajectory table_i"):
+            check_motion(s["result"]["synced"], model, name, "table_i", f"{name}/session.yaml")
+
+
+def test_a_program_run_at_other_times_than_its_file_is_refused(tmp_path, config, monkeypatch):
+    """The robot runs the program's moves 15 % longer than the joint file it declares: the same
+    waypoints at other times, refused (the distances and ranges alone do not tell)."""
+    cfg = {**config, "trajectories": {**config["trajectories"], "lab_program": og.write_program(tmp_path / "p.csv")}}
+    monkeypatch.setattr(og, "MOVES", og.MOVES * np.array([1.0, 1.0, 1.15, 1.0]))
+    og.write_session_folder(tmp_path / "raw" / "retimed", cfg, ALPHAS["lab_a"], "lab_program", 9)
+    result = process_session(cfg, tmp_path / "raw" / "retimed", cfg["signal"]["interpolation"])
+    robot = Robot.from_config(cfg["robot"]).with_alpha(*ALPHAS["lab_a"])
+    spec = cfg["trajectories"]["lab_program"]
+    model = model_curves(robot, *planned_motion("lab_program", spec, 1.0 / cfg["signal"]["resample_hz"], robot))
+    assert whole_departure(result["synced"], model) > 1.3 * MAX_WHOLE_DEPARTURE
+    with pytest.raises(LogFormatError, match="give its program as a kind: joint_file trajectory"):
+        check_motion(result["synced"], model, "retimed", "lab_program", "retimed/session.yaml")
 
 
 def test_identified_losses_hold_the_generators_and_an_unresolvable_transition_is_said(sessions):
