@@ -144,7 +144,15 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bd.add_argument(
         "--seeds", type=int, default=0, help="also run every case on this many more rig seeds and summarise them all"
     )
-    for p in (bm, br, bw, bs, bd):
+    bc = bench_sub.add_parser(
+        "calibration", help="simulation-based calibration of the identified losses' intervals over random sessions"
+    )
+    bc.add_argument("--config", default=str(DEFAULT_CONFIG))
+    bc.add_argument("--cases", type=int, default=200, help="random sessions (default: %(default)s)")
+    bc.add_argument("--seed", type=int, default=None, help="the family's seed (default: the bench's own)")
+    bc.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
+    bc.add_argument("--rows", metavar="CSV", default=None, help="also write every case's rows (truth, interval) there")
+    for p in (bm, br, bw, bs, bd, bc):
         p.add_argument(
             "--markdown",
             metavar="FILE",
@@ -188,6 +196,12 @@ def _bench(args: argparse.Namespace, argv: list[str]) -> int:
         from .bench import workflow
 
         figures, table = workflow.run(), workflow.markdown_table
+    elif args.target == "calibration":
+        from .bench import calibration
+
+        seed = calibration.SEED if args.seed is None else args.seed
+        figures = calibration.run(args.config, args.cases, seed, args.jobs, args.rows)
+        table = calibration.markdown_table
     elif args.target == "drive":
         from .bench import drive
 

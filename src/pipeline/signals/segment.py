@@ -191,6 +191,8 @@ def placed_on_all_cycles(motions: np.ndarray, samples: list, ref: float, period_
     joint; a start is the earliest joint's, an end the latest's). ``samples``: per logged joint
     (instants [ms], activity)."""
     out = motions.copy()
+    if not samples:  # no joint's activity to place the events on (a joint that barely moves)
+        return out
     for col, direction in ((0, +1), (1, -1)):
         idx = np.flatnonzero(np.isfinite(motions[:, col]))
         k, event = event_labels(motions[idx, col], ref, period_ms)
