@@ -124,7 +124,32 @@ def test_the_coulomb_smoothing_speed_is_identified_from_the_slow_samples():
     # friction that turns over 1 rad/s, most of the motion's speed range: no step for the four to fit
     wide = _synthetic(DRIVE, 1, noise=0.01, speed=1.0)
     spread = coulomb_smoothing(wide, identify_axis(wide, 1, 0.01), dither, 1, 0.01)
-    assert not spread["identifiable"] and "as a full step" in spread["reason"], spread
+    assert not spread["identifiable"] and "fitted on at 0.01 rad/s" in spread["reason"], spread
+
+
+def test_a_wide_friction_transition_is_fitted_with_the_four_not_after_them():
+    """A transition of 0.2 rad/s reaches the fast samples: the four fitted with the sign as a full
+    step trade Coulomb for viscous friction (their intervals miss); fitted in turn with the
+    transition (joint_speed) the intervals hold both, and the transition is identified."""
+    from pipeline.analysis.identify import joint_speed
+
+    dither = {"identifiable": True, "value": 0.001}
+    truth = DriveTrain(DRIVE.rotor_inertia, DRIVE.coulomb, DRIVE.viscous, DRIVE.efficiency, coulomb_speed=0.2)
+    s = _synthetic(truth, 1, noise=0.01, speed=0.2)
+    step = pd.DataFrame(identify_axis(s, 1, 0.01)).set_index("parameter")
+    missed = [
+        n for n in ("coulomb", "viscous") if not step.loc[n].ci_low <= getattr(DRIVE, n)[0] <= step.loc[n].ci_high
+    ]
+    assert missed, step
+    v = joint_speed(s, dither, 0.01)
+    assert v == pytest.approx(0.2, rel=0.1)
+    rows = identify_axis(s, 1, v)
+    table = pd.DataFrame(rows).set_index("parameter")
+    for name in ("coulomb", "viscous", "efficiency", "rotor_inertia"):
+        true = float(getattr(DRIVE, name)[0])
+        assert table.loc[name].ci_low <= true <= table.loc[name].ci_high, (name, table.loc[name].to_dict())
+    row = coulomb_smoothing(s, rows, dither, 1, v)
+    assert row["identifiable"] and row["ci_low"] <= 0.2 <= row["ci_high"], row
 
 
 def _samples(drive, qd, qdd, tau_rb, cycles=6, noise=0.01, seed=4):
@@ -342,3 +367,52 @@ def test_a_coarse_velocity_reading_leaves_the_friction_transition_not_identifiab
     assert fine["identifiable"] and fine["ci_low"] <= 0.04 <= fine["ci_high"], fine
     coarse = coulomb_smoothing(s, identify_axis(s, 1, 0.01), dither, 1, 0.01, resolution=0.039)
     assert not coarse["identifiable"] and "velocity resolution 0.039 rad/s" in coarse["reason"], coarse
+
+
+def test_an_interval_at_a_bound_is_one_sided_with_the_estimators_width_and_covers_over_many_draws():
+    """The interval of the unconstrained estimator held in the physical range: over many noisy
+    estimates of a rotor inertia truly 0 (half of them below zero), every interval starts at the
+    bound, none has zero width, and about 95 % hold the truth; an estimate inside keeps its two sides."""
+    from pipeline.analysis.iv_fit import LOWER, intervals
+
+    rng = np.random.default_rng(3)
+    sd = np.array([1e-3, 0.01, 0.01, 0.01])
+    held, n = 0, 4000
+    for _ in range(n):
+        p = np.array([0.0, 0.05, 0.02, 0.9]) + sd * rng.standard_normal(4)
+        est = intervals(p, sd, 1.96)
+        assert (est.low >= LOWER).all() and (est.high - est.low > 0).all() and est.high[3] <= 1.0
+        assert (est.low <= est.value).all() and (est.value <= est.high).all()
+        held += est.low[0] <= 0.0 <= est.high[0]
+    assert 0.93 <= held / n <= 0.99
+    # wholly below the bound (the data lean past it): [0, the same width]
+    far = intervals(np.array([-0.01, 0.05, 0.02, 0.9]), sd, 1.96)
+    assert far.low[0] == 0.0 and far.high[0] == pytest.approx(1.96e-3) and far.at_bound[0] and far.value[0] == 0.0
+
+
+def test_pooled_intervals_stay_in_the_physical_range_and_a_non_identifiable_loss_widens_the_draws():
+    """Sessions whose rotor inertia scatters about zero pool to an interval from zero, never below;
+    a parameter that is not identifiable carries its wide interval into the draws (not its value
+    alone), which stay in the physical range."""
+    from pipeline.analysis.pooled_losses import drive_draws
+
+    def row(a, name, est, sd, ident=True):
+        lo, hi = max(est - 2 * sd, 0.0), est + 2 * sd
+        value = min(max(est, 0.0), 1.0) if name == "efficiency" else max(est, 0.0)
+        hi = min(hi, 1.0) if name == "efficiency" else hi
+        return {"axis": a, "parameter": name, "value": value, "ci_low": lo, "ci_high": hi, "identifiable": ident}
+
+    sessions = [
+        pd.DataFrame([row(1, "rotor_inertia", e, 0.002) | {"estimate": e, "sd": 0.002}])
+        for e in (-0.0015, 0.0005, -0.0004)
+    ]
+    p = pooled(sessions).set_index(["axis", "parameter"]).loc[(1, "rotor_inertia")]
+    assert p.ci_low == 0.0 and p.ci_high > 0.0 and p.value >= 0.0 and p.sessions == 3
+    known = pd.DataFrame([row(a, "viscous", 0.02, 0.0005) for a in (1, 2, 3)] + [row(1, "efficiency", 0.9, 0.005)])
+    unsure = known.copy()
+    unsure.loc[0, ["ci_low", "ci_high", "identifiable"]] = [0.0, 0.06, False]  # axis 1's viscous, not identifiable
+    rng = np.random.default_rng(1)
+    narrow = np.array([d["viscous"][0] for d in drive_draws(known, 2000, rng)])
+    wide = np.array([d["viscous"][0] for d in drive_draws(unsure, 2000, rng)])
+    assert wide.std() > 10 * narrow.std() and wide.min() >= 0.0
+    assert all(0.0 < d["efficiency"][0] <= 1.0 for d in drive_draws(known, 500, rng))

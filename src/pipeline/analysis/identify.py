@@ -27,9 +27,10 @@ from scipy.optimize import least_squares
 from scipy.special import stdtrit  # Student t quantile (scipy.stats costs a second to import)
 
 from ..model import Robot
-from ..model.drive import COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, SMOOTHING, UNITS
+from ..model.drive import COULOMB_SPEED, DITHER, NEUTRAL, PARAMETERS, SMOOTHING, UNITS, smooth_sign
 from ..signals.energy import mean_half_width
 from .iv_fit import (
+    BLOCK_S,
     LOWER,
     UPPER,
     Moments,
@@ -58,6 +59,9 @@ NOISE_FLOOR = 10.0
 TRANSITION = 3.0
 #: the least steps of the velocity reading the transition must span to be resolved
 RESOLVED_STEPS = 10.0
+#: the second start of :func:`joint_speed` [rad/s] (a wide transition), and its most turns
+WIDE_SPEED = 0.1
+ALTERNATIONS = 6
 #: a variance inflation factor above this: the parameter is not separable from the others
 MAX_VIF = 200.0
 #: a parameter whose torque (its estimate's departure from loss-free times its regressor, rms) is
@@ -150,8 +154,7 @@ def identify_axis(
     if cycles < MIN_CYCLES:
         why = f"fewer than {MIN_CYCLES} complete cycles log theta' and tau of axis {axis} ({cycles})"
         return rows(nan, nan, nan, none, [why] * n, none, np.nan, cycles)
-    # the fast samples by the other cycles' mean speed: which samples count is not this reading's noise's to say
-    s = s.subset(np.abs(s.z_qd) >= MIN_SPEED_SHARE * np.abs(s.z_qd).max())
+    s = fast_samples(s)
     free = np.ones(n, bool)
     reasons = [""] * n
     for _ in range(n):
@@ -221,7 +224,8 @@ def identify_axis(
     value = np.where(free, est.value, np.nan)
     low, high = np.where(free, est.low, np.nan), np.where(free, est.high, np.nan)
     sd = np.where(free, est.sd, np.nan)
-    return rows(value, low, high, ident, reasons, est.at_bound & free, cond, cycles, np.where(free, p, np.nan), sd)
+    unconstrained = np.where(free, p, np.nan)
+    return rows(value, low, high, ident, reasons, est.at_bound & free, cond, cycles, unconstrained, sd)
 
 
 def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict:
@@ -259,19 +263,104 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
     return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
 
 
+def transition_fit(s: AxisSamples, p: np.ndarray, dither: float, speed: float, resolution: float = 0.0):
+    """The least squares in log v of the torque the four parameters ``p`` (held) leave for the
+    Coulomb term N Tc tanh(theta' / v) on every sample faster than :data:`NOISE_FLOOR` times the
+    ``dither`` at rest and than the reading's step ``resolution``, from ``speed``: (v, the samples
+    kept, the residual and Jacobian functions of log v, the solution); None with fewer than
+    :data:`MIN_CYCLES` cycles above that floor."""
+    kept = s.subset(np.abs(s.qd) >= max(NOISE_FLOOR * dither, resolution))
+    if np.unique(kept.cluster).size < MIN_CYCLES:
+        return None
+    load = kept.tau_rb + p[0] * kept.qdd
+    no_sign = np.zeros(kept.qd.size)
+    rest = regressors(kept.tau_rb, kept.qd, kept.qdd, no_sign, load * kept.qd >= 0.0) @ coefficients(p)[0]
+    left = kept.tau - rest  # the torque the Coulomb term must explain
+
+    def residual(u):
+        return p[1] * np.tanh(kept.qd / np.exp(u[0])) - left
+
+    def jacobian(u):
+        x = kept.qd / np.exp(u[0])
+        return (-p[1] * x * (1.0 - np.tanh(x) ** 2))[:, None]  # 1 / cosh^2, without its overflow
+
+    sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
+    return float(np.exp(sol.x[0])), kept, residual, jacobian, sol
+
+
+def fast_samples(s: AxisSamples) -> AxisSamples:
+    """The samples the four parameters are fitted on: the other cycles' mean speed at least
+    :data:`MIN_SPEED_SHARE` of its peak (which samples count is not this reading's noise's to say)."""
+    return s.subset(np.abs(s.z_qd) >= MIN_SPEED_SHARE * np.abs(s.z_qd).max())
+
+
+def point_fit(s: AxisSamples, speed: float) -> np.ndarray:
+    """The four parameters within their physical range on the fast samples, the Coulomb sign
+    smoothed over ``speed``, without intervals (:func:`identify_axis`'s fit)."""
+    free = np.ones(len(PARAMETERS), bool)
+    fast = fast_samples(s)
+    p = fit(Moments.of(fast, speed, 0.0), free)
+    moments = Moments.of(fast, speed, p[0])
+    p = fit(moments, free, start=p)
+    inside = np.all((p >= LOWER) & (p <= UPPER))
+    return p if inside else fit(moments, free, start=np.clip(p, LOWER, UPPER), bounds=(LOWER, UPPER))
+
+
+def joint_speed(s: AxisSamples | None, dither: dict, speed: float, resolution: float = 0.0) -> float:
+    """The Coulomb smoothing speed the four parameters are fitted at: from ``speed`` and from
+    :data:`WIDE_SPEED`, the four (:func:`point_fit`) and the transition (:func:`transition_fit`)
+    fitted in turn until the speed settles (at most :data:`ALTERNATIONS` times); of the two, the
+    one whose model leaves the least torque on the samples above the noise floor. A wide transition
+    reaches the fast samples, where a sign taken as a full step trades Coulomb for viscous friction.
+    ``speed`` where no Coulomb friction or no dither at rest is found."""
+    if s is None or np.unique(s.cluster).size < MIN_CYCLES or not dither["identifiable"]:
+        return speed
+    best = None
+    for start in (speed, WIDE_SPEED):
+        v = start
+        for _ in range(ALTERNATIONS):
+            p = point_fit(s, v)
+            found = transition_fit(s, p, dither["value"], v, resolution) if p[1] > 0.0 else None
+            if found is None:
+                break
+            settled = abs(np.log(found[0] / v)) < 0.01
+            v = found[0]
+            if settled:
+                break
+        p = point_fit(s, v)
+        found = transition_fit(s, p, dither["value"], v, resolution) if p[1] > 0.0 else None
+        if found is None:
+            continue
+        kept = found[1]
+        sign = smooth_sign(kept.qd, v)
+        model = regressors(kept.tau_rb, kept.qd, kept.qdd, sign, (kept.tau_rb + p[0] * kept.qdd) * kept.qd >= 0.0)
+        left = float(np.sum((kept.tau - model @ coefficients(p)[0]) ** 2))
+        if best is None or left < best[0]:
+            best = (left, v)
+    return speed if best is None else best[1]
+
+
 def coulomb_smoothing(
-    s: AxisSamples | None, rows: list[dict], dither: dict, axis: int, speed: float, resolution: float = 0.0
+    s: AxisSamples | None,
+    rows: list[dict],
+    dither: dict,
+    axis: int,
+    speed: float,
+    resolution: float = 0.0,
+    fitted_at: float | None = None,
 ) -> dict:
     """The ``coulomb_speed`` row of one axis: the speed v over which N Tc tanh(theta' / v) rises,
     by least squares in log v of the torque the other parameters (``rows``, held) leave on every
     sample faster than :data:`NOISE_FLOOR` times the ``dither`` at rest; ``speed`` the first guess.
     A 95 % interval from the cluster-robust variance (one cluster per cycle), in log v. Not
     identifiable without a Coulomb friction above zero, a dither to set the floor, cycles that
-    cross the transition above the floor, when the transition reaches the fast samples (where
-    the four parameters took the sign as a full step), or when the velocity reading's step
+    cross the transition above the floor, when the transition reaches the fast samples far from
+    the speed the four parameters were fitted at, or when the velocity reading's step
     ``resolution`` [rad/s] does not resolve it (the transition |theta'| < :data:`TRANSITION` v
     spans fewer than :data:`RESOLVED_STEPS` steps: a coarse reading smears the sign's turn over
-    its steps and would put v where the steps are)."""
+    its steps and would put v where the steps are). ``fitted_at``: the smoothing the four were
+    fitted with (default ``speed``); a transition in the fast samples far from it is refused."""
+    fitted_at = speed if fitted_at is None else fitted_at
     cycles = 0 if s is None else int(np.unique(s.cluster).size)
     row = {
         "axis": axis,
@@ -293,28 +382,15 @@ def coulomb_smoothing(
     if not dither["identifiable"]:
         return refused(f"axis {axis} {SMOOTHING}: no dither at rest measured to set the velocity reading's noise floor")
     p = np.array([fitted[n]["value"] if fitted[n]["identifiable"] else NEUTRAL[n] for n in PARAMETERS])
-    kept = s.subset(np.abs(s.qd) >= max(NOISE_FLOOR * dither["value"], resolution))
-    if np.unique(kept.cluster).size < MIN_CYCLES:
+    found = transition_fit(s, p, dither["value"], speed, resolution)
+    if found is None:
         return refused(f"axis {axis} {SMOOTHING}: fewer than {MIN_CYCLES} cycles move faster than the noise floor")
-    load = kept.tau_rb + p[0] * kept.qdd
-    no_sign = np.zeros(kept.qd.size)
-    rest = regressors(kept.tau_rb, kept.qd, kept.qdd, no_sign, load * kept.qd >= 0.0) @ coefficients(p)[0]
-    left = kept.tau - rest  # the torque the Coulomb term must explain
-
-    def residual(u):
-        return p[1] * np.tanh(kept.qd / np.exp(u[0])) - left
-
-    def jacobian(u):
-        x = kept.qd / np.exp(u[0])
-        return (-p[1] * x * (1.0 - np.tanh(x) ** 2))[:, None]  # 1 / cosh^2, without its overflow
-
-    sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
-    v = float(np.exp(sol.x[0]))
+    v, kept, residual, jacobian, sol = found
     fast = MIN_SPEED_SHARE * float(np.abs(s.qd).max())
-    if not v < fast:
+    if not v < fast and abs(np.log(v / fitted_at)) > np.log(1.2):
         return refused(
             f"axis {axis} {SMOOTHING}: the slow samples put the friction's transition at {v:.3g} rad/s, "
-            f"into the samples the Coulomb friction was fitted on as a full step (above {fast:.3g} rad/s)"
+            f"into the samples the Coulomb friction was fitted on at {fitted_at:.3g} rad/s (above {fast:.3g} rad/s)"
         )
     if resolution > 0.0 and TRANSITION * v < RESOLVED_STEPS * resolution:
         # a transition wide enough to span the steps would have been resolved: the data bound it below that
@@ -332,7 +408,11 @@ def coulomb_smoothing(
             f"axis {axis} {SMOOTHING}: {crossing} cycles cross the friction's transition (|theta'| < "
             f"{TRANSITION * v:.3g} rad/s) above the noise floor, fewer than {MIN_CYCLES}"
         )
-    half = float(cluster_intervals(jacobian(sol.x), residual(sol.x), kept.cluster)[0])
+    # the larger of the cycles' scatter and of a misfit the cycles share (clusters of cycle time)
+    blocks = np.floor(kept.phase / BLOCK_S).astype(int)
+    half = max(
+        float(cluster_intervals(jacobian(sol.x), residual(sol.x), cluster)[0]) for cluster in (kept.cluster, blocks)
+    )
     return {
         **row,
         "value": v,
@@ -354,14 +434,16 @@ def identify(
     """The drive.parquet table of a session: per axis the four torque-model parameters with 95 %
     intervals (:func:`identify_axis`, on the fast samples), the Coulomb smoothing speed the slow
     samples give with those four held (:func:`coulomb_smoothing`; ``parsed``, the runs' raw
-    samples, give the velocity reading's step), and the servo's dither at rest
+    samples, give the velocity reading's step), the four fitted at the smoothing they and the
+    transition settle on together (:func:`joint_speed`), and the servo's dither at rest
     (:func:`holding_dither`)."""
     motion = measured_motion(synced, model)
     rows = []
     for axis in (1, 2, 3):
         samples = axis_samples(synced, robot, motion, axis)
         dither = holding_dither(synced, model, axis)
-        torque = identify_axis(samples, axis, speed, max_vif)
         step = velocity_resolution(parsed or [], axis)
-        rows += [*torque, coulomb_smoothing(samples, torque, dither, axis, speed, step), dither]
+        v = joint_speed(samples, dither, speed, step)  # the four and the transition, fitted together
+        torque = identify_axis(samples, axis, v, max_vif)
+        rows += [*torque, coulomb_smoothing(samples, torque, dither, axis, v, step), dither]
     return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
