@@ -284,7 +284,10 @@ def transition_fit(s: AxisSamples, p: np.ndarray, dither: float, speed: float, r
         x = kept.qd / np.exp(u[0])
         return (-p[1] * x * (1.0 - np.tanh(x) ** 2))[:, None]  # 1 / cosh^2, without its overflow
 
-    sol = least_squares(residual, [np.log(speed)], jac=jacobian, method="lm")
+    # within 1e-5 rad/s and ten times the fastest sample: a transition wider than the motion shapes nothing
+    bounds = (np.log(1e-5), np.log(10.0 * max(float(np.abs(kept.qd).max()), speed)))
+    start = np.clip(np.log(speed), bounds[0] + 1e-9, bounds[1] - 1e-9)
+    sol = least_squares(residual, [start], jac=jacobian, bounds=bounds, method="trf")
     return float(np.exp(sol.x[0])), kept, residual, jacobian, sol
 
 
@@ -352,7 +355,8 @@ def coulomb_smoothing(
     """The ``coulomb_speed`` row of one axis: the speed v over which N Tc tanh(theta' / v) rises,
     by least squares in log v of the torque the other parameters (``rows``, held) leave on every
     sample faster than :data:`NOISE_FLOOR` times the ``dither`` at rest; ``speed`` the first guess.
-    A 95 % interval from the cluster-robust variance (one cluster per cycle), in log v. Not
+    A 95 % interval in log v: the larger of the cluster-robust ones by cycle and by block of cycle
+    time, widened in quadrature by what each of the four moves v by one standard deviation off. Not
     identifiable without a Coulomb friction above zero, a dither to set the floor, cycles that
     cross the transition above the floor, when the transition reaches the fast samples far from
     the speed the four parameters were fitted at, or when the velocity reading's step
@@ -413,6 +417,16 @@ def coulomb_smoothing(
     half = max(
         float(cluster_intervals(jacobian(sol.x), residual(sol.x), cluster)[0]) for cluster in (kept.cluster, blocks)
     )
+    # and what the four's own uncertainty moves it by (each one standard deviation off, refitted)
+    t = stdtrit(max(int(np.unique(kept.cluster).size) - 1, 1), 0.975)
+    for i, name in enumerate(PARAMETERS):
+        sd = float(fitted[name].get("sd", np.nan))
+        if fitted[name]["identifiable"] and np.isfinite(sd) and sd > 0:
+            shifted = p.copy()
+            shifted[i] = np.clip(p[i] + sd, LOWER[i], UPPER[i]) if i < 3 or p[i] + sd <= UPPER[i] else p[i] - sd
+            moved = transition_fit(s, shifted, dither["value"], v, resolution)
+            if moved is not None and shifted[1] > 0:
+                half = float(np.hypot(half, t * np.log(moved[0] / v)))
     return {
         **row,
         "value": v,
