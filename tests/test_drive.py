@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 from scipy.stats import t as student_t
 
-from pipeline.analysis.identify import coulomb_smoothing, identify_axis
+from pipeline.analysis.coulomb_transition import coulomb_smoothing
+from pipeline.analysis.identify import identify_axis
 from pipeline.analysis.measured_motion import AxisSamples
 from pipeline.analysis.pooled_losses import drive_values, pooled
 from pipeline.io.config import load_config
@@ -131,7 +132,7 @@ def test_a_wide_friction_transition_is_fitted_with_the_four_not_after_them():
     """A transition of 0.2 rad/s reaches the fast samples: the four fitted with the sign as a full
     step trade Coulomb for viscous friction (their intervals miss); fitted in turn with the
     transition (joint_speed) the intervals hold both, and the transition is identified."""
-    from pipeline.analysis.identify import joint_speed
+    from pipeline.analysis.coulomb_transition import joint_speed
 
     dither = {"identifiable": True, "value": 0.001}
     truth = DriveTrain(DRIVE.rotor_inertia, DRIVE.coulomb, DRIVE.viscous, DRIVE.efficiency, coulomb_speed=0.2)

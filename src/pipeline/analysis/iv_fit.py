@@ -38,6 +38,12 @@ FREE_UPPER = np.array([np.inf, np.inf, np.inf, 20.0])
 #: bootstrap draws over cycles behind every interval, and their seed (same data, same bytes)
 BOOTSTRAP = 400
 BOOTSTRAP_SEED = 20240614
+#: fewest complete cycles an axis needs for an interval (clusters of the covariance)
+MIN_CYCLES = 3
+#: samples slower than this share of the axis' peak speed are left out of the four parameters' fit:
+#: how friction rises from rest (breakaway, Stribeck, the smoothing of s) is no part of it; the
+#: smoothing's speed is fitted apart on the slow samples (:func:`coulomb_smoothing`)
+MIN_SPEED_SHARE = 0.15
 #: the blocks of cycle time [s] the shared misfit is clustered by (:func:`block_spread`)
 BLOCK_S = 0.5
 
@@ -237,3 +243,21 @@ def intervals(p: np.ndarray, sd: np.ndarray, t: float | np.ndarray, value: np.nd
     lo = np.where(below, LOWER, np.where(above, UPPER - t * sd, np.maximum(low, LOWER)))
     hi = np.where(below, LOWER + t * sd, np.where(above, UPPER, np.minimum(high, UPPER)))
     return Intervals(value, np.minimum(lo, value), np.maximum(hi, value), (p < LOWER) | (p > UPPER), p, sd)
+
+
+def fast_samples(s: AxisSamples) -> AxisSamples:
+    """The samples the four parameters are fitted on: the other cycles' mean speed at least
+    :data:`MIN_SPEED_SHARE` of its peak (which samples count is not this reading's noise's to say)."""
+    return s.subset(np.abs(s.z_qd) >= MIN_SPEED_SHARE * np.abs(s.z_qd).max())
+
+
+def point_fit(s: AxisSamples, speed: float) -> np.ndarray:
+    """The four parameters within their physical range on the fast samples, the Coulomb sign
+    smoothed over ``speed``, without intervals (:func:`identify_axis`'s fit)."""
+    free = np.ones(len(PARAMETERS), bool)
+    fast = fast_samples(s)
+    p = fit(Moments.of(fast, speed, 0.0), free)
+    moments = Moments.of(fast, speed, p[0])
+    p = fit(moments, free, start=p)
+    inside = np.all((p >= LOWER) & (p <= UPPER))
+    return p if inside else fit(moments, free, start=np.clip(p, LOWER, UPPER), bounds=(LOWER, UPPER))

@@ -19,7 +19,7 @@ that plus the copper loss; with ``regenerative`` the energy fed back is counted 
 integral), without it it is dissipated (only the motoring part counts).
 
 s rises from -1 to 1 over a speed ``coulomb_speed`` that a drive's friction sets (identified from
-the slow samples of the logs, :func:`pipeline.analysis.identify.coulomb_smoothing`; the config's
+the slow samples of the logs, :func:`pipeline.analysis.coulomb_transition.coulomb_smoothing`; the config's
 ``drive.coulomb_speed`` where it is not identified). A servo holding a joint at rest dithers about
 it: the logged |tau theta'| there is |tau| times the dither's mean speed (:func:`logged_abs_power`),
 energy no model of the planned motion has.
