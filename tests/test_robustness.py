@@ -365,7 +365,7 @@ def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_e
     assert proc.returncode == 0, out[-3000:]
     lines = [ln for ln in out.splitlines() if "ran another motion" in ln]
     assert len(lines) == 1 and len(lines[0]) <= 300 and "Traceback" not in out, lines
-    assert "trajectory table_i (axis 2 departs 4" in lines[0] and "kind: joint_file" in lines[0], lines[0]
+    assert "trajectory table_i (its velocities depart " in lines[0] and "kind: joint_file" in lines[0], lines[0]
     processed = workdir / "data" / "processed" / "mine"
     assert len(pd.read_parquet(processed / "energy.parquet")) > 0
     for table in ("model", "drive", "validation"):

@@ -44,7 +44,7 @@ ALTERNATIONS = 6
 
 def transition_fit(s: AxisSamples, p: np.ndarray, dither: float, speed: float, resolution: float = 0.0):
     """The least squares in log v of the torque the four parameters ``p`` (held) leave for the
-    Coulomb term N Tc tanh(theta' / v) on every sample faster than :data:`NOISE_FLOOR` times the
+    Coulomb term N Tc tanh(theta' / v) (theta' of the other cycles' mean) on every sample faster than :data:`NOISE_FLOOR` times the
     ``dither`` at rest and than the reading's step ``resolution``, from ``speed``: (v, the samples
     kept, the residual and Jacobian functions of log v, the solution); None with fewer than
     :data:`MIN_CYCLES` cycles above that floor."""
@@ -56,11 +56,15 @@ def transition_fit(s: AxisSamples, p: np.ndarray, dither: float, speed: float, r
     rest = regressors(kept.tau_rb, kept.qd, kept.qdd, no_sign, load * kept.qd >= 0.0) @ coefficients(p)[0]
     left = kept.tau - rest  # the torque the Coulomb term must explain
 
+    # the sign's argument: the other cycles' mean speed (the instrument), whose reading noise is averaged
+    # down; this cycle's own noisy reading would smear the transition and put v too wide
+    speed_of = kept.z_qd
+
     def residual(u):
-        return p[1] * np.tanh(kept.qd / np.exp(u[0])) - left
+        return p[1] * np.tanh(speed_of / np.exp(u[0])) - left
 
     def jacobian(u):
-        x = kept.qd / np.exp(u[0])
+        x = speed_of / np.exp(u[0])
         return (-p[1] * x * (1.0 - np.tanh(x) ** 2))[:, None]  # 1 / cosh^2, without its overflow
 
     # within 1e-5 rad/s and ten times the fastest sample: a transition wider than the motion shapes nothing

@@ -42,6 +42,7 @@ from .iv_fit import (
     fit,
     intervals,
     jacobian,
+    point_fit,
     variance_inflation,
 )
 from .measured_motion import AxisSamples, axis_samples, measured_motion, resting, signal_rows, velocity_resolution
@@ -247,6 +248,31 @@ def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict
     return {**row, "value": mean, "ci_low": mean - half, "ci_high": mean + half, "identifiable": True, "reason": ""}
 
 
+def with_transition_spread(torque: list[dict], s: AxisSamples | None, speed: float, smoothing: dict) -> list[dict]:
+    """The four's rows with what the Coulomb smoothing's own uncertainty moves them by: the four
+    fitted again (:func:`pipeline.analysis.iv_fit.point_fit`) at the ends of the smoothing's interval
+    (where it is not identified but bounded, (0, bound]: from a tenth of the speed fitted at to the
+    bound), each side widened in quadrature by the largest shift to that side, the standard
+    deviation in proportion. Unchanged where the smoothing has no interval at all."""
+    low, high = smoothing["ci_low"], smoothing["ci_high"]
+    if s is None or not (np.isfinite(high) and high > 0.0):
+        return torque
+    ends = [low, high] if smoothing["identifiable"] else [min(speed, high) / 10.0, high]
+    values = np.array([r["value"] for r in torque])
+    if not np.isfinite(values).all():
+        return torque
+    shifted = np.array([point_fit(s, v) for v in ends if v > 0.0]) - values
+    out = []
+    for i, r in enumerate(torque):
+        down = np.hypot(r["value"] - r["ci_low"], max(0.0, -shifted[:, i].min()))
+        up = np.hypot(r["ci_high"] - r["value"], max(0.0, shifted[:, i].max()))
+        lo, hi = max(r["value"] - down, LOWER[i]), min(r["value"] + up, UPPER[i])
+        width = r["ci_high"] - r["ci_low"]
+        sd = r["sd"] * (hi - lo) / width if width > 0 else r["sd"]
+        out.append({**r, "ci_low": float(lo), "ci_high": float(hi), "sd": float(sd)})
+    return out
+
+
 def identify(
     synced: pd.DataFrame,
     model: pd.DataFrame,
@@ -256,7 +282,8 @@ def identify(
     parsed: list[pd.DataFrame] | None = None,
 ) -> pd.DataFrame:
     """The drive.parquet table of a session: per axis the four torque-model parameters with 95 %
-    intervals (:func:`identify_axis`, on the fast samples), the Coulomb smoothing speed the slow
+    intervals (:func:`identify_axis`, on the fast samples, widened by the smoothing's uncertainty:
+    :func:`with_transition_spread`), the Coulomb smoothing speed the slow
     samples give with those four held (:func:`coulomb_smoothing`; ``parsed``, the runs' raw
     samples, give the velocity reading's step), the four fitted at the smoothing they and the
     transition settle on together (:func:`joint_speed`), and the servo's dither at rest
@@ -269,5 +296,6 @@ def identify(
         step = velocity_resolution(parsed or [], axis)
         v = joint_speed(samples, dither, speed, step)  # the four and the transition, fitted together
         torque = identify_axis(samples, axis, v, max_vif)
-        rows += [*torque, coulomb_smoothing(samples, torque, dither, axis, v, step), dither]
+        smoothing = coulomb_smoothing(samples, torque, dither, axis, v, step)
+        rows += [*with_transition_spread(torque, samples, v, smoothing), smoothing, dither]
     return pd.DataFrame(rows, columns=COLUMNS).sort_values(["axis"], kind="stable").reset_index(drop=True)
