@@ -44,8 +44,9 @@ ALTERNATIONS = 6
 
 def transition_fit(s: AxisSamples, p: np.ndarray, dither: float, speed: float, resolution: float = 0.0):
     """The least squares in log v of the torque the four parameters ``p`` (held) leave for the
-    Coulomb term N Tc tanh(theta' / v) (theta' of the other cycles' mean) on every sample faster than :data:`NOISE_FLOOR` times the
-    ``dither`` at rest and than the reading's step ``resolution``, from ``speed``: (v, the samples
+    Coulomb term N Tc tanh(theta' / v) (theta' of the other cycles' mean) on every sample faster
+    than :data:`NOISE_FLOOR` times the ``dither`` at rest and than the reading's step
+    ``resolution``, from ``speed``: (v, the samples
     kept, the residual and Jacobian functions of log v, the solution); None with fewer than
     :data:`MIN_CYCLES` cycles above that floor."""
     kept = s.subset(np.abs(s.qd) >= max(NOISE_FLOOR * dither, resolution))
