@@ -184,6 +184,10 @@ def test_a_parameter_the_motion_cannot_separate_is_reported_not_identifiable():
     assert abs(value - (DRIVE.coulomb[0] + DRIVE.viscous[0])) <= half < 0.02
     # and the values the drive model runs on keep that combination (held in the physical range together)
     assert split.value.sum() == pytest.approx(DRIVE.coulomb[0] + DRIVE.viscous[0], abs=half)
+    # and so do the values pooled from this one session (pooled from the values, not from the
+    # unconstrained estimates, which lie anywhere on that line and would be held one by one)
+    one = pooled([rows.reset_index().assign(axis=1)]).set_index(["axis", "parameter"]).loc[1]
+    assert one.loc[["coulomb", "viscous"], "value"].sum() == pytest.approx(split.value.sum(), rel=1e-9)
     assert rows.loc["efficiency"].ci_low <= DRIVE.efficiency[0] <= rows.loc["efficiency"].ci_high
     # no acceleration at all: the rotor inertia is not excited
     flat = pd.DataFrame(identify_axis(_samples(DRIVE, qd, 0.0 * t, np.cos(t)), 1)).set_index("parameter")

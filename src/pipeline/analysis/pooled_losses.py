@@ -43,12 +43,18 @@ def held(value: np.ndarray, low: np.ndarray, high: np.ndarray, name: str):
 
 def estimates(table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     """Per row of a drive table its unconstrained estimate and standard deviation (the ``estimate``
-    and ``sd`` columns; a table without them: the value and the interval's half-width / 1.96)."""
+    and ``sd`` columns) where the row is identified; else, and for a table without them, the value
+    and the interval's half-width / 1.96. A parameter the motion cannot separate from a partner
+    has an unconstrained estimate anywhere along the line the data fix (+7 N m of Coulomb against
+    -0.6 N m s/rad of viscous friction); held in the range one by one, such a pair would no longer
+    keep that line, while the session's values, fitted in the range together, do."""
     value = table.value.to_numpy(float)
     half = (table.ci_high - table.ci_low).to_numpy(float) / (2 * Z95)
+    ident = table.identifiable.to_numpy(bool) if "identifiable" in table else np.ones(len(table), bool)
     est = table["estimate"].to_numpy(float) if "estimate" in table else value
     sd = table["sd"].to_numpy(float) if "sd" in table else half
-    return np.where(np.isfinite(est), est, value), np.where(np.isfinite(sd), sd, half)
+    use = ident & np.isfinite(est) & np.isfinite(sd)
+    return np.where(use, est, value), np.where(use, sd, half)
 
 
 def random_effects(values: np.ndarray, se: np.ndarray) -> tuple[float, float, float]:
