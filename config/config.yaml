@@ -85,6 +85,10 @@ sweep:
   robot: ""
   # Table VI: the two fixed architectures compared (alpha1, alpha2) [rad]
   compare: [[-1.78, 3.49], [3.49, 1.78]]
+  # The robust optimum: the least energy over the architectures whose whole neighbourhood of
+  # +- this many degrees in alpha1 and alpha2 (a build tolerance) can follow the path and stays
+  # within 5 % of their own energy
+  robust_tolerance_deg: 2.0
 
 drive:
   # The drive train between motor and link (pipeline.model.drive, joint side): identified per
@@ -123,6 +127,10 @@ rig:
     viscous_friction: [2.41e-5, 2.41e-5, 1.67e-5]  # [N m s / rad] at the motor (Sec. 8.1)
     gear_efficiency: [0.92, 0.92, 0.92]         # planetary reducers
     torque_limit: [300.0, 300.0, 300.0]         # [% of continuous current]
+    # [ohm] winding resistance, of the order of the class's catalogue values (SM23: about 1.7,
+    # SM16: about 2.9): written into the simulated sessions' axes, for the copper loss and the
+    # electrical objective
+    winding_resistance: [1.7, 1.7, 2.9]
   controller:
     # PID per joint with velocity and acceleration feed-forward. The feedback is tuned at the
     # lightest joint inertia met on the path (mass matrix diagonal + reflected rotor inertia), the

@@ -186,7 +186,7 @@ def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, 
     with zipfile.ZipFile(workdir / "report.zip") as zf:
         names = zf.namelist()
         text = "".join(zf.read(n).decode("utf-8", "replace") for n in names if n.endswith((".html", ".js")))
-    for figure in ("fig12_orthogonal.png", "fig17_table_i.png", "fig17_pick_and_place.png", "fig14.png"):
+    for figure in ("fig12_orthogonal.png", "fig17_table_i.png", "fig17_pick_and_place.png", "fig14_table_i.png"):
         assert any(n.endswith(figure) for n in names), figure
     assert "Sessions" in text and "Sweep" in text and "Architectures (Table VI)" in text
 

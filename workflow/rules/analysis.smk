@@ -71,6 +71,7 @@ rule sweep:
     output:
         de=layout.DE,
         comparison=layout.COMPARISON,
+        curves=layout.ARCHITECTURE_CURVES,
         timing=layout.TIMING,
     log:
         "logs/sweep/{trajectory}.log",

@@ -15,6 +15,7 @@ rule report:
         landscape=every_trajectory(layout.LANDSCAPE),
         de=every_trajectory(layout.DE),
         comparison=every_trajectory(layout.COMPARISON),
+        curves=every_trajectory(layout.ARCHITECTURE_CURVES),
         timing=every_trajectory(layout.TIMING),
         truth_cycles=every_session(layout.TRUTH_CYCLES, SIMULATED),
     output:

@@ -187,6 +187,12 @@ properties:
         minItems: 2
         maxItems: 2
         default: [[-1.78, 3.49], [3.49, 1.78]]
+      robust_tolerance_deg:
+        description: "the build tolerance of the robust optimum [deg]: its whole neighbourhood of +- this in alpha1 and alpha2 is feasible and within 5 % of its energy"
+        type: number
+        exclusiveMinimum: 0
+        maximum: 20
+        default: 2.0
   drive:
     type: object
     description: the drive train between motor and link (joint side), identified per session (stage identify, in each session's job) and used by validate and the sweep
@@ -259,6 +265,7 @@ properties:
             minItems: 3
             maxItems: 3
           torque_limit: {$ref: "#/definitions/vec3pos", description: "drive torque limit [% of continuous current]"}
+          winding_resistance: {$ref: "#/definitions/vec3nonneg", description: "motor winding resistance [ohm], written into the simulated sessions' axes (the electrical objective's copper loss); none: not written"}
         required: [gear_ratio, encoder_counts_per_rev, torque_constant, continuous_current,
                    rotor_inertia, coulomb_friction, viscous_friction, gear_efficiency, torque_limit]
         additionalProperties: false

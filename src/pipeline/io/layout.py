@@ -35,6 +35,7 @@ LANDSCAPE = "data/processed/sweep/{trajectory}/landscape.parquet"
 LANDSCAPE_TIMING = "data/processed/sweep/{trajectory}/landscape_timing.json"
 DE = "data/processed/sweep/{trajectory}/de.parquet"
 COMPARISON = "data/processed/sweep/{trajectory}/comparison.parquet"
+ARCHITECTURE_CURVES = "data/processed/sweep/{trajectory}/architecture_curves.parquet"
 #: where the report keeps each figure between runs (pipeline.report.figure_cache)
 FIGURE_CACHE = ".snakemake/r3energy/figures"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"

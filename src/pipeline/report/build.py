@@ -24,30 +24,30 @@ import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
 from markupsafe import Markup
 
+from ..analysis import paper
 from ..analysis.comparison import architectures
-from ..analysis.curves import model_curves
-from ..analysis.sweep import ComputedEnergy
 from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
-from ..model import Robot
-from ..model.path import follow_path
-from ..motion.trajectory import build_trajectory
+from . import formatting as F
+from .headline import headline, paper_tables
 from .names import caption_html
 from .render import FigureWriter
+from .session_tables import model_misses, pooled_losses, summary_row, table_v, validation_tables, with_drive
 
-PAPER = {
-    "optimum": {
-        "table_i": {"alpha1": -1.3925, "alpha2": 3.0287, "seconds": 7741.8},
-        "pick_and_place": {"alpha1": -1.4302, "alpha2": 3.3581, "seconds": 14134.1},
-    },
-    "mse": {"velocity_2": 0.34, "velocity_3": 0.1, "energy_2": 1e-5},
-    "table_vi_percent": 7.5,
-}
 #: the config sections the report reads (and shows whole at its end)
 SECTIONS = ("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal")
 #: the figure kinds of the page, each with its caption (report/captions/{kind}.rst)
 FIGURE_KINDS = ("raw", "cycles", "fig12", "fig13", "fig14", "fig15", "fig16", "fig17")
+#: Fig. 17's colour bar: the measure of each landscape objective
+LANDSCAPE_MEASURES = {
+    "mechanical": "the links' mechanical energy Σ∫|τθ̇|",
+    "absolute": "the links' absolute energy Σ∫|τθ̇|",
+    "signed": "the links' signed energy Σ∫τθ̇",
+    "motoring": "the links' motoring energy Σ∫(τθ̇)⁺",
+    "drive": "the energy the motors draw",
+    "electrical": "the energy drawn from the supply",
+}
 #: de.parquet's columns that bound a DE's search (a cell of Fig. 18)
 CELL_BOUNDS = ("alpha1_lo", "alpha1_hi", "alpha2_lo", "alpha2_hi")
 PACKAGES = ("r3energy", "numpy", "scipy", "pandas", "pyarrow", "numba", "matplotlib", "jinja2", "snakemake")
@@ -60,194 +60,27 @@ def _version(name: str) -> str:
         return "not installed"
 
 
-def _table_v(energy: pd.DataFrame, period: float) -> list[dict]:
-    e = energy[energy.method == "resampled"]
-    rows = []
-    for (run, cycle), g in e.groupby(["run", "cycle"]):
-        row = {"run": run, "cycle": int(cycle)}
-        for r in g.itertuples():
-            row[f"E{r.axis}"] = r.energy_abs
-            row[f"P{r.axis}"] = r.energy_abs / period
-        raw = energy[(energy.method == "eq17_raw") & (energy.run == run) & (energy.cycle == cycle)]
-        row["raw"] = {int(r.axis): r.energy_abs for r in raw.itertuples()}
-        rows.append(row)
-    return rows
-
-
-def pooled_losses(drives: list[pd.DataFrame]) -> list[dict]:
-    """The rows of the report's pooled-losses table: every session's drive.parquet pooled
-    (:func:`pipeline.analysis.identify.pooled`, random effects) per axis and parameter, with the
-    spread between sessions as a share of the value; none identified: left out."""
-    from ..analysis.pooled_losses import pooled
-    from ..model.drive import UNITS
-
-    table = pooled(drives)
-    table = table[table.sessions > 0]
-    return [
-        {**r, "unit": UNITS[r["parameter"]], "spread_share": r["spread"] / abs(r["value"]) if r["value"] else np.nan}
-        for r in table.to_dict("records")
-    ]
-
-
-def _fmt(x, n: int = 4) -> str:
-    """A number to ``n`` significant digits; none or NaN: empty."""
-    return "" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{n}g}"
-
-
-def _with_drive(model: pd.DataFrame, values: dict | None, axis: int) -> pd.DataFrame | None:
-    """Fig. 13's drive-model curves of ``axis``: the model's energies through the drive train the
-    validation used (its metadata's ``drive`` values), or None for a validation without them."""
-    if not values:
-        return None
-    from ..analysis.validation import model_curves_with_drive
-    from ..model.drive import DriveTrain
-
-    curves = model_curves_with_drive(model, DriveTrain.from_values({k: np.asarray(v) for k, v in values.items()}))
-    return curves[["phase", f"energy_{axis}", f"energy_abs_{axis}"]]
-
-
-def _deg(radians) -> str:
-    """An angle [rad] in degrees, to 0.1°."""
-    return f"{np.rad2deg(radians):.1f}°"
-
-
-def _band(low, high) -> str:
-    """`` [low, high]`` of an interval; none or NaN: empty."""
-    return "" if not (_fmt(low) and _fmt(high)) else f" [{_fmt(low)}, {_fmt(high)}]"
-
-
-def _summary_row(name: str, trajectory: str, alpha, summary: pd.DataFrame, validation: pd.DataFrame, drive) -> dict:
-    """One session's line of the summary table: per axis the measured |E| (mean, 95 % interval,
-    cycles) and the relative error of the model's |E| without and with the drive train."""
-    row = {"name": name, "trajectory": trajectory, "alpha": alpha, "axes": []}
-    s = summary[summary.method == "resampled"].set_index("axis")
-    v = validation[validation.quantity == "energy_abs"].set_index(["model", "axis"]).rel_error
-    for axis in (1, 2, 3):
-        row["axes"].append(
-            {
-                "mean": float(s["mean"].get(axis, np.nan)),
-                "low": float(s.ci_low.get(axis, np.nan)),
-                "high": float(s.ci_high.get(axis, np.nan)),
-                "cycles": int(s.cycles.get(axis, 0)),
-                "rigid": float(v.get(("rigid", axis), np.nan)),
-                "drive": float(v.get(("drive", axis), np.nan)),
-                "measured": float(v.get(("drive_measured", axis), np.nan)),
-            }
-        )
-    row["identified"] = int(drive.identifiable.sum())
-    row["parameters"] = len(drive)
-    return row
-
-
-#: the headline's tables, one per measure, the energy the motors draw first
-MEASURE_TITLES = {
-    "drive": "Energy the motors draw a cycle, through the identified drive train",
-    "electrical": "Energy drawn from the supply a cycle, the windings' copper loss included",
-    "mechanical": "The links' mechanical energy Σ∫|τθ̇| a cycle: the paper's measure, without the drive train",
-    "absolute": "The links' absolute energy Σ∫|τθ̇| a cycle (Eq. 16)",
-    "signed": "The links' signed energy Σ∫τθ̇ a cycle (Eq. 16)",
-    "motoring": "The links' motoring energy Σ∫(τθ̇)⁺ a cycle",
-}
-
-
-def model_misses(validations: Mapping[str, pd.DataFrame]) -> list[dict]:
-    """Per session of a task: its measured |E| a cycle (the axes it logs, summed) and each model's
-    relative error, (measured − model) / model as validation.parquet's ``rel_error``, in all and per
-    axis (mechanical: no losses; drive: the losses of the other sessions, on the plan and on the
-    measured motion)."""
-    rows = []
-    for name, v in sorted(validations.items()):
-        v = v[v.quantity == "energy_abs"]
-        measured = v[v.model == "rigid"].experiment_total.sum()
-        row = {"session": name, "measured": measured, "axes": sorted(v.axis.unique().tolist())}
-        for model in ("rigid", "drive", "drive_measured"):
-            m = v[v.model == model].sort_values("axis")
-            total = m.model_total.sum()
-            row[model] = (measured - total) / total if total and len(m) else np.nan  # validation's rel_error
-            row[f"{model}_axes"] = m.rel_error.tolist()
-        rows.append(row)
-    return rows
-
-
-#: validation.parquet's names in words
-QUANTITIES = {"velocity": "joint velocity θ̇", "energy": "signed energy E", "energy_abs": "absolute energy |E|"}
-MODELS = {
-    "rigid": "mechanical (no losses), on the plan",
-    "drive": "drive model, on the plan",
-    "drive_measured": "drive model, on the measured motion",
-}
-#: a signed energy smaller than this share of the axis's |E| is near zero: no relative error of it
-NEAR_ZERO = 0.05
-
-
-def validation_tables(validation: pd.DataFrame) -> dict[str, list[dict]]:
-    """A session's validation as the report's tables, one measure each: the MSE of every quantity
-    against the mean measured cycle, and per energy the cycle totals with the relative error in
-    per cent (None where a signed energy is near zero against the axis's |E|: :data:`NEAR_ZERO`)."""
-    order = {name: k for k, name in enumerate([*QUANTITIES, *MODELS])}  # the words' order
-    v = validation.sort_values(["axis", "quantity", "model"], key=lambda c: c.map(order) if c.name != "axis" else c)
-    absolute = v[(v.quantity == "energy_abs") & (v.model == "rigid")].set_index("axis").experiment_total
-    rows = []
-    for r in v.to_dict("records"):
-        scale = abs(float(absolute.get(r["axis"], np.nan)))
-        tiny = r["quantity"] == "energy" and abs(r["experiment_total"]) < NEAR_ZERO * scale
-        rows.append(
-            {
-                **r,
-                "quantity_words": QUANTITIES.get(r["quantity"], r["quantity"]),
-                "model_words": MODELS.get(r["model"], r["model"]),
-                "unit_words": str(r["unit"]).replace("^2", "²"),
-                "percent": None if tiny or not np.isfinite(r["rel_error"]) else 100.0 * r["rel_error"],
-                "share_percent": 100.0 * r["error_share_abs"] if np.isfinite(r["error_share_abs"]) else None,
-            }
-        )
+def opening(summary: list[dict], headlines: list[dict], config: Mapping, geometry: dict[str, bool]) -> dict:
+    """What the page is, for its first lines: how many sessions are simulated and how many
+    measured, the robots whose losses the drive objectives use, and whose geometry the model has
+    (the config's ``robot``, or per session its session.yaml's own: ``geometry``)."""
+    sources = [r.get("source", "measured") for r in summary]
+    losses = sorted({h.get("drive", {}).get("source", "") for h in headlines} - {""})
+    own = sorted(s for s, given in geometry.items() if given)
     return {
-        "mse": rows,
-        "energy_abs": [r for r in rows if r["quantity"] == "energy_abs"],
-        "energy": [r for r in rows if r["quantity"] == "energy"],
+        "simulated": sources.count("simulated"),
+        "measured": sources.count("measured"),
+        "all_simulated": bool(sources) and all(x == "simulated" for x in sources),
+        "losses": losses,
+        "own_geometry": own,
+        "tasks": list(config.get("trajectories", {})),
     }
 
 
-def _headline(trajectory: str, de: pd.DataFrame, meta: dict, comparison: pd.DataFrame, misses: list[dict]) -> dict:
-    """One task's headline: per measure (the energy the motors draw first) every optimum and
-    comparison architecture with its energy and what that measure's optimum saves against it,
-    each with its interval (comparison.parquet); how far each model misses the task's sessions;
-    the designs the optima form, with their tolerance regions, and the symmetries found."""
-    order = sorted(
-        comparison.measure.unique(), key=lambda m: list(MEASURE_TITLES).index(m) if m in MEASURE_TITLES else 99
-    )
-    tables = [
-        {
-            "measure": m,
-            "title": MEASURE_TITLES.get(m, m),
-            "rows": comparison[comparison.measure == m].to_dict("records"),
-        }
-        for m in order
-    ]
-    domain = de[de.start == "domain"]
-    designs = []
-    for d in sorted(set(domain.design) - {0}):
-        members = de[de.design == d]
-        designs.append(
-            {
-                "design": int(d),
-                "optima": domain[domain.design == d].to_dict("records"),
-                "members": members.to_dict("records"),
-            }
-        )
-    others = sorted(set(de.design) - set(domain.design) - {0})
-    return {
-        "trajectory": trajectory,
-        "tables": tables,
-        "misses": misses,
-        "designs": designs,
-        "other_designs": len(others),
-        "symmetries": meta.get("symmetries", {}),
-        "skipped": meta.get("skipped", {}),
-        "drive": meta.get("drive", {}),
-        "robot_id": meta.get("robot_id", ""),
-        "loss_sessions": meta.get("loss_sessions", []),
-    }
+def band(low, high) -> str:
+    """`` [low – high]`` of an interval (:func:`pipeline.report.formatting.interval`); none: empty."""
+    text = F.interval(low, high)
+    return f" [{text}]" if text else ""
 
 
 def plain(value):
@@ -283,17 +116,21 @@ def build_report(
     writer = figures or FigureWriter()
     draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS if k in config})  # what the page shows: all of it
-    trajectories = list(sweeps)
     fig_dir = Path(fig_dir)
     fig_dir.mkdir(parents=True, exist_ok=True)
     env = Environment(
         loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"])
     )
-    ctx: dict = {"sessions": [], "trajectories": [], "paper": PAPER, "accuracy": accuracy or {}}
+    ctx: dict = {
+        "sessions": [],
+        "trajectories": [],
+        "paper": {"optimum": paper.OPTIMA, "mse": paper.MSE, "table_vi_percent": paper.TABLE_VI_PERCENT},
+        "accuracy": accuracy or {},
+    }
     ctx.update(summary=[], headline=[], refused=dict(sorted((refused or {}).items())))
-    robot = Robot.from_config(config["robot"])
     drives: dict[str, dict[str, pd.DataFrame]] = {}  # per robot, per session
     validations: dict[str, tuple[str, pd.DataFrame]] = {}  # per session: its trajectory, validation
+    geometry: dict[str, bool] = {}  # per session: whether its session.yaml gives its own geometry
 
     def add_session(s: str, files: dict) -> None:
         energy = pd.read_parquet(files["energy"])
@@ -307,6 +144,7 @@ def build_report(
         drives.setdefault(robot_id, {})[s] = drive
         synced = pd.read_parquet(files["synced"])
         meta = read_metadata(files["model"])["params"]
+        geometry[s] = bool(meta.get("robot_own"))
         validations[s] = (meta["trajectory"], validation)
         period = float(config["trajectories"][meta["trajectory"]]["cycle"])
         run_files = files["runs"]
@@ -335,7 +173,7 @@ def build_report(
         rigid = validation[validation.model == "rigid"]
         vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
         en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
-        row = _summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive)
+        row = summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive)
         ctx["summary"].append({**row, "source": "simulated" if s in (simulated or ()) else "measured"})
         figs = {
             "raw": draw(
@@ -354,7 +192,7 @@ def build_report(
                 en_mse,
                 2,
                 f"{s}: Fig. 13",
-                _with_drive(model, validation_meta.get("drive"), 2),
+                with_drive(model, validation_meta.get("drive"), 2),
                 path=fig_dir / f"fig13_{s}.png",
             ),
         }
@@ -367,8 +205,8 @@ def build_report(
                 "runs": runs,
                 "shown_run": show,
                 "signal": signal_note,
-                "table_v": _table_v(energy, period),
-                "validation": validation_tables(validation),
+                "table_v": table_v(energy, period),
+                "validation": validation_tables(validation, validation_meta.get("loss_sessions") == [s]),
                 "validation_source": validation_meta.get("drive_from", ""),
                 "drive": drive.to_dict("records"),
                 "energy_summary": summary.to_dict("records"),
@@ -388,48 +226,18 @@ def build_report(
             ctx["refused"][s] = unexpected("report", exc, f"session {s}")
     for s, u in sorted((unmodelled or {}).items()):  # measured, not modelled: the summary's rows only
         params = read_metadata(u["energy_summary"]).get("params", {})
-        row = _summary_row(
+        row = summary_row(
             s, params.get("trajectory", ""), params.get("alpha", [np.nan, np.nan]),
             pd.read_parquet(u["energy_summary"]), pd.DataFrame(columns=["quantity", "model", "axis", "rel_error"]),
             pd.DataFrame(columns=["identifiable"]),
         )  # fmt: skip
         source = "simulated" if s in (simulated or ()) else "measured"
         ctx["summary"].append({**row, "unmodelled": u["reason"], "source": source})
-    # Table VI architectures on the Table I trajectory (Fig. 14-16)
-    compare = config["sweep"]["compare"]
-    ref_traj = "table_i" if "table_i" in config["trajectories"] else trajectories[0]
-    traj = build_trajectory(ref_traj, config["trajectories"][ref_traj], robot)
-    curves = {}
-    # Figs. 14-16 are the link's torques and powers: the branch of least link energy (a drive or
-    # electrical objective's needs the losses, which these figures do not draw)
-    objective = config["sweep"]["objective"]
-    link_objective = "mechanical" if objective in ("drive", "electrical") else objective
-    for a1, a2 in compare:
-        arch = robot.with_alpha(a1, a2)
-        ev = ComputedEnergy(robot, traj, link_objective, config["path"]["max_step"], config["path"]["min_condition"])(
-            a1, a2
-        )
-        if not ev.feasible:
-            continue
-        res = follow_path(
-            arch,
-            traj.p,
-            traj.v,
-            traj.a,
-            branch=int(ev.branch),
-            max_step=config["path"]["max_step"],
-            t=traj.t,
-            min_condition=config["path"]["min_condition"],
-        )
-        curves[f"alpha = ({a1:g}, {a2:g})"] = model_curves(arch, traj.t, res.q, res.qd, res.qdd)
-    ctx["compare_trajectory"] = ref_traj
-    ctx["figs"] = {
-        k: draw("two_architectures", curves, k, path=fig_dir / f"{k}.png") for k in ("fig14", "fig15", "fig16")
-    }
     ctx["pooled_losses"] = [  # one table per robot: two robots are two drive trains
         {"robot": r, "sessions": sorted(tables), "rows": pooled_losses(list(tables.values()))}
         for r, tables in sorted(drives.items())
     ]
+    comparisons: dict[str, pd.DataFrame] = {}
     for t, files in sweeps.items():
         land = pd.read_parquet(files["landscape"])
         de = pd.read_parquet(files["de"])
@@ -444,11 +252,25 @@ def build_report(
             first,
             f"{t}: cycle energy over the architectures",
             marks,
+            LANDSCAPE_MEASURES.get(config["sweep"]["objective"], config["sweep"]["objective"]),
             path=fig_dir / f"fig17_{t}.png",
         )
         comparison = pd.read_parquet(files["comparison"])
+        comparisons[t] = comparison
         misses = model_misses({s: v for s, (traj_, v) in validations.items() if traj_ == t})
-        ctx["headline"].append(_headline(t, de, meta, comparison, misses))
+        ran = {e["name"]: e["alpha"] for e in ctx["sessions"] if e["trajectory"] == t}
+        spec = config["trajectories"][t]
+        cmeta = read_metadata(files["comparison"])["params"]
+        ctx["headline"].append(headline(t, de, meta, comparison, misses, cmeta, spec, ran))
+        # Fig. 14-16: Table VI's two architectures on this task, the curves the sweep job wrote
+        curves = pd.read_parquet(files["curves"])
+        named = {
+            f"α = ({a1:g}, {a2:g})": g.sort_values("phase")
+            for (a1, a2), g in curves.groupby(["alpha1", "alpha2"], sort=False)
+        }
+        compare_figs = {
+            k: draw("two_architectures", named, k, path=fig_dir / f"{k}_{t}.png") for k in ("fig14", "fig15", "fig16")
+        }
         primary = de[de.objective == de.objective.iloc[0]]
         best = primary[primary.start == "domain"].iloc[0].to_dict()
         timing = json.loads(Path(files["timing"]).read_text())
@@ -468,15 +290,30 @@ def build_report(
                 "compare": meta["compare"],
                 "grid_seconds": timing["grid_seconds"],
                 "de_seconds": float(sum(timing["de_seconds"].values())),
-                "paper": PAPER["optimum"].get(t),
+                "paper": paper.OPTIMA.get(t),
+                "compare_figs": compare_figs,
+                "compare_drawn": len(named),
+                "table_vi": cmeta.get("table_vi", {}),
             }
         )
+    ctx["paper_tables"] = paper_tables(comparisons)
+    ctx["opening"] = opening(ctx["summary"], ctx["headline"], config, geometry)
     ctx["robot"] = config["robot"]
     ctx["trajectory_specs"] = config["trajectories"]
     ctx["versions"] = {"python": platform.python_version(), **{p: _version(p) for p in PACKAGES}}
     ctx["config_yaml"] = yaml.safe_dump(config, sort_keys=False)
     writer.wait()  # every figure written before the page embeds it
     captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
-    html = env.get_template("index.html.j2").render(**ctx, fmt=_fmt, band=_band, deg=_deg, captions=captions)
+    html = env.get_template("index.html.j2").render(
+        **ctx,
+        fmt=F.number,
+        band=band,
+        deg=F.deg,
+        interval=F.interval,
+        with_interval=F.with_interval,
+        percent=F.percent,
+        margin=F.margin,
+        captions=captions,
+    )
     write_text_atomic(out_html, html)
     return ctx["refused"]

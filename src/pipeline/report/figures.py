@@ -98,20 +98,35 @@ def model_vs_experiment_velocity(model: pd.DataFrame, synced: pd.DataFrame, mse:
     return fig
 
 
+def on_cycle_clock(cycle: pd.DataFrame, period: float, value: str) -> tuple[np.ndarray, np.ndarray]:
+    """One measured cycle's cumulative energy (``value``: energy or energy_abs) on the model's clock
+    [0, ``period``): a cycle's window starts before the phase zero, so its samples before zero are
+    the same period's end, moved by one period; the power integrated again from zero."""
+    from scipy.integrate import cumulative_trapezoid
+
+    phase = np.mod(cycle.phase.to_numpy(float), period)
+    order = np.argsort(phase, kind="stable")
+    p = cycle.power.to_numpy(float)[order]
+    return phase[order], cumulative_trapezoid(np.abs(p) if value == "energy_abs" else p, phase[order], initial=0.0)
+
+
 def model_vs_experiment_energy(
     model: pd.DataFrame, power: pd.DataFrame, mse: dict, axis: int, title: str, with_drive: pd.DataFrame | None = None
 ):
     """Fig. 13: energy and absolute energy of one axis over a cycle, analytic (without and, given
-    ``with_drive``, with the drive train the session was validated with) and experimental."""
+    ``with_drive``, with the drive train the session was validated with) and experimental, each
+    measured cycle on the model's clock (:func:`on_cycle_clock`)."""
+    period = float(model.phase.max())
     fig, axes = plt.subplots(1, 2, figsize=(8, 3))
     for ax_, value, col in ((axes[0], "energy", f"energy_{axis}"), (axes[1], "energy_abs", f"energy_abs_{axis}")):
         ax_.plot(model.phase, model[col], color=MODEL, label="analytic, no losses")
         if with_drive is not None:
             ax_.plot(with_drive.phase, with_drive[col], color=DRIVE, ls="--", label="analytic, with the drive train")
         for k, (_, c) in enumerate(power[power.axis == axis].groupby(["run", "cycle"])):
+            phase, curve = on_cycle_clock(c, period, value)
             ax_.plot(
-                c.phase,
-                c[value],
+                phase,
+                curve,
                 color=EXPERIMENT,
                 lw=0.6,
                 alpha=0.5,
@@ -161,14 +176,28 @@ def two_architectures(curves: dict[str, pd.DataFrame], kind: str):
     return fig
 
 
-def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str, marks: list[tuple[str, float, float]] = ()):
+def onto_map(angle: float, low: float) -> float:
+    """An angle [rad] moved by whole turns into [low, low + 2π): where it sits on a map from ``low``."""
+    return float(low + np.mod(angle - low, 2 * np.pi))
+
+
+def landscape(
+    land: pd.DataFrame,
+    de: pd.DataFrame,
+    title: str,
+    marks: list[tuple[str, float, float]] = (),
+    measure: str = "cycle energy",
+):
     """Fig. 17: the energy over (alpha1, alpha2) on a log scale (a clipped 2–98 % range where an
     energy is not positive), infeasible architectures grey and named, the DE optima of the cells
     (the starting regions of Fig. 18) and of the whole domain, the members of the optimum's design
-    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm)
-    that lie on the map; the legend under the map, nothing cut by the frame."""
+    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm),
+    each moved by whole turns onto the map (said in its label); each cell named by its place
+    (row, column); the colour bar in plain numbers, named by ``measure``; the legend under the map,
+    nothing cut by the frame."""
     from matplotlib.colors import LogNorm, Normalize
     from matplotlib.patches import Patch
+    from matplotlib.ticker import FuncFormatter, LogLocator
 
     a1 = np.unique(land.alpha1)
     a2 = np.unique(land.alpha2)
@@ -182,9 +211,23 @@ def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str, marks: list[tupl
     cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
     fig, ax = plt.subplots(figsize=(6.4, 6.2))
     mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap=cmap, norm=norm)
-    fig.colorbar(mesh, ax=ax, label=f"cycle energy [J], {scale}")
+    bar = fig.colorbar(mesh, ax=ax, label=f"{measure} a cycle [J], {scale}")
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    if isinstance(norm, LogNorm):
+        bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        bar.ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+    bar.ax.yaxis.set_major_formatter(plain)
     cells = de[de.start != "domain"]
     for c in cells.itertuples():
+        ax.text(
+            c.alpha2_lo + 0.04 * (c.alpha2_hi - c.alpha2_lo),
+            c.alpha1_hi - 0.04 * (c.alpha1_hi - c.alpha1_lo),
+            str(c.start).removeprefix("cell "),
+            color="w",
+            fontsize=7,
+            va="top",
+            ha="left",
+        )
         ax.add_patch(
             plt.Rectangle(
                 (c.alpha2_lo, c.alpha1_lo),
@@ -197,13 +240,19 @@ def landscape(land: pd.DataFrame, de: pd.DataFrame, title: str, marks: list[tupl
             )
         )
     handles = [Patch(facecolor="0.8", edgecolor="0.5", label="infeasible: cannot follow the path")]
+    handles += [Patch(fill=False, ls=":", edgecolor="k", label="cell i,j of Fig. 18 (i along α1, j along α2)")]
     handles += ax.plot(cells.alpha2, cells.alpha1, "o", mfc="w", mec="k", ms=5, label="DE optimum of each cell")
     best = de[de.start == "domain"].iloc[0]
     if "design" in de and best.design > 0:
         family = de[(de.design == best.design) & (de.start != "domain")]
         handles += ax.plot(family.alpha2, family.alpha1, "x", color="r", ms=8, mew=1.5, label="the same design")
-    inside = [  # a mark off the map is not drawn: unclipped, it would stretch the saved figure to reach it
-        (name, m1, m2) for name, m1, m2 in marks if a1.min() <= m1 <= a1.max() and a2.min() <= m2 <= a2.max()
+    moved = [  # each mark by whole turns onto the map, said in its label
+        (name, onto_map(m1, a1.min()), onto_map(m2, a2.min()), m1, m2) for name, m1, m2 in marks
+    ]
+    inside = [  # a mark still off the map (a domain under a turn) is not drawn: it would stretch the figure
+        (name if np.allclose((w1, w2), (m1, m2)) else f"{name} (moved by whole turns onto the map)", w1, w2)
+        for name, w1, w2, m1, m2 in moved
+        if a1.min() <= w1 <= a1.max() and a2.min() <= w2 <= a2.max()
     ]
     for k, (name, m1, m2) in enumerate(inside):
         handles += ax.plot(m2, m1, "^v<>sD"[k % 6], mfc="w", mec="k", ms=8, clip_on=False, label=name)

@@ -18,7 +18,11 @@ class Figure(NamedTuple):
 def figures(sessions: list[str], trajectories: list[str]) -> list[Figure]:
     """Every figure the report writes, with its place in the Snakemake report."""
     out = [Figure(f"{k}_{s}.png", "Sessions", s, k) for s in sessions for k in ("raw", "cycles", "fig12", "fig13")]
-    out += [Figure(f"{k}.png", "Architectures (Table VI)", "table_i", k) for k in ("fig14", "fig15", "fig16")]
+    out += [
+        Figure(f"{k}_{t}.png", "Architectures (Table VI)", t, k)
+        for t in trajectories
+        for k in ("fig14", "fig15", "fig16")
+    ]
     out += [Figure(f"fig17_{t}.png", "Sweep", t, "fig17") for t in trajectories]
     return out
 

@@ -270,6 +270,11 @@ def session_yaml(config: dict, session: str) -> dict:
                 "torque_constant": float(ax["torque_constant"][i]),
                 "continuous_current": float(ax["continuous_current"][i]),
                 "velocity_delay_ms": delay,
+                **(
+                    {"winding_resistance": float(ax["winding_resistance"][i])}
+                    if ax.get("winding_resistance") is not None
+                    else {}
+                ),
             }
             for i in range(3)
         ],

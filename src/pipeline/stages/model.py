@@ -56,6 +56,12 @@ def run(config, *, session_yaml: str, programs: list[str], synced: str, model: s
         curves,
         model,
         "model",
-        {"session": session.name, "trajectory": session.trajectory, "alpha": list(session.alpha), "step_s": step},
+        {
+            "session": session.name,
+            "trajectory": session.trajectory,
+            "alpha": list(session.alpha),
+            "step_s": step,
+            "robot_own": sorted(session.robot),  # what of the geometry its session.yaml gives, not the config
+        },
         column_units(curves),
     )

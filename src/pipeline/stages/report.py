@@ -11,7 +11,7 @@ from ._spec import File, Spec
 MEASURED = ("energy", "energy_summary", "synced")
 PER_SESSION = ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
 PER_RUN = {"parsed": "parsed", "resampled": "resampled", "cycle_tables": "cycle_table"}
-PER_TRAJECTORY = ("landscape", "de", "comparison", "timing")
+PER_TRAJECTORY = ("landscape", "de", "comparison", "curves", "timing")
 
 SPEC = Spec(
     help="the HTML report (reports/index.html)",

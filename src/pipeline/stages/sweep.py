@@ -18,7 +18,11 @@ SPEC = Spec(
     },
     outputs={
         "de": File("de.parquet: the DE optimum over the domain and from each cell, and per objective"),
-        "comparison": File("comparison.parquet: every optimum and comparison architecture under every measure"),
+        "comparison": File(
+            "comparison.parquet: every optimum (and its robust one), the paper's, Table VI's and the sessions' "
+            "architectures under every measure, each with its margin to infeasibility"
+        ),
+        "curves": File("architecture_curves.parquet: Fig. 14-16's curves of Table VI's two architectures"),
         "timing": File("timing.json: wall-clock times of the grid and of each DE"),
     },
     config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
@@ -93,6 +97,10 @@ ORTHOGONAL = (-1.5707963268, 3.1415926536)
 
 #: draws of the losses behind each optimum's energy interval and each saving's
 DRAWS = 200
+#: how far over its own energy a robust optimum's neighbourhood may spend
+ROBUST_BAND = 0.05
+#: comparison.parquet's margins to infeasibility [deg]: along alpha1, along alpha2, any direction
+MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
 #: why the electrical objective is left out when it is
 SKIPPED_ELECTRICAL = "no winding resistance is given (drive.winding_resistance or the sessions' axes)"
 
@@ -108,6 +116,7 @@ def run(
     session_yamls: list[str],
     de: str,
     comparison: str,
+    curves: str,
     timing: str,
     threads: int = 1,
 ) -> None:
@@ -121,12 +130,13 @@ def run(
 
     import numpy as np
 
-    from ..analysis import primary_part
+    from ..analysis import paper, primary_part
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
     from ..analysis.comparison import architectures, comparison_table, same_architecture
     from ..analysis.designs import annotate
     from ..analysis.pooled_losses import drive_train_draws
     from ..analysis.robots import drive_robots
+    from ..analysis.robustness import margins, robust_optimum
     from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
@@ -168,14 +178,34 @@ def run(
     )
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
+    bounds = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
+    tolerance = float(sw.get("robust_tolerance_deg", 2.0))
+    robust = {}  # per objective: the least energy whose +-tolerance neighbourhood is feasible, within 5 %
+    for k, (o, ce) in enumerate(measures.items()):
+        rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 4, k]))
+        robust[o] = robust_optimum(lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance, ROBUST_BAND, sw["de"], rng)
+        progress(f"objective {o}: robust optimum (+-{tolerance:g} deg) {robust[o]}")
     references = [("the orthogonal arm", *ORTHOGONAL)]
+    if trajectory in paper.OPTIMA:
+        references.append(
+            ("the paper's optimum", paper.OPTIMA[trajectory]["alpha1"], paper.OPTIMA[trajectory]["alpha2"])
+        )
+    references += [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(sw["compare"])]
     analysed = {s for s, r in drive_robots(drives).items() if r is not None}  # a refused session is no reference
     for path_ in session_yamls:
         session = read_session(path_)
         if session.trajectory == trajectory and session.name in analysed:
             references.append((f"session {session.name}", *(float(a) for a in session.alpha)))
-    rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + references)
+    found = [
+        (f"robust optimum of {o}", r["alpha1"], r["alpha2"]) for o, r in robust.items() if np.isfinite(r["energy"])
+    ]
+    rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + found + references)
     compared = comparison_table(measures, rows, optima, draws)
+    feasible = energy  # feasibility is the path's, the same under every measure
+    margin = {name: margins(lambda a, b: feasible(a, b).energy, (a1, a2)) for name, a1, a2 in rows}
+    compared = compared.assign(**{k: compared.architecture.map(lambda n, k=k: margin[n][k]) for k in MARGINS})
+    link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
+    curve_table = paper.architecture_curves(robot, traj, sw["compare"], path["max_step"], path["min_condition"], link)
     # each domain optimum's energy interval is its own measure's row of the comparison
     own = {
         r.measure: (r.energy_low, r.energy_high)
@@ -186,7 +216,6 @@ def run(
     low = [own.get(o, (np.nan,) * 2)[0] if d else np.nan for o, d in zip(table.objective, domain_row)]
     high = [own.get(o, (np.nan,) * 2)[1] if d else np.nan for o, d in zip(table.objective, domain_row)]
     table = table.assign(energy_ci_low=low, energy_ci_high=high)
-    bounds = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
     rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 3]))
     table, symmetries_found = annotate(table, measures, bounds, rng)
     comparison_meta = {
@@ -195,9 +224,13 @@ def run(
         "draws": DRAWS,
         "saving": "what the optimum of the measure saves against the architecture, in % of its energy",
         "skipped": {o: SKIPPED_ELECTRICAL for o in skipped},
+        "robust": {"tolerance_deg": tolerance, "band": ROBUST_BAND, **{o: r for o, r in robust.items()}},
+        "table_vi": paper.table_vi_differences(curve_table),
         **whose,
     }
-    write_parquet(compared, comparison, "sweep", comparison_meta, COMPARISON_UNITS)
+    write_parquet(compared, comparison, "sweep", comparison_meta, {**COMPARISON_UNITS, **dict.fromkeys(MARGINS, "deg")})
+    curve_meta = {"trajectory": trajectory, "architectures": [list(map(float, a)) for a in sw["compare"]]}
+    write_parquet(curve_table, curves, "sweep", curve_meta, {})
     references = [  # de.parquet's: each objective's energy of the orthogonal arm and the sessions' (the comparison's)
         {
             "name": name,

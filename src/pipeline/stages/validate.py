@@ -63,8 +63,7 @@ def run(
         source = f"the other sessions of robot {own.robot_id} ({', '.join(others)})"
     else:
         source = (
-            f"this session's own losses, a fit and no prediction: no other session of robot {own.robot_id} "
-            "can predict it"
+            f"this session's own: a fit, not a prediction (no other session of robot {own.robot_id} can predict it)"
         )
     loss_sessions = others or [session]
     losses = pooled([tables[n] for n in loss_sessions])
