@@ -132,6 +132,9 @@ def small_workflow(tmp_path_factory) -> Path:
     assert proc.returncode == 0, proc.stderr[-3000:]
     # no traceback and no logging error on the console, on every Snakemake the project allows
     assert tracebacks(proc.stdout + proc.stderr) == 0, proc.stderr[-3000:]
+    # the console's last line names the report (after Snakemake's own runtime line)
+    last = (proc.stderr.strip().splitlines() or [""])[-1]
+    assert last == f"r3energy: the report is {(root / 'reports' / 'index.html').resolve()}", last
     return root
 
 

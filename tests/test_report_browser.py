@@ -6,6 +6,7 @@ installs both and sets it): then a missing browser fails."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 
 import pytest
@@ -53,3 +54,24 @@ def test_every_figure_loads_and_has_its_caption(page):
     assert len(images) >= 9
     assert all(i["ok"] for i in images), "an image did not load"
     assert all(len(i["caption"]) > 20 for i in images), [i["caption"] for i in images]
+
+
+def test_no_table_scrolls_inside_its_box_and_no_cell_prints_an_exponent(page):
+    """At 1100 px every table is whole (nothing behind a horizontal scroll, the sessions folded
+    open too), and no table cell prints a number as 1.2e-05."""
+    view, _ = page
+    view.evaluate("document.querySelectorAll('details').forEach(d => d.open = true)")
+    scrolling = view.evaluate(
+        "[...document.querySelectorAll('table')].filter(t => t.scrollWidth > t.clientWidth + 1)"
+        ".map(t => (t.querySelector('caption') || t.rows[0]).textContent.slice(0, 80))"
+    )
+    assert scrolling == []
+    cells = view.evaluate("[...document.querySelectorAll('td, th')].map(c => c.textContent)")
+    assert [c for c in cells if re.search(r"\d[eE][+-]?\d", c)] == []
+
+
+def test_the_opening_says_what_the_page_is(page):
+    view, _ = page
+    opening = view.evaluate("document.querySelector('p.opening').textContent")
+    assert "Every session on this page is simulated" in opening and "not logged on a robot" in opening
+    assert "geometry" in opening and "Losses of the drive objectives" in opening

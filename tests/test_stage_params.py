@@ -165,12 +165,13 @@ def _jobs(root: Path, out: Path):
                 **part,
                 "drives": src["drives"],
                 "session_yamls": src["session_yamls"],
-                **{k: str(out / f"{t}.{k}") for k in ("de", "comparison", "timing")},
+                **{k: str(out / f"{t}.{k}") for k in ("de", "comparison", "curves", "timing")},
             },
         )
+    names = {"curves": "ARCHITECTURE_CURVES"}
     sweep = {
-        k: [str(root / getattr(layout, k.upper()).format(trajectory=t)) for t in trajectories]
-        for k in ("landscape", "de", "comparison", "timing")
+        k: [str(root / getattr(layout, names.get(k, k.upper())).format(trajectory=t)) for t in trajectories]
+        for k in ("landscape", "de", "comparison", "curves", "timing")
     }
     per_session = {
         k: [src[k]] for k in ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")

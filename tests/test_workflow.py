@@ -64,8 +64,14 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     assert set(energy.method) == {"eq17_raw", "resampled"} and set(energy.axis) == {1, 2, 3}
     de = pd.read_parquet(workdir / "data/processed/sweep/table_i/de.parquet")
     assert list(de[de.objective == "absolute"].start) == ["domain", "cell 1,1", "cell 1,2", "cell 2,1", "cell 2,2"]
-    # and the optimum of the drive objective (no winding resistance: no electrical one)
-    assert list(de[de.objective != "absolute"].objective) == ["drive"]
+    # and the optima of the drive and electrical objectives (the rig writes its winding resistance)
+    assert list(de[de.objective != "absolute"].objective) == ["drive", "electrical"]
+    assert read_metadata(workdir / "data/processed/sweep/table_i/de.parquet")["params"]["skipped"] == {}
+    comparison = pd.read_parquet(workdir / "data/processed/sweep/table_i/comparison.parquet")
+    names = set(" = ".join(comparison.architecture).split(" = "))
+    assert {"robust optimum of absolute", "the paper's optimum", "Table VI architecture 1"} <= names, names
+    assert (comparison.margin_deg <= comparison[["margin_alpha1_deg", "margin_alpha2_deg"]].min(axis=1)).all()
+    assert "The paper's architectures in this model" in html and "margin to infeasibility" in html
     drive = pd.read_parquet(workdir / "data/processed/orthogonal/drive.parquet")
     assert len(drive) == 18 and drive.identifiable.any()  # 3 axes x 6 parameters
     assert set(drive.parameter) == {

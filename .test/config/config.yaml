@@ -64,6 +64,7 @@ rig:
     viscous_friction: [2.41e-05, 2.41e-05, 1.67e-05]
     gear_efficiency: [0.92, 0.92, 0.92]
     torque_limit: [300.0, 300.0, 300.0]
+    winding_resistance: [1.7, 1.7, 2.9]
   controller: {bandwidth_hz: 8.0, damping: 0.8, integral_hz: 1.0, velocity_window: 4, velocity_filter_hz: 30.0,
     torque_filter_hz: 40.0}
   variation: {friction_drift: 0.05, start_jitter: 0.004}

@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata, write_parquet
 from .sweep import SearchResult
@@ -29,11 +31,15 @@ def write(
     timing: dict,
     trajectory: str,
     measure: str,
+    task_path=None,
 ) -> None:
-    """landscape.parquet: the table ``land``, the ``results`` of its searches (their times apart)
-    and Table VI; the times (``timing``: the grid's and each search's) to ``timing_path``."""
+    """landscape.parquet: the table ``land``, the ``results`` of its searches (their times apart),
+    Table VI and the task's end-effector path (``task_path``, (T, 3) [m], to the micrometre: Fig.
+    17's left panel); the times (``timing``: the grid's and each search's) to ``timing_path``."""
     searches = [{k: v for k, v in vars(r).items() if k != "seconds"} for r in results]
     meta = {"trajectory": trajectory, "measure": measure, "searches": searches, "compare": compare}
+    if task_path is not None:
+        meta["task_path"] = np.round(np.asarray(task_path, float), 6).tolist()
     write_parquet(land, path, "landscape", meta, UNITS)
     write_text_atomic(timing_path, json.dumps(timing, indent=1, sort_keys=True) + "\n")
 

@@ -100,13 +100,15 @@ def robust_optimum(
     band: float,
     settings: Mapping,
     rng: np.random.Generator,
+    start=None,
 ) -> dict:
     """The least-energy architecture of ``bounds`` ((lo1, hi1), (lo2, hi2)) whose ±``tolerance_deg``
     neighbourhood is feasible and within ``band`` of its energy (:func:`robust_energy`), by
     differential evolution with ``settings`` (the config's ``sweep.de``), then checked on the
-    finer :data:`CHECK` grid. Returns alpha1, alpha2, energy (NaN: no such architecture found),
-    ``checked`` (the finer grid agrees) and the worst energy of the neighbourhood as a share over
-    the centre's."""
+    finer :data:`CHECK` grid; ``start`` (the plain optimum) joins the first population, so that
+    the search looks beside it too (a narrow region by the domain's seam is easily missed).
+    Returns alpha1, alpha2, energy (NaN: no such architecture found), ``checked`` (the finer grid
+    agrees) and the worst energy of the neighbourhood as a share over the centre's."""
     penalty = float(settings.get("penalty", 1e6))
 
     def objective(x):
@@ -126,6 +128,7 @@ def robust_optimum(
         polish=False,
         vectorized=True,
         updating="deferred",
+        x0=None if start is None else np.clip(np.asarray(start, float), [b[0] for b in bounds], [b[1] for b in bounds]),
     )
     a1, a2 = (float(v) for v in res.x)
     e0 = float(np.asarray(energy(a1, a2)))

@@ -30,7 +30,7 @@ from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
 from . import formatting as F
-from .headline import headline, paper_tables
+from .headline import headline, paper_claims, paper_tables
 from .names import caption_html
 from .render import FigureWriter
 from .session_tables import model_misses, pooled_losses, summary_row, table_v, validation_tables, with_drive
@@ -92,6 +92,160 @@ def plain(value):
     return value
 
 
+def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, source: str) -> dict:
+    """One session's part of the report from its files (:func:`build_report`'s ``sessions``): its
+    line of the summary (``row``), its folded section (``entry``: signal stages, Table V, the
+    figures, validation and drive tables), its ``drive`` table and ``robot_id``, its ``trajectory``
+    and ``validation``, and whether its session.yaml gives its own geometry (``own_geometry``).
+    ``draw``: the figure writer's; ``source``: simulated or measured."""
+    energy = pd.read_parquet(files["energy"])
+    power = pd.read_parquet(files["power"])
+    model = pd.read_parquet(files["model"])
+    validation = pd.read_parquet(files["validation"])
+    summary = pd.read_parquet(files["energy_summary"])
+    validation_meta = read_metadata(files["validation"])["params"]  # whose losses, and their values
+    drive = pd.read_parquet(files["drive"])
+    robot_id = read_metadata(files["drive"])["params"].get("robot_id", "lab")
+    synced = pd.read_parquet(files["synced"])
+    meta = read_metadata(files["model"])["params"]
+    period = float(config["trajectories"][meta["trajectory"]]["cycle"])
+    run_files = files["runs"]
+    runs = sorted(run_files)
+    show = next(
+        (r for r in runs if {"velocity_2", "torque_2"} <= set(pd.read_parquet(run_files[r]["parsed"]).columns)),
+        runs[0],
+    )
+    parsed = pd.read_parquet(run_files[show]["parsed"])
+    table = pd.read_parquet(run_files[show]["cycle_table"])
+    resampling = read_metadata(run_files[show]["resampled"])["params"]
+    offsets = pd.read_parquet(files["offsets"])
+    signal_note = {
+        "rate_hz": resampling["rate_hz"],
+        "method": resampling["method"],
+        "max_gap_ms": resampling["max_gap_ms"],
+        "delays_ms": resampling["delays_ms"],
+        "aligned_on": offsets.aligned_on.iloc[0],
+        "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples() if np.isfinite(r.offset_s)},
+        "left_out": {  # each run without a complete cycle, and why
+            r.run: read_metadata(run_files[r.run]["cycle_table"])["params"].get("left_out", "no complete cycle")
+            for r in offsets.itertuples()
+            if not np.isfinite(r.offset_s) and r.run in run_files
+        },
+    }
+    rigid = validation[validation.model == "rigid"]
+    vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
+    en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
+    row = {**summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive), "source": source}
+    figs = {
+        "raw": draw(
+            "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"
+        ),
+        "cycles": draw(
+            "cycles_overlay", synced, show, 2, f"{s}: {show} on the cycle clock", path=fig_dir / f"cycles_{s}.png"
+        ),
+        "fig12": draw(
+            "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=fig_dir / f"fig12_{s}.png"
+        ),
+        "fig13": draw(
+            "model_vs_experiment_energy",
+            model,
+            power,
+            en_mse,
+            2,
+            f"{s}: Fig. 13",
+            with_drive(model, validation_meta.get("drive"), 2),
+            path=fig_dir / f"fig13_{s}.png",
+        ),
+    }
+    entry = {
+        "name": s,
+        "source": source,
+        "trajectory": meta["trajectory"],
+        "alpha": meta["alpha"],
+        "runs": runs,
+        "shown_run": show,
+        "signal": signal_note,
+        "table_v": table_v(energy, period),
+        "validation": validation_tables(validation, validation_meta.get("loss_sessions") == [s]),
+        "validation_source": validation_meta.get("drive_from", ""),
+        "drive": drive.to_dict("records"),
+        "energy_summary": summary.to_dict("records"),
+        "figs": figs,
+    }
+    return {
+        "row": row,
+        "entry": entry,
+        "drive": drive,
+        "robot_id": robot_id,
+        "trajectory": meta["trajectory"],
+        "validation": validation,
+        "own_geometry": bool(meta.get("robot_own")),
+    }
+
+
+def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, validations: dict, ran: dict) -> dict:
+    """One task's part of the report from its sweep's files (:func:`build_report`'s ``sweeps``):
+    its ``headline`` (:func:`pipeline.report.headline.headline`), its ``entry`` of sections 3 and
+    4 (Fig. 14-17, the optimum, the cells' searches, Table VI) and its ``comparison`` table.
+    ``validations``: per session its (trajectory, validation table); ``ran``: per session of the
+    task its (α1, α2)."""
+    land = pd.read_parquet(files["landscape"])
+    de = pd.read_parquet(files["de"])
+    meta = read_metadata(files["de"])["params"]
+    # the figure's columns only: the optimum's interval follows the sessions' losses, the
+    # figure does not (kept while the landscape and the optima stand: report.figure_cache)
+    first = de.loc[de.objective == de.objective.iloc[0], ["start", "alpha1", "alpha2", "design", *CELL_BOUNDS]]
+    marks = architectures([(r["name"], *r["alpha"]) for r in meta.get("references", [])])  # each place once
+    fig17 = draw(
+        "landscape",
+        land,
+        first,
+        f"{t}: cycle energy over the architectures",
+        marks,
+        LANDSCAPE_MEASURES.get(config["sweep"]["objective"], config["sweep"]["objective"]),
+        read_metadata(files["landscape"])["params"].get("task_path"),
+        path=fig_dir / f"fig17_{t}.png",
+    )
+    comparison = pd.read_parquet(files["comparison"])
+    misses = model_misses({s: v for s, (traj_, v) in validations.items() if traj_ == t})
+    spec = config["trajectories"][t]
+    cmeta = read_metadata(files["comparison"])["params"]
+    top = headline(t, de, meta, comparison, misses, cmeta, spec, ran)
+    # Fig. 14-16: Table VI's two architectures on this task, the curves the sweep job wrote
+    curves = pd.read_parquet(files["curves"])
+    named = {
+        f"α = ({a1:g}, {a2:g})": g.sort_values("phase")
+        for (a1, a2), g in curves.groupby(["alpha1", "alpha2"], sort=False)
+    }
+    compare_figs = {
+        k: draw("two_architectures", named, k, path=fig_dir / f"{k}_{t}.png") for k in ("fig14", "fig15", "fig16")
+    }
+    primary = de[de.objective == de.objective.iloc[0]]
+    best = primary[primary.start == "domain"].iloc[0].to_dict()
+    timing = json.loads(Path(files["timing"]).read_text())
+    best["seconds"] = timing["de_seconds"].get("domain", float("nan"))
+    cells = primary[primary.start != "domain"].to_dict("records")
+    for c in cells:
+        c["seconds"] = timing["de_seconds"].get(c["start"], float("nan"))
+    entry = {
+        "name": t,
+        "kind": config["trajectories"][t]["kind"],
+        "fig17": fig17,
+        "best": best,
+        "cells": cells,
+        "feasible": float(land.feasible.mean()),
+        "grid": config["sweep"]["grid"],
+        "compare": meta["compare"],
+        "grid_seconds": timing["grid_seconds"],
+        "de_seconds": float(sum(timing["de_seconds"].values())),
+        "paper": paper.OPTIMA.get(t),
+        "compare_figs": compare_figs,
+        "compare_drawn": len(named),
+        "table_vi": cmeta.get("table_vi", {}),
+    }
+    return {"headline": top, "entry": entry, "comparison": comparison}
+
+
 def build_report(
     config: Mapping,
     sessions: dict[str, dict],
@@ -132,98 +286,19 @@ def build_report(
     validations: dict[str, tuple[str, pd.DataFrame]] = {}  # per session: its trajectory, validation
     geometry: dict[str, bool] = {}  # per session: whether its session.yaml gives its own geometry
 
-    def add_session(s: str, files: dict) -> None:
-        energy = pd.read_parquet(files["energy"])
-        power = pd.read_parquet(files["power"])
-        model = pd.read_parquet(files["model"])
-        validation = pd.read_parquet(files["validation"])
-        summary = pd.read_parquet(files["energy_summary"])
-        validation_meta = read_metadata(files["validation"])["params"]  # whose losses, and their values
-        drive = pd.read_parquet(files["drive"])
-        robot_id = read_metadata(files["drive"])["params"].get("robot_id", "lab")
-        drives.setdefault(robot_id, {})[s] = drive
-        synced = pd.read_parquet(files["synced"])
-        meta = read_metadata(files["model"])["params"]
-        geometry[s] = bool(meta.get("robot_own"))
-        validations[s] = (meta["trajectory"], validation)
-        period = float(config["trajectories"][meta["trajectory"]]["cycle"])
-        run_files = files["runs"]
-        runs = sorted(run_files)
-        show = next(
-            (r for r in runs if {"velocity_2", "torque_2"} <= set(pd.read_parquet(run_files[r]["parsed"]).columns)),
-            runs[0],
-        )
-        parsed = pd.read_parquet(run_files[show]["parsed"])
-        table = pd.read_parquet(run_files[show]["cycle_table"])
-        resampling = read_metadata(run_files[show]["resampled"])["params"]
-        offsets = pd.read_parquet(files["offsets"])
-        signal_note = {
-            "rate_hz": resampling["rate_hz"],
-            "method": resampling["method"],
-            "max_gap_ms": resampling["max_gap_ms"],
-            "delays_ms": resampling["delays_ms"],
-            "aligned_on": offsets.aligned_on.iloc[0],
-            "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples() if np.isfinite(r.offset_s)},
-            "left_out": {  # each run without a complete cycle, and why
-                r.run: read_metadata(run_files[r.run]["cycle_table"])["params"].get("left_out", "no complete cycle")
-                for r in offsets.itertuples()
-                if not np.isfinite(r.offset_s) and r.run in run_files
-            },
-        }
-        rigid = validation[validation.model == "rigid"]
-        vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
-        en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
-        row = summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive)
-        ctx["summary"].append({**row, "source": "simulated" if s in (simulated or ()) else "measured"})
-        figs = {
-            "raw": draw(
-                "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"
-            ),
-            "cycles": draw(
-                "cycles_overlay", synced, show, 2, f"{s}: {show} on the cycle clock", path=fig_dir / f"cycles_{s}.png"
-            ),
-            "fig12": draw(
-                "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=fig_dir / f"fig12_{s}.png"
-            ),
-            "fig13": draw(
-                "model_vs_experiment_energy",
-                model,
-                power,
-                en_mse,
-                2,
-                f"{s}: Fig. 13",
-                with_drive(model, validation_meta.get("drive"), 2),
-                path=fig_dir / f"fig13_{s}.png",
-            ),
-        }
-        ctx["sessions"].append(
-            {
-                "name": s,
-                "source": "simulated" if s in (simulated or ()) else "measured",
-                "trajectory": meta["trajectory"],
-                "alpha": meta["alpha"],
-                "runs": runs,
-                "shown_run": show,
-                "signal": signal_note,
-                "table_v": table_v(energy, period),
-                "validation": validation_tables(validation, validation_meta.get("loss_sessions") == [s]),
-                "validation_source": validation_meta.get("drive_from", ""),
-                "drive": drive.to_dict("records"),
-                "energy_summary": summary.to_dict("records"),
-                "figs": figs,
-            }
-        )
-
     for s, files in sessions.items():
         try:
-            add_session(s, files)
+            part = session_section(
+                s, files, config, draw, fig_dir, "simulated" if s in (simulated or ()) else "measured"
+            )
         except Exception as exc:  # a bug in one session's part: that session is listed, the report goes on
-            ctx["summary"] = [row for row in ctx["summary"] if row.get("name") != s]
-            ctx["sessions"] = [entry for entry in ctx["sessions"] if entry["name"] != s]
-            validations.pop(s, None)
-            for per_robot in drives.values():
-                per_robot.pop(s, None)
             ctx["refused"][s] = unexpected("report", exc, f"session {s}")
+            continue
+        ctx["summary"].append(part["row"])
+        ctx["sessions"].append(part["entry"])
+        drives.setdefault(part["robot_id"], {})[s] = part["drive"]
+        validations[s] = (part["trajectory"], part["validation"])
+        geometry[s] = part["own_geometry"]
     for s, u in sorted((unmodelled or {}).items()):  # measured, not modelled: the summary's rows only
         params = read_metadata(u["energy_summary"]).get("params", {})
         row = summary_row(
@@ -239,64 +314,13 @@ def build_report(
     ]
     comparisons: dict[str, pd.DataFrame] = {}
     for t, files in sweeps.items():
-        land = pd.read_parquet(files["landscape"])
-        de = pd.read_parquet(files["de"])
-        meta = read_metadata(files["de"])["params"]
-        # the figure's columns only: the optimum's interval follows the sessions' losses, the
-        # figure does not (kept while the landscape and the optima stand: report.figure_cache)
-        first = de.loc[de.objective == de.objective.iloc[0], ["start", "alpha1", "alpha2", "design", *CELL_BOUNDS]]
-        marks = architectures([(r["name"], *r["alpha"]) for r in meta.get("references", [])])  # each place once
-        fig17 = draw(
-            "landscape",
-            land,
-            first,
-            f"{t}: cycle energy over the architectures",
-            marks,
-            LANDSCAPE_MEASURES.get(config["sweep"]["objective"], config["sweep"]["objective"]),
-            path=fig_dir / f"fig17_{t}.png",
-        )
-        comparison = pd.read_parquet(files["comparison"])
-        comparisons[t] = comparison
-        misses = model_misses({s: v for s, (traj_, v) in validations.items() if traj_ == t})
         ran = {e["name"]: e["alpha"] for e in ctx["sessions"] if e["trajectory"] == t}
-        spec = config["trajectories"][t]
-        cmeta = read_metadata(files["comparison"])["params"]
-        ctx["headline"].append(headline(t, de, meta, comparison, misses, cmeta, spec, ran))
-        # Fig. 14-16: Table VI's two architectures on this task, the curves the sweep job wrote
-        curves = pd.read_parquet(files["curves"])
-        named = {
-            f"α = ({a1:g}, {a2:g})": g.sort_values("phase")
-            for (a1, a2), g in curves.groupby(["alpha1", "alpha2"], sort=False)
-        }
-        compare_figs = {
-            k: draw("two_architectures", named, k, path=fig_dir / f"{k}_{t}.png") for k in ("fig14", "fig15", "fig16")
-        }
-        primary = de[de.objective == de.objective.iloc[0]]
-        best = primary[primary.start == "domain"].iloc[0].to_dict()
-        timing = json.loads(Path(files["timing"]).read_text())
-        best["seconds"] = timing["de_seconds"].get("domain", float("nan"))
-        cells = primary[primary.start != "domain"].to_dict("records")
-        for c in cells:
-            c["seconds"] = timing["de_seconds"].get(c["start"], float("nan"))
-        ctx["trajectories"].append(
-            {
-                "name": t,
-                "kind": config["trajectories"][t]["kind"],
-                "fig17": fig17,
-                "best": best,
-                "cells": cells,
-                "feasible": float(land.feasible.mean()),
-                "grid": config["sweep"]["grid"],
-                "compare": meta["compare"],
-                "grid_seconds": timing["grid_seconds"],
-                "de_seconds": float(sum(timing["de_seconds"].values())),
-                "paper": paper.OPTIMA.get(t),
-                "compare_figs": compare_figs,
-                "compare_drawn": len(named),
-                "table_vi": cmeta.get("table_vi", {}),
-            }
-        )
+        part = sweep_section(t, files, config, draw, fig_dir, validations, ran)
+        ctx["headline"].append(part["headline"])
+        ctx["trajectories"].append(part["entry"])
+        comparisons[t] = part["comparison"]
     ctx["paper_tables"] = paper_tables(comparisons)
+    ctx["paper_claims"] = paper_claims(comparisons)
     ctx["opening"] = opening(ctx["summary"], ctx["headline"], config, geometry)
     ctx["robot"] = config["robot"]
     ctx["trajectory_specs"] = config["trajectories"]
@@ -306,7 +330,7 @@ def build_report(
     captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
     html = env.get_template("index.html.j2").render(
         **ctx,
-        fmt=F.number,
+        fmt=lambda x, n=4: F.number(x, n, keep=True),
         band=band,
         deg=F.deg,
         interval=F.interval,

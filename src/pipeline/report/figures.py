@@ -187,6 +187,7 @@ def landscape(
     title: str,
     marks: list[tuple[str, float, float]] = (),
     measure: str = "cycle energy",
+    task_path=None,
 ):
     """Fig. 17: the energy over (alpha1, alpha2) on a log scale (a clipped 2–98 % range where an
     energy is not positive), infeasible architectures grey and named, the DE optima of the cells
@@ -194,7 +195,8 @@ def landscape(
     (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm),
     each moved by whole turns onto the map (said in its label); each cell named by its place
     (row, column); the colour bar in plain numbers, named by ``measure``; the legend under the map,
-    nothing cut by the frame."""
+    nothing cut by the frame. ``task_path`` ((T, 3) [m]): the task's end-effector path drawn in
+    space to the map's left, as the paper's Fig. 17 does."""
     from matplotlib.colors import LogNorm, Normalize
     from matplotlib.patches import Patch
     from matplotlib.ticker import FuncFormatter, LogLocator
@@ -209,7 +211,21 @@ def landscape(
         lo, hi = np.percentile(finite, [2, 98]) if finite.size else (0.0, 1.0)
         norm, scale = Normalize(vmin=lo, vmax=hi), "clipped to its 2–98 % range"
     cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
-    fig, ax = plt.subplots(figsize=(6.4, 6.2))
+    if task_path is None:
+        fig, ax = plt.subplots(figsize=(6.4, 6.2))
+    else:
+        fig = plt.figure(figsize=(11.0, 6.2))
+        space = fig.add_subplot(1, 2, 1, projection="3d")
+        p = np.asarray(task_path, float)
+        space.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="end-effector path")
+        space.plot(*p[0], "go", ms=6, label="start")
+        space.plot([0.0], [0.0], [0.0], "ks", ms=6, label="base (joint 1)")
+        space.set_xlabel("x [m]")
+        space.set_ylabel("y [m]")
+        space.set_zlabel("z [m]")
+        space.set_title("the task's path")
+        space.legend(loc="upper left", fontsize=8)
+        ax = fig.add_subplot(1, 2, 2)
     mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap=cmap, norm=norm)
     bar = fig.colorbar(mesh, ax=ax, label=f"{measure} a cycle [J], {scale}")
     plain = FuncFormatter(lambda v, _: f"{v:g}")
@@ -246,11 +262,13 @@ def landscape(
     if "design" in de and best.design > 0:
         family = de[(de.design == best.design) & (de.start != "domain")]
         handles += ax.plot(family.alpha2, family.alpha1, "x", color="r", ms=8, mew=1.5, label="the same design")
-    moved = [  # each mark by whole turns onto the map, said in its label
-        (name, onto_map(m1, a1.min()), onto_map(m2, a2.min()), m1, m2) for name, m1, m2 in marks
-    ]
+
+    def placed(m, axis):  # where on the map: as it is if it lies on it, else moved by whole turns
+        return float(m) if axis.min() <= m <= axis.max() else onto_map(m, axis.min())
+
+    moved = [(name, placed(m1, a1), placed(m2, a2), m1, m2) for name, m1, m2 in marks]
     inside = [  # a mark still off the map (a domain under a turn) is not drawn: it would stretch the figure
-        (name if np.allclose((w1, w2), (m1, m2)) else f"{name} (moved by whole turns onto the map)", w1, w2)
+        (name if np.allclose((w1, w2), (m1, m2)) else f"{name} (moved by 2π onto the map)", w1, w2)
         for name, w1, w2, m1, m2 in moved
         if a1.min() <= w1 <= a1.max() and a2.min() <= w2 <= a2.max()
     ]

@@ -72,7 +72,8 @@ def percent(x, n: int = 2, sign: bool = False) -> str:
     """A share [%] to ``n`` decimals (``sign``: with its sign); none or NaN: empty."""
     if _missing(x):
         return ""
-    return f"{float(x):+.{n}f} %" if sign else f"{float(x):.{n}f} %"
+    x = float(x) if round(float(x), n) != 0.0 else 0.0  # no "-0.00 %"
+    return f"{x:+.{n}f} %" if sign else f"{x:.{n}f} %"
 
 
 def margin(degrees) -> str:

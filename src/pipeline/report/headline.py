@@ -159,3 +159,26 @@ def paper_tables(comparisons: dict[str, pd.DataFrame]) -> list[dict]:
                     rows.append({"trajectory": t, **r})
         out.append({"measure": m, "title": MEASURE_TITLES.get(m, m), "words": MEASURE_WORDS.get(m, ""), "rows": rows})
     return out
+
+
+def paper_claims(comparisons: dict[str, pd.DataFrame], measure: str = "mechanical") -> list[dict]:
+    """Per task with a paper's optimum: its energy under ``measure`` (the paper's), the orthogonal
+    arm's and this model's optimum's (NaN: that one cannot follow the path)."""
+    out = []
+    for t, c in comparisons.items():
+        c = c[c.measure == measure]
+
+        def energy(prefix, c=c):
+            hit = [r.energy for r in c.itertuples() if kinds(r.architecture, (prefix,))]
+            return float(hit[0]) if hit else float("nan")
+
+        if any(kinds(a, ("the paper's optimum",)) for a in c.architecture):
+            out.append(
+                {
+                    "trajectory": t,
+                    "paper": energy("the paper's optimum"),
+                    "orthogonal": energy("the orthogonal arm"),
+                    "ours": energy(f"optimum of {measure}"),
+                }
+            )
+    return out

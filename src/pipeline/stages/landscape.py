@@ -78,4 +78,4 @@ def run(
     )
     land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
-    primary_part.write(landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure)
+    primary_part.write(landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure, traj.p)

@@ -102,7 +102,9 @@ ROBUST_BAND = 0.05
 #: comparison.parquet's margins to infeasibility [deg]: along alpha1, along alpha2, any direction
 MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
 #: why the electrical objective is left out when it is
-SKIPPED_ELECTRICAL = "no winding resistance is given (drive.winding_resistance or the sessions' axes)"
+SKIPPED_ELECTRICAL = (
+    "not computable for this robot: no winding resistance is given (drive.winding_resistance or its sessions' axes)"
+)
 
 
 def run(
@@ -183,7 +185,9 @@ def run(
     robust = {}  # per objective: the least energy whose +-tolerance neighbourhood is feasible, within 5 %
     for k, (o, ce) in enumerate(measures.items()):
         rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 4, k]))
-        robust[o] = robust_optimum(lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance, ROBUST_BAND, sw["de"], rng)
+        robust[o] = robust_optimum(
+            lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance, ROBUST_BAND, sw["de"], rng, optima.get(o)
+        )
         progress(f"objective {o}: robust optimum (+-{tolerance:g} deg) {robust[o]}")
     references = [("the orthogonal arm", *ORTHOGONAL)]
     if trajectory in paper.OPTIMA:
