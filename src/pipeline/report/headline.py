@@ -106,6 +106,7 @@ def headline(
                     o[f"tol{band}_alpha{i}_infeasible"] = bool(width == width and reach == reach and width >= reach)
             optima.append(o)
         designs.append({"design": int(d), "optima": optima, "members": members.to_dict("records")})
+    answer = first_answer(tables)
     ran_other = {s: alpha for s, alpha in sorted((sessions or {}).items()) if ran_other_motion(alpha, spec or {})}
     measured = {m["session"]: m for m in misses}
     others = sorted(set(de.design) - set(domain.design) - {0})
@@ -120,6 +121,7 @@ def headline(
         "drive": meta.get("drive", {}),
         "robot_id": meta.get("robot_id", ""),
         "loss_sessions": meta.get("loss_sessions", []),
+        "answer": answer,
         "robust": cmeta.get("robust", {}),
         "table_vi": cmeta.get("table_vi", {}),
         "ran_other": [
@@ -182,3 +184,26 @@ def paper_claims(comparisons: dict[str, pd.DataFrame], measure: str = "mechanica
                 }
             )
     return out
+
+
+def first_answer(tables: list[dict]) -> dict | None:
+    """The headline's answer, from its first table (the energy the motors draw where there is one):
+    that measure's optimum row, its robust optimum's row and the orthogonal arm's (None: none)."""
+    if not tables:
+        return None
+    t = tables[0]
+    m = t["measure"]
+
+    def row(prefix):
+        return next((r for r in t["rows"] if kinds(r["architecture"], (prefix,))), None)
+
+    best = row(f"optimum of {m}")
+    if best is None or best["energy"] != best["energy"]:
+        return None
+    return {
+        "measure": m,
+        "title": t["title"],
+        "best": best,
+        "robust": row(f"robust optimum of {m}"),
+        "orthogonal": row("the orthogonal arm"),
+    }
