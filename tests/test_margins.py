@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.analysis.robustness import STEP_DEG, margins, neighbourhood, robust_energy, robust_optimum
+from pipeline.analysis.robustness import RAYS, STEP_DEG, margins, neighbourhood, robust_energy, robust_optimum
 
 DE = {"popsize": 20, "maxiter": 200, "tol": 1e-6, "mutation": [0.5, 1.0], "recombination": 0.7, "penalty": 1e6}
 
@@ -39,8 +39,8 @@ def test_the_margins_are_the_distances_to_the_edge_of_the_feasible_region():
         nearest = 6.0 - np.hypot(*d)
         assert m["margin_alpha1_deg"] == pytest.approx(along1, abs=2 * STEP_DEG)
         assert m["margin_alpha2_deg"] == pytest.approx(along2, abs=2 * STEP_DEG)
-        # 32 directions: the nearest edge of a disc is within cos(pi/32) of the ray's distance
-        assert nearest - 2 * STEP_DEG <= m["margin_deg"] <= nearest / np.cos(np.pi / 32) + 2 * STEP_DEG
+        # RAYS directions: the nearest edge of a disc is within cos(pi / RAYS) of the rays' distance
+        assert nearest - 2 * STEP_DEG <= m["margin_deg"] <= nearest / np.cos(np.pi / RAYS) + 2 * STEP_DEG
         assert m["margin_deg"] <= min(m["margin_alpha1_deg"], m["margin_alpha2_deg"])
     assert margins(energy, np.deg2rad((30.0, 30.0)))["margin_deg"] == 0.0  # infeasible itself
     assert margins(lambda a, b: np.ones_like(np.asarray(a + b, float)), (0.0, 0.0))["margin_deg"] == np.inf
@@ -58,8 +58,17 @@ def test_the_robust_optimum_keeps_its_whole_neighbourhood_feasible_and_costs_wha
     assert np.rad2deg(r["alpha1"]) == pytest.approx(best, abs=0.1)
     assert np.rad2deg(r["alpha2"]) == pytest.approx(-20.0, abs=1.0)
     assert r["energy"] == pytest.approx(10.0 - 2.0 * np.deg2rad(best - 10.0), rel=1e-3)
-    # the plain optimum, on the edge, is not robust; the robust one's neighbourhood is all feasible
+    # started from the plain optimum, on the edge: found beside it, the same answer
     edge = np.deg2rad((16.0 - 1e-6, -20.0))
+    near = robust_optimum(energy, bounds, 2.0, 0.05, DE, np.random.default_rng(2), edge)
+    assert near["searched"] == "local" and near["checked"]
+    assert np.rad2deg(near["alpha1"]) == pytest.approx(best, abs=0.1) and near["energy"] == pytest.approx(
+        r["energy"], rel=1e-3
+    )
+    # a rival basin farther away that spends less than that sends the search over the whole domain
+    rival = robust_optimum(energy, bounds, 2.0, 0.05, DE, np.random.default_rng(2), edge, [(0.0, -0.1, 9.0)])
+    assert rival["searched"] == "domain" and rival["energy"] == pytest.approx(r["energy"], rel=1e-3)
+    # the plain optimum, on the edge, is not robust; the robust one's neighbourhood is all feasible
     assert np.isnan(robust_energy(energy, *edge, 2.0, 0.05))
     off = neighbourhood(2.0, 41)
     assert np.isfinite(energy(r["alpha1"] + off[:, 0], r["alpha2"] + off[:, 1])).all()
@@ -72,5 +81,8 @@ def test_a_neighbourhood_that_spends_more_than_the_band_is_not_robust():
 
     assert np.isnan(robust_energy(steep, 0.0, 0.0, 2.0, 0.05))
     assert robust_energy(steep, 0.0, 0.0, 0.5, 0.05) == pytest.approx(1.0)
+    # a plain optimum that is robust itself is the robust optimum: no search
+    itself = robust_optimum(steep, ((-0.1, 0.1), (-0.1, 0.1)), 0.5, 0.05, DE, np.random.default_rng(0), (0.0, 0.0))
+    assert itself["searched"] == "none" and itself["checked"] and itself["energy"] == pytest.approx(1.0)
     none = robust_optimum(steep, ((-0.1, 0.1), (-0.1, 0.1)), 5.0, 0.05, DE, np.random.default_rng(0))
     assert np.isnan(none["energy"]) and not none["checked"]

@@ -21,12 +21,19 @@ from collections.abc import Callable, Mapping
 import numpy as np
 from scipy.optimize import differential_evolution
 
+from .designs import wrap
+
 #: how far [deg] a margin is looked for, in what coarse steps, and to what resolution
-REACH_DEG, COARSE_DEG, STEP_DEG = 45.0, 0.5, 0.05
-#: the directions of the plane a margin in any direction is looked for along
-RAYS = 32
-#: the neighbourhood's grid per angle in the search, and for the result's check
-PROBES, CHECK = 5, 21
+REACH_DEG, COARSE_DEG, STEP_DEG = 45.0, 1.0, 0.05
+#: the directions of the plane a margin in any direction is looked for along (the axes and the
+#: diagonals among them)
+RAYS = 16
+#: the neighbourhood's grid per angle in the search (its corners, edges' middles and centre), and
+#: for the result's check
+PROBES, CHECK = 3, 21
+#: the robust search's differential evolution: the config's ``sweep.de`` with a smaller population
+#: and a looser tolerance (it starts beside the plain optimum, which is most often robust itself)
+SEARCH = {"popsize": 10, "maxiter": 100, "tol": 1e-3}  # at most, at most, at least
 
 
 def _first_failure(energy: Callable, alpha, directions: np.ndarray) -> np.ndarray:
@@ -93,6 +100,49 @@ def robust_energy(energy: Callable, a1, a2, tolerance_deg: float, band: float, n
     return np.where(ok, centre, np.nan)
 
 
+def _checked(energy: Callable, a1: float, a2: float, tolerance_deg: float, band: float) -> tuple[bool, float]:
+    """Whether (a1, a2)'s neighbourhood holds on the finer :data:`CHECK` grid, and its worst energy
+    as a share over the centre's (NaN where some of it is infeasible)."""
+    e0 = float(np.asarray(energy(a1, a2)))
+    off = neighbourhood(tolerance_deg, CHECK)
+    e = np.asarray(energy(a1 + off[:, 0], a2 + off[:, 1]), float)
+    if not (np.isfinite(e0) and np.isfinite(e).all()):
+        return False, np.nan
+    return bool(e.max() <= (1.0 + band) * e0), float(e.max() / e0 - 1.0)
+
+
+def _search(energy, bounds, tolerance_deg, band, settings, rng, start) -> tuple[float, float, float]:
+    """Differential evolution on the robust energy (the penalty where it is not robust) over
+    ``bounds``, ``start`` in its first population: (α1, α2, robust energy; inf: none found)."""
+    penalty = float(settings.get("penalty", 1e6))
+
+    def objective(x):
+        e = robust_energy(energy, x[0], x[1], tolerance_deg, band)
+        return np.where(np.isfinite(e), e, penalty)
+
+    lo, hi = np.array([b[0] for b in bounds], float), np.array([b[1] for b in bounds], float)
+    res = differential_evolution(
+        objective,
+        bounds=list(zip(lo, hi, strict=True)),
+        strategy=settings.get("strategy", "best1bin"),
+        maxiter=min(int(settings["maxiter"]), SEARCH["maxiter"]),
+        popsize=min(int(settings["popsize"]), SEARCH["popsize"]),
+        tol=max(float(settings["tol"]), SEARCH["tol"]),
+        mutation=tuple(settings["mutation"]),
+        recombination=float(settings["recombination"]),
+        rng=rng,
+        polish=False,
+        vectorized=True,
+        updating="deferred",
+        x0=None if start is None else np.clip(np.asarray(start, float), lo, hi),
+    )
+    return float(res.x[0]), float(res.x[1]), float(res.fun) if res.fun < penalty else np.inf
+
+
+#: how far [deg] about the plain optimum the robust one is looked for first
+LOCAL_DEG = 10.0
+
+
 def robust_optimum(
     energy: Callable,
     bounds,
@@ -101,40 +151,41 @@ def robust_optimum(
     settings: Mapping,
     rng: np.random.Generator,
     start=None,
+    rivals=(),
 ) -> dict:
     """The least-energy architecture of ``bounds`` ((lo1, hi1), (lo2, hi2)) whose ±``tolerance_deg``
-    neighbourhood is feasible and within ``band`` of its energy (:func:`robust_energy`), by
-    differential evolution with ``settings`` (the config's ``sweep.de``), then checked on the
-    finer :data:`CHECK` grid; ``start`` (the plain optimum) joins the first population, so that
-    the search looks beside it too (a narrow region by the domain's seam is easily missed).
-    Returns alpha1, alpha2, energy (NaN: no such architecture found), ``checked`` (the finer grid
-    agrees) and the worst energy of the neighbourhood as a share over the centre's."""
-    penalty = float(settings.get("penalty", 1e6))
+    neighbourhood is feasible and within ``band`` of its energy (:func:`robust_energy`).
 
-    def objective(x):
-        e = robust_energy(energy, x[0], x[1], tolerance_deg, band)
-        return np.where(np.isfinite(e), e, penalty)
-
-    res = differential_evolution(
-        objective,
-        bounds=[tuple(b) for b in bounds],
-        strategy=settings.get("strategy", "best1bin"),
-        maxiter=int(settings["maxiter"]),
-        popsize=int(settings["popsize"]),
-        tol=float(settings["tol"]),
-        mutation=tuple(settings["mutation"]),
-        recombination=float(settings["recombination"]),
-        rng=rng,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        x0=None if start is None else np.clip(np.asarray(start, float), [b[0] for b in bounds], [b[1] for b in bounds]),
-    )
-    a1, a2 = (float(v) for v in res.x)
-    e0 = float(np.asarray(energy(a1, a2)))
-    found = bool(res.fun < penalty) and np.isfinite(e0)
-    off = neighbourhood(tolerance_deg, CHECK)
-    e = np.asarray(energy(a1 + off[:, 0], a2 + off[:, 1]), float)
-    checked = bool(found and np.isfinite(e).all() and e.max() <= (1.0 + band) * e0)
-    worst = float(e.max() / e0 - 1.0) if found and np.isfinite(e).all() else np.nan
-    return {"alpha1": a1, "alpha2": a2, "energy": e0 if found else np.nan, "checked": checked, "worst_share": worst}
+    A robust energy is never below the plain one, so where ``start`` (the plain optimum) is robust
+    itself (checked on the :data:`CHECK` grid) it is the answer. Else it is looked for by
+    differential evolution (the config's ``sweep.de``, lightened by :data:`SEARCH`) within
+    :data:`LOCAL_DEG` of ``start`` first, then over ``bounds`` (``start`` in the first population)
+    where nothing robust is found there or where one of ``rivals`` ((α1, α2, energy): other local
+    optima, the cells') farther away spends less than what was found: only a basin whose plain
+    energy is lower could hold a lower robust one. Returns alpha1, alpha2, energy (NaN: none
+    found), ``checked`` (the finer grid agrees), ``worst_share`` (the neighbourhood's largest
+    energy over the centre's, minus 1) and ``searched`` (none, local, domain)."""
+    if start is not None:
+        ok, worst = _checked(energy, float(start[0]), float(start[1]), tolerance_deg, band)
+        if ok:
+            e0 = float(np.asarray(energy(*start)))
+            return {"alpha1": float(start[0]), "alpha2": float(start[1]), "energy": e0, "checked": True,
+                    "worst_share": worst, "searched": "none"}  # fmt: skip
+    best, searched = (np.nan, np.nan, np.inf), "domain"
+    if start is not None:
+        reach = np.deg2rad(LOCAL_DEG)
+        box = [(float(start[0]) - reach, float(start[0]) + reach), (float(start[1]) - reach, float(start[1]) + reach)]
+        best, searched = _search(energy, box, tolerance_deg, band, settings, rng, start), "local"
+    far = [
+        r for r in rivals if np.any(np.rad2deg(np.abs(wrap(np.subtract(r[:2], start)))) > LOCAL_DEG) and r[2] < best[2]
+    ] if start is not None else []  # fmt: skip
+    if not np.isfinite(best[2]) or far:
+        found = _search(energy, bounds, tolerance_deg, band, settings, rng, start)
+        best, searched = min(best, found, key=lambda x: x[2]), "domain"
+    a1, a2 = float(wrap(best[0])), float(wrap(best[1]))
+    if not np.isfinite(best[2]):
+        return {"alpha1": a1, "alpha2": a2, "energy": np.nan, "checked": False, "worst_share": np.nan,
+                "searched": searched}  # fmt: skip
+    ok, worst = _checked(energy, a1, a2, tolerance_deg, band)
+    return {"alpha1": a1, "alpha2": a2, "energy": float(np.asarray(energy(a1, a2))), "checked": ok,
+            "worst_share": worst, "searched": searched}  # fmt: skip

@@ -182,11 +182,20 @@ def run(
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
     bounds = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
     tolerance = float(sw.get("robust_tolerance_deg", 2.0))
+    # the designs first: the robust search's rivals are the other designs' local optima (a twin
+    # of the optimum under a symmetry of the energy has the same robust optimum, mapped)
+    rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 3]))
+    table, symmetries_found = annotate(table, measures, bounds, rng)
     robust = {}  # per objective: the least energy whose +-tolerance neighbourhood is feasible, within 5 %
     for k, (o, ce) in enumerate(measures.items()):
         rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 4, k]))
+        mine = table[(table.objective == o) & (table.start == "domain")].design
+        other = table[(table.start != "domain") & table.feasible & ~table.design.isin(mine)]
+        # the other designs' local optima (the landscape objective's cells), each on this objective's measure
+        spent = ce(other.alpha1.to_numpy(), other.alpha2.to_numpy()).energy if len(other) else []
+        rivals = list(zip(other.alpha1, other.alpha2, spent, strict=True))
         robust[o] = robust_optimum(
-            lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance, ROBUST_BAND, sw["de"], rng, optima.get(o)
+            lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance, ROBUST_BAND, sw["de"], rng, optima.get(o), rivals
         )
         progress(f"objective {o}: robust optimum (+-{tolerance:g} deg) {robust[o]}")
     references = [("the orthogonal arm", *ORTHOGONAL)]
@@ -220,8 +229,6 @@ def run(
     low = [own.get(o, (np.nan,) * 2)[0] if d else np.nan for o, d in zip(table.objective, domain_row)]
     high = [own.get(o, (np.nan,) * 2)[1] if d else np.nan for o, d in zip(table.objective, domain_row)]
     table = table.assign(energy_ci_low=low, energy_ci_high=high)
-    rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 3]))
-    table, symmetries_found = annotate(table, measures, bounds, rng)
     comparison_meta = {
         "trajectory": trajectory,
         "measures": {o: ce.measure for o, ce in measures.items()},
