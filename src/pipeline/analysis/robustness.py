@@ -23,6 +23,8 @@ from scipy.optimize import differential_evolution
 
 from .designs import wrap
 
+#: comparison.parquet's margins to infeasibility [deg]: along alpha1, along alpha2, any direction
+MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
 #: how far [deg] a margin is looked for, in what coarse steps, and to what resolution
 REACH_DEG, COARSE_DEG, STEP_DEG = 45.0, 1.0, 0.05
 #: the directions of the plane a margin in any direction is looked for along (the axes and the
@@ -189,3 +191,40 @@ def robust_optimum(
     ok, worst = _checked(energy, a1, a2, tolerance_deg, band)
     return {"alpha1": a1, "alpha2": a2, "energy": float(np.asarray(energy(a1, a2))), "checked": ok,
             "worst_share": worst, "searched": searched}  # fmt: skip
+
+
+def with_margins(table, rows, energy: Callable):
+    """A comparison table with each architecture's :func:`margins` (:data:`MARGINS`; ``rows``: its
+    (name, α1, α2), ``energy``: vectorised, NaN where infeasible), computed once per architecture."""
+    found = {name: margins(energy, (a1, a2)) for name, a1, a2 in rows}
+    return table.assign(**{k: table.architecture.map(lambda n, k=k: found[n][k]) for k in MARGINS})
+
+
+def robust_optima(
+    measures: Mapping,
+    table,
+    optima: Mapping,
+    bounds,
+    tolerance_deg: float,
+    band: float,
+    settings: Mapping,
+    progress=None,
+) -> dict:
+    """Per objective of ``measures`` (its :class:`~pipeline.analysis.sweep.ComputedEnergy`) its
+    :func:`robust_optimum`, started from its plain optimum (``optima``), the rivals the other
+    designs' local optima of de.parquet's ``table`` (annotated with its designs: a twin of the
+    optimum under a symmetry of the energy has the same robust optimum, mapped), each on that
+    objective's measure; seeded by ``settings``' seed and the objective's place."""
+    out = {}
+    for k, (o, ce) in enumerate(measures.items()):
+        rng = np.random.default_rng(np.random.SeedSequence([int(settings["seed"]), 4, k]))
+        mine = table[(table.objective == o) & (table.start == "domain")].design
+        other = table[(table.start != "domain") & table.feasible & ~table.design.isin(mine)]
+        spent = ce(other.alpha1.to_numpy(), other.alpha2.to_numpy()).energy if len(other) else []
+        rivals = list(zip(other.alpha1, other.alpha2, spent, strict=True))
+        out[o] = robust_optimum(
+            lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance_deg, band, settings, rng, optima.get(o), rivals
+        )
+        if progress is not None:
+            progress(f"objective {o}: robust optimum (+-{tolerance_deg:g} deg) {out[o]}")
+    return out

@@ -99,12 +99,30 @@ ORTHOGONAL = (-1.5707963268, 3.1415926536)
 DRAWS = 200
 #: how far over its own energy a robust optimum's neighbourhood may spend
 ROBUST_BAND = 0.05
-#: comparison.parquet's margins to infeasibility [deg]: along alpha1, along alpha2, any direction
-MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
 #: why the electrical objective is left out when it is
 SKIPPED_ELECTRICAL = (
     "not computable for this robot: no winding resistance is given (drive.winding_resistance or its sessions' axes)"
 )
+
+
+def reference_architectures(trajectory: str, compare, drives: list[str], session_yamls: list[str]) -> list[tuple]:
+    """The architectures every optimum is set against on ``trajectory``, (name, α1, α2) each: the
+    orthogonal arm, the paper's optimum of this trajectory (where it gives one), Table VI's two
+    (``compare``) and each analysed session's of this trajectory (a refused one is none)."""
+    from ..analysis import paper
+    from ..analysis.robots import drive_robots
+    from ..io.session import read_session
+
+    out = [("the orthogonal arm", *ORTHOGONAL)]
+    if trajectory in paper.OPTIMA:
+        out.append(("the paper's optimum", paper.OPTIMA[trajectory]["alpha1"], paper.OPTIMA[trajectory]["alpha2"]))
+    out += [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(compare)]
+    analysed = {s for s, r in drive_robots(drives).items() if r is not None}
+    for path in session_yamls:
+        session = read_session(path)
+        if session.trajectory == trajectory and session.name in analysed:
+            out.append((f"session {session.name}", *(float(a) for a in session.alpha)))
+    return out
 
 
 def run(
@@ -137,12 +155,10 @@ def run(
     from ..analysis.comparison import architectures, comparison_table, same_architecture
     from ..analysis.designs import annotate
     from ..analysis.pooled_losses import drive_train_draws
-    from ..analysis.robots import drive_robots
-    from ..analysis.robustness import margins, robust_optimum
+    from ..analysis.robustness import MARGINS, robust_optima, with_margins
     from ..analysis.sweep import ComputedEnergy, measure, sweep
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
-    from ..io.session import read_session
 
     sw, path, dc = config["sweep"], config["path"], config["drive"]
     robot, traj = robot_and_trajectory(config, trajectory)
@@ -186,37 +202,14 @@ def run(
     # of the optimum under a symmetry of the energy has the same robust optimum, mapped)
     rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 3]))
     table, symmetries_found = annotate(table, measures, bounds, rng)
-    robust = {}  # per objective: the least energy whose +-tolerance neighbourhood is feasible, within 5 %
-    for k, (o, ce) in enumerate(measures.items()):
-        rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 4, k]))
-        mine = table[(table.objective == o) & (table.start == "domain")].design
-        other = table[(table.start != "domain") & table.feasible & ~table.design.isin(mine)]
-        # the other designs' local optima (the landscape objective's cells), each on this objective's measure
-        spent = ce(other.alpha1.to_numpy(), other.alpha2.to_numpy()).energy if len(other) else []
-        rivals = list(zip(other.alpha1, other.alpha2, spent, strict=True))
-        robust[o] = robust_optimum(
-            lambda a, b, ce=ce: ce(a, b).energy, bounds, tolerance, ROBUST_BAND, sw["de"], rng, optima.get(o), rivals
-        )
-        progress(f"objective {o}: robust optimum (+-{tolerance:g} deg) {robust[o]}")
-    references = [("the orthogonal arm", *ORTHOGONAL)]
-    if trajectory in paper.OPTIMA:
-        references.append(
-            ("the paper's optimum", paper.OPTIMA[trajectory]["alpha1"], paper.OPTIMA[trajectory]["alpha2"])
-        )
-    references += [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(sw["compare"])]
-    analysed = {s for s, r in drive_robots(drives).items() if r is not None}  # a refused session is no reference
-    for path_ in session_yamls:
-        session = read_session(path_)
-        if session.trajectory == trajectory and session.name in analysed:
-            references.append((f"session {session.name}", *(float(a) for a in session.alpha)))
+    robust = robust_optima(measures, table, optima, bounds, tolerance, ROBUST_BAND, sw["de"], progress)
+    references = reference_architectures(trajectory, sw["compare"], drives, session_yamls)
     found = [
         (f"robust optimum of {o}", r["alpha1"], r["alpha2"]) for o, r in robust.items() if np.isfinite(r["energy"])
     ]
     rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + found + references)
     compared = comparison_table(measures, rows, optima, draws)
-    feasible = energy  # feasibility is the path's, the same under every measure
-    margin = {name: margins(lambda a, b: feasible(a, b).energy, (a1, a2)) for name, a1, a2 in rows}
-    compared = compared.assign(**{k: compared.architecture.map(lambda n, k=k: margin[n][k]) for k in MARGINS})
+    compared = with_margins(compared, rows, lambda a, b: energy(a, b).energy)  # the path's: any measure's
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
     curve_table = paper.architecture_curves(robot, traj, sw["compare"], path["max_step"], path["min_condition"], link)
     # each domain optimum's energy interval is its own measure's row of the comparison
