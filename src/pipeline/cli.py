@@ -58,7 +58,7 @@ def _add_stage(sub, name: str) -> None:
                 default=[] if f.optional else None,
                 nargs=("*" if f.optional else "+") if f.many else None,
                 metavar="PATH",
-                help=f"{kind}: {f.help}",
+                help=f"{kind}: {f.help}".replace("%", "%%"),  # argparse formats help with %: "95 %" is text
             )
     p.set_defaults(stage=name)
 
