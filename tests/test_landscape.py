@@ -36,7 +36,8 @@ def _two_rules(config, out):
     stage("landscape").run(rule_config("landscape", config, {"trajectory": "table_i"}), **common, **part)
     de, timing, comparison = str(out / "de.parquet"), str(out / "timing.json"), str(out / "comparison.parquet")
     sweep_config = rule_config("sweep", config, {"trajectory": "table_i"})
-    stage("sweep").run(sweep_config, **common, **part, de=de, comparison=comparison, timing=timing)
+    curves = str(out / "architecture_curves.parquet")
+    stage("sweep").run(sweep_config, **common, **part, de=de, comparison=comparison, curves=curves, timing=timing)
     land = part["landscape"]
     return pd.read_parquet(land), pd.read_parquet(de)
 
