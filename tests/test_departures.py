@@ -63,7 +63,7 @@ def test_a_cartesian_program_at_another_speed_than_its_plan_is_found(config, tmp
     assert e.rel_error_abs.abs().max() <= 0.01 and e.groupby("axis").rel_error_abs.mean().abs().max() <= 0.003
     assert cmp["sync_error_ms"].abs().max() <= 2.0
     # 13.7 ms at 0.8 on the elbow when it is logged alone: its small first swing sticks and slips,
-    # another shape from cycle to cycle (issue 10's note)
+    # another shape from cycle to cycle
     assert cmp["starts"].start_error_ms.abs().max() <= 15.0
 
 

@@ -1,4 +1,4 @@
-"""The package's layout (DESIGN.md, "Layout"): imports flow one way, the public API, and the
+"""The package's layout (docs/layout.md): imports flow one way, the public API, and the
 documents that describe the tree, the config and the session file are true."""
 
 from __future__ import annotations

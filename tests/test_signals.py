@@ -42,7 +42,7 @@ def results(config, data):
 
 
 def _starts_hold(starts: pd.DataFrame) -> bool:
-    """Every start of motion within 10 ms of the logged joints' physical start (issue 10): each is
+    """Every start of motion within 10 ms of the logged joints' physical start: each is
     placed on the samples of all the run's cycles (pipeline.signals.motion_events.align_events)."""
     return bool(starts.start_error_ms.abs().max() <= 10.0)
 

@@ -30,7 +30,7 @@ pytestmark = [
 ]
 
 SCRIPT = REPO / "workflow" / "profiles" / "slurm" / "local-slurm.sh"
-#: the whole test's budget [s] (issue 14: at most 5 minutes), and the SLURM run's share of it
+#: the whole test's budget [s] (at most 5 minutes), and the SLURM run's share of it
 BUDGET_S, RUN_S = 300, 240
 
 

@@ -94,7 +94,7 @@ def check_motion(synced: pd.DataFrame, model: pd.DataFrame, session: str, trajec
             source,
             None,
             f"field trajectory: session {session}: the robot ran another motion than trajectory {trajectory} "
-            f"(its velocities depart {100 * whole:.0f} % from the plan's, axis {axis} {100 * worst:.0f} %, more "
-            f"than {100 * MAX_WHOLE_DEPARTURE:.0f} % / {100 * MAX_DEPARTURE:.0f} % an axis, a lag removed): give "
-            "its program as a kind: joint_file trajectory",
+            f"(its velocities depart {100 * whole:.0f} % from the plan's, axis {axis} {100 * worst:.0f} %; over "
+            f"{100 * MAX_WHOLE_DEPARTURE:.0f} % or {100 * MAX_DEPARTURE:.0f} % on one): give its program as a "
+            "kind: joint_file trajectory",
         )

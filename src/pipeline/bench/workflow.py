@@ -31,7 +31,7 @@ from ..io.config import REPO_ROOT
 NOOP_REPEATS = 3
 #: what every job's process imports before its stage runs: the baseline a job's time is read against
 JOB_FLOOR = "import pandas, pyarrow.parquet, pipeline.stages"
-#: the targets of issue 27 [s]
+#: the run-time targets [s]
 TARGETS = {"first": 40.0, "cold": 30.0, "new_session": 12.0, "noop": 1.5, "de": 1.0}
 
 

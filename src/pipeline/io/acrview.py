@@ -1,4 +1,4 @@
-"""The ACR-View data-capture log format (DESIGN.md, "The ACR-View log format"): writer and strict reader.
+"""The ACR-View data-capture log format (docs/formats.md, "The ACR-View log format"): writer and strict reader.
 
 A log is UTF-8 text (a BOM and CRLF line ends are accepted), ``;``-prefixed header lines, a column
 header and comma-separated rows::

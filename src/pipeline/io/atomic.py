@@ -1,4 +1,4 @@
-"""The one atomic write of the package: a file appears whole or not at all (DESIGN.md: a failed
+"""The one atomic write of the package: a file appears whole or not at all (docs/workflow.md: a failed
 job leaves no partial output).
 
 :func:`atomic_path` yields a temporary path beside the target; on success it is renamed over the

@@ -1,4 +1,4 @@
-"""The path of every file of the workflow (DESIGN.md, "Data flow"), one layout for the rules and
+"""The path of every file of the workflow (docs/layout.md), one layout for the rules and
 the stages.
 
 Each constant is a Snakemake pattern relative to the working directory (the rules use them as

@@ -1,5 +1,5 @@
 """Parquet files between stages: written atomically, with the stage, its parameters and the
-package version in the file's key-value metadata (DESIGN.md, "Conventions")."""
+package version in the file's key-value metadata (docs/formats.md, "Conventions")."""
 
 from __future__ import annotations
 

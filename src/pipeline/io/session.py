@@ -1,4 +1,4 @@
-"""``session.yaml``: what the logs of one session were taken with (DESIGN.md).
+"""``session.yaml``: what the logs of one session were taken with (docs/formats.md).
 
 The architecture (alpha1, alpha2, optional robot overrides), the trajectory name and per axis the
 gear ratio, encoder counts per motor revolution, torque constant and continuous current that
@@ -125,7 +125,7 @@ def write_session(folder: str | Path, session: dict) -> Path:
 
 
 def joint_conversion(axes, channel_quantity: str, axis: int) -> float:
-    """Factor from controller units to joint-side SI for one channel (DESIGN.md):
+    """Factor from controller units to joint-side SI for one channel (docs/formats.md):
     counts -> rad: 2 pi / (cpr N); RPM -> rad/s: 2 pi / 60 / N; % -> N m: I_cont Kt N eta / 100."""
     ax = axes[axis]
     if channel_quantity == "position":

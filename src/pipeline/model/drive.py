@@ -1,4 +1,4 @@
-"""The drive train between motor and link, joint side (DESIGN.md, drive.parquet; Sec. 8.1's friction).
+"""The drive train between motor and link, joint side (docs/formats.md, drive.parquet; Sec. 8.1's friction).
 
 The rigid-body torque tau_rb of Eq. 13 is what the link needs. The motor, seen through its gear
 (every quantity joint side: torque times N, inertia times N^2), delivers

@@ -1,6 +1,6 @@
 """Inverse dynamics of the point-mass model: tau = M(q) q'' + V(q, q') + G(q) (Eq. 11-13).
 
-Exact rigid-body dynamics of the mass model of DESIGN.md (the Appendix A slips of the paper are
+Exact rigid-body dynamics of the mass model of docs/method.md (the Appendix A slips of the paper are
 not reproduced), by Newton-Euler recursion over point masses, which equals the Lagrange form.
 Friction is not modelled (as in the paper).
 """

@@ -1,6 +1,6 @@
 """The 3R robot of general geometry: distal DH parameters (Eq. 1) and the point-mass model (Sec. 8.1).
 
-Conventions (DESIGN.md, "The model"):
+Conventions (docs/method.md, "What the paper means, stated exactly"):
 
 * Distal DH: ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, lambda_i = cos alpha_i,
   mu_i = sin alpha_i. Frame 0 is the base, z0 points up, gravity is ``-g`` along z0.

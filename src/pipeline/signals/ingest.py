@@ -1,6 +1,6 @@
 """Ingest: one ACR-View log + session.yaml -> joint-side SI samples (raw host time kept).
 
-Conversions (DESIGN.md): theta = counts / cpr * 2 pi / N, theta' = RPM * 2 pi / 60 / N,
+Conversions (docs/formats.md): theta = counts / cpr * 2 pi / N, theta' = RPM * 2 pi / 60 / N,
 tau = % / 100 * I_cont * Kt * N * eta. Output columns: ``time_ms`` (host clock, as logged), ``t``
 [s] from the first sample, and one column per channel named ``{quantity}_{joint}``
 (``velocity_2``, ``torque_2``, ...) in rad, rad/s or N m. The stamps stay as logged: a velocity

@@ -7,7 +7,7 @@ only code that reads or writes stage files. A *composite* stage (``SPEC.parts``,
 identify) declares no ``run`` of its own: :func:`run_stage` runs its parts one after the other in
 one process (any stage, composite or not, from a notebook):
 a workflow rule is one stage, and where a job would be mostly interpreter start-up the rule runs
-a composite (DESIGN.md, "Execution").
+a composite (docs/workflow.md).
 
 Every workflow rule runs its stage as a shell command, :func:`command` (``pipeline <stage>`` with
 each file, wildcard and param quoted by Snakemake's ``:q``); the command's ``--job-config`` is

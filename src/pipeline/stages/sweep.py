@@ -38,6 +38,8 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str],
     over those sessions that give a winding resistance (the config's ``drive.winding_resistance``
     with each session's Kt and N), None when none does. Returns (drive, the pooled table, the
     source in words, {"robot_id": the robot, "loss_sessions": its sessions})."""
+    from dataclasses import replace
+
     import numpy as np
     import pandas as pd
 
@@ -58,11 +60,13 @@ def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str],
         session = read_session(path)
         if session.name not in mine:
             continue
-        axes = session.axes
-        given = drive_config.get("winding_resistance")
-        r = [given[i] if given is not None else ax.winding_resistance for i, ax in enumerate(axes)]
-        if all(x is not None for x in r):
-            coefficients.append([x / (ax.torque_constant * ax.gear_ratio) ** 2 for x, ax in zip(r, axes, strict=True)])
+        given = drive_config.get("winding_resistance")  # the config's replaces the sessions'
+        axes = [
+            ax if given is None else replace(ax, winding_resistance=float(given[i]))
+            for i, ax in enumerate(session.axes)
+        ]
+        if all(ax.copper() is not None for ax in axes):
+            coefficients.append([ax.copper() for ax in axes])
     copper = np.mean(coefficients, axis=0) if coefficients else None
     source = (
         f"robot {chosen}: identified on {len(mine)} session(s) ({', '.join(mine) or 'none'}), pooled (random effects)"

@@ -18,7 +18,7 @@ kinematics), :mod:`.tracking` (path following along a branch).
 
 Nothing is inlined at numba's level (``inline="always"``): LLVM inlines what pays. Inlining the
 larger helpers too, or the 3-tuple algebra of :mod:`.vector`, made the compilation markedly longer
-for the same sweep-kernel speed (``pipeline bench compile``, issue 13).
+for the same sweep-kernel speed (``pipeline bench compile``).
 """
 
 from .frames import frames, frames_cs, inverse_condition, jacobian, solve3

@@ -1,4 +1,4 @@
-"""Closed-form inverse kinematics of the position (Pieper's reduction, DESIGN.md): Ferrari's quartic.
+"""Closed-form inverse kinematics of the position (Pieper's reduction, docs/method.md): Ferrari's quartic.
 
 Kernels work on *one* architecture and *one* sample (conventions: :mod:`pipeline.model.kernels`).
 """
@@ -110,7 +110,7 @@ def quartic_real_roots(c4, c3, c2, c1, c0, roots):
 
 @njit(cache=True)
 def _ik_forms(P, px, py, pz):
-    """The theta1-free equations of DESIGN.md as forms in (1, c3, s3):
+    """The theta1-free equations of docs/method.md as forms in (1, c3, s3):
 
     D = rho - a1^2 - |u|^2 = D0 + Dc c + Ds s      (distance equation, = 2 a1 w_x)
     H = pz - d1 - lambda1 u_z = H0 + Hs s          (height equation,   = mu1 w_y)
