@@ -9,7 +9,7 @@ import copy
 import pandas as pd
 import pytest
 
-from pipeline.analysis import primary_part
+from pipeline.analysis import landscape_file
 from pipeline.analysis.designs import TOLERANCE_COLUMNS
 from pipeline.analysis.sweep import ComputedEnergy, sweep
 from pipeline.io.config import REPO_ROOT, load_config
@@ -65,7 +65,7 @@ def test_the_two_rules_give_the_searches_of_one_sweep_computed_at_once(config, t
 
 def test_the_file_carries_the_searches_and_table_vi(config, tmp_path):
     _two_rules(config, tmp_path)
-    land, results, compare, timing, measure = primary_part.read(
+    land, results, compare, timing, measure = landscape_file.read(
         tmp_path / "landscape.parquet", tmp_path / "landscape_timing.json"
     )
     assert measure == "absolute" and len(results) == 1 + config["sweep"]["cells"] ** 2 and results[0].start == "domain"

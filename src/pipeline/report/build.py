@@ -330,7 +330,8 @@ def build_report(
     captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
     html = env.get_template("index.html.j2").render(
         **ctx,
-        fmt=lambda x, n=4: F.number(x, n, keep=True),
+        fmt=F.number,
+        sig=lambda x, n=4: F.number(x, n, keep=True),  # an energy to n significant digits, zeros kept
         band=band,
         deg=F.deg,
         interval=F.interval,

@@ -5,7 +5,7 @@ On a mechanical objective it reads no session at all (the robot, the trajectory,
 path settings): it runs once per trajectory and setting, while the signal stages run, and a new
 session leaves it as it is. The ``sweep`` rule adds the objectives with losses, which pool every
 session's. Its searches and Table VI travel in the file's metadata
-(:mod:`pipeline.analysis.primary_part`), their times beside it.
+(:mod:`pipeline.analysis.landscape_file`), their times beside it.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def run(
     import json
     import sys
 
-    from ..analysis import primary_part
+    from ..analysis import landscape_file
     from ..analysis.sweep import ComputedEnergy, primary_sweep
     from .sweep import require_copper, robot_and_trajectory, sweep_drive
 
@@ -78,4 +78,6 @@ def run(
     )
     land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
-    primary_part.write(landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure, traj.p)
+    landscape_file.write(
+        landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure, traj.p
+    )

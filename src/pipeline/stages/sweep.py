@@ -154,7 +154,7 @@ def run(
 
     import numpy as np
 
-    from ..analysis import paper, primary_part
+    from ..analysis import landscape_file, paper
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
     from ..analysis.comparison import architectures, comparison_table, same_architecture
     from ..analysis.designs import annotate
@@ -185,7 +185,7 @@ def run(
         print(msg, file=sys.stderr)
 
     energy = computed(sw["objective"])
-    *part, read_measure = primary_part.read(landscape, landscape_timing)
+    *part, read_measure = landscape_file.read(landscape, landscape_timing)
     if read_measure != energy.measure:
         raise ConfigError(f"{landscape}: holds the sweep on {read_measure}, not on sweep.objective's {energy.measure}")
     _, table, compare, times = sweep(energy, sw, progress, others, primary=tuple(part))
@@ -262,5 +262,5 @@ def run(
         "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
         **whose,  # robot_id, loss_sessions: whose losses the drive objectives pooled
     }
-    write_parquet(table, de, "sweep", meta, primary_part.UNITS)
+    write_parquet(table, de, "sweep", meta, landscape_file.UNITS)
     write_text_atomic(timing, json.dumps(times, indent=1, sort_keys=True) + "\n")
