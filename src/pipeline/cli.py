@@ -167,6 +167,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     co = sub.add_parser("compile", help="compile and cache the numba kernels now (else the first run does in its jobs)")
     co.add_argument("--config", default=str(DEFAULT_CONFIG))
     sub.add_parser("config-doc", help="print config/README.md: every config key, generated from the schema")
+    sub.add_parser("rules-doc", help="print docs/rules.md: per rule its files and the config keys that rerun it")
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
     ins.add_argument("logs", nargs="+", help="log files or session folders")
     ins.add_argument(
@@ -236,6 +237,11 @@ def _run(args: argparse.Namespace, argv: list[str] = ()) -> int:
         from .io.config import config_readme
 
         sys.stdout.write(config_readme())
+    elif args.command == "rules-doc":
+        from .io.config import load_config
+        from .rule_doc import rules_markdown
+
+        sys.stdout.write(rules_markdown(load_config(DEFAULT_CONFIG)))
     else:
         from .io.config import load_config
         from .io.inspect import inspect
