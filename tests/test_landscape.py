@@ -16,7 +16,7 @@ from pipeline.io.config import REPO_ROOT, load_config
 from pipeline.model import Robot
 from pipeline.motion.trajectory import build_trajectory
 from pipeline.stages import rule_config, stage
-from pipeline.stages.sweep import sweep_drive
+from pipeline.stages._sweep_inputs import read_sweep_drive
 
 LOSSES = {"rotor_inertia": [0.02, 0.02, 0.005], "coulomb": [0.3, 0.3, 0.1], "viscous": [0.1, 0.1, 0.02]}
 LOSSES |= {"efficiency": [0.9, 0.9, 0.85], "coulomb_speed": [0.02, 0.02, 0.04]}
@@ -47,7 +47,7 @@ def test_the_two_rules_give_the_searches_of_one_sweep_computed_at_once(config, t
     sw, path = config["sweep"], config["path"]
     robot = Robot.from_config(config["robot"])
     traj = build_trajectory("table_i", config["trajectories"]["table_i"], robot)
-    train = sweep_drive(config["drive"], [], [])[0]
+    train = read_sweep_drive(config["drive"], [], []).train
 
     def computed(objective):
         return ComputedEnergy(robot, traj, objective, path["max_step"], path["min_condition"], train)

@@ -64,13 +64,14 @@ def run(
 
     from ..analysis import landscape_file
     from ..analysis.sweep import ComputedEnergy, primary_sweep
-    from .sweep import require_copper, robot_and_trajectory, sweep_drive
+    from ..analysis.sweep_drive import require_copper
+    from ._sweep_inputs import read_sweep_drive, robot_and_trajectory
 
     sw, path = config["sweep"], config["path"]
     robot, traj = robot_and_trajectory(config, trajectory)
     train, regen = None, False
     if reads_sessions(config):
-        train = sweep_drive(config["drive"], drives, session_yamls, config["sweep"].get("robot") or None)[0]
+        train = read_sweep_drive(config["drive"], drives, session_yamls, config["sweep"].get("robot") or None).train
         regen = bool(config["drive"]["regenerative"])
         require_copper(sw["objective"], train)
     energy = ComputedEnergy(

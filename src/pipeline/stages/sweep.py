@@ -31,71 +31,6 @@ SPEC = Spec(
 )
 
 
-def sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str], robot: str | None = None):
-    """The drive train the sweep's objectives use: the identified losses of one robot's sessions
-    pooled (``robot``: the config's ``sweep.robot``, else :func:`pipeline.analysis.robots.sweep_robot`;
-    the config's ``drive.parameters`` where given), the copper coefficient R / (Kt N)^2 averaged
-    over those sessions that give a winding resistance (the config's ``drive.winding_resistance``
-    with each session's Kt and N), None when none does. Returns (drive, the pooled table, the
-    source in words, {"robot_id": the robot, "loss_sessions": its sessions})."""
-    from dataclasses import replace
-
-    import numpy as np
-    import pandas as pd
-
-    from ..analysis.pooled_losses import drive_values, pooled
-    from ..analysis.robots import drive_robots, sweep_robot
-    from ..io import layout
-    from ..io.session import read_session
-    from ..model.drive import DriveTrain
-
-    robots = drive_robots(drives)
-    chosen = sweep_robot(robot, robots)
-    mine = sorted(s for s, r in robots.items() if r == chosen)
-    tables = [pd.read_parquet(p) for p in drives if layout.session_of(p) in mine]
-    table = pooled(tables)
-    overrides = drive_config.get("parameters") or {}
-    coefficients = []
-    for path in session_yamls:
-        session = read_session(path)
-        if session.name not in mine:
-            continue
-        given = drive_config.get("winding_resistance")  # the config's replaces the sessions'
-        axes = [
-            ax if given is None else replace(ax, winding_resistance=float(given[i]))
-            for i, ax in enumerate(session.axes)
-        ]
-        if all(ax.copper() is not None for ax in axes):
-            coefficients.append([ax.copper() for ax in axes])
-    copper = np.mean(coefficients, axis=0) if coefficients else None
-    source = (
-        f"robot {chosen}: identified on {len(mine)} session(s) ({', '.join(mine) or 'none'}), pooled (random effects)"
-        + (f"; config drive.parameters for {', '.join(sorted(overrides))}" if overrides else "")
-    )
-    train = DriveTrain.from_values(drive_values(table, overrides), copper=copper, speed=drive_config["coulomb_speed"])
-    return train, table, source, {"robot_id": chosen, "loss_sessions": mine}
-
-
-def robot_and_trajectory(config, trajectory: str):
-    """The config's robot and its trajectory ``trajectory`` (one line if the config has none)."""
-    from ..model import Robot
-    from ..motion.trajectory import build_trajectory
-
-    if trajectory not in config["trajectories"]:
-        raise ConfigError(f"trajectories: no trajectory {trajectory!r} in the config")
-    robot = Robot.from_config(config["robot"])
-    return robot, build_trajectory(trajectory, config["trajectories"][trajectory], robot)
-
-
-def require_copper(objective: str, train) -> None:
-    """Refuse (one line) a landscape objective that needs a winding resistance ``train`` lacks."""
-    if objective == "electrical" and train.copper is None:
-        raise ConfigError(
-            "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
-            "or winding_resistance in the sessions' axes)"
-        )
-
-
 #: the orthogonal architecture (alpha1, alpha2) [rad], the reference the optima are set against
 ORTHOGONAL = (-1.5707963268, 3.1415926536)
 
@@ -161,12 +96,16 @@ def run(
     from ..analysis.pooled_losses import drive_train_draws
     from ..analysis.robustness import MARGINS, robust_optima, with_margins
     from ..analysis.sweep import ComputedEnergy, measure, sweep
+    from ..analysis.sweep_drive import require_copper
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
+    from ._sweep_inputs import read_sweep_drive, robot_and_trajectory
 
     sw, path, dc = config["sweep"], config["path"], config["drive"]
     robot, traj = robot_and_trajectory(config, trajectory)
-    train, pooled_table, source, whose = sweep_drive(dc, drives, session_yamls, sw.get("robot") or None)
+    losses = read_sweep_drive(dc, drives, session_yamls, sw.get("robot") or None)
+    train, pooled_table, source = losses.train, losses.table, losses.source
+    whose = {"robot_id": losses.robot_id, "loss_sessions": losses.loss_sessions}  # whose losses the objectives pool
     regen = bool(dc["regenerative"])
     require_copper(sw["objective"], train)
 

@@ -1,0 +1,75 @@
+"""The drive train the sweep's drive and electrical objectives run on: one robot's identified
+losses pooled over its sessions, the config's fixed values held, the copper coefficient of its
+sessions' windings (docs/method.md, "Drive-train losses")."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ConfigError
+from ..model.drive import DriveTrain
+
+
+@dataclass(frozen=True)
+class SweepDrive:
+    """The sweep's drive train, the pooled table it came from, whose losses those are (the robot
+    and its sessions) and the same in words."""
+
+    train: DriveTrain
+    table: pd.DataFrame
+    robot_id: str
+    loss_sessions: list[str]
+    source: str
+
+
+def sweep_drive(
+    drive_config: Mapping,
+    tables: Mapping[str, pd.DataFrame],
+    robots: Mapping[str, str | None],
+    sessions: list,
+    robot: str | None = None,
+) -> SweepDrive:
+    """The losses of one robot's sessions pooled (``tables``: per session its drive.parquet;
+    ``robots``: per session its robot, None for a refused one; ``robot``: the config's
+    ``sweep.robot``, else :func:`pipeline.analysis.robots.sweep_robot`), the config's
+    ``drive.parameters`` where given, and the copper coefficient R / (Kt N)² averaged over those of
+    its ``sessions`` (:class:`pipeline.io.session.Session`) whose axes all give a winding resistance
+    (the config's ``drive.winding_resistance`` replacing theirs); None when none does."""
+    from .pooled_losses import drive_values, pooled
+    from .robots import sweep_robot
+
+    chosen = sweep_robot(robot, robots)
+    mine = sorted(s for s, r in robots.items() if r == chosen)
+    table = pooled([tables[s] for s in mine if s in tables])
+    overrides = drive_config.get("parameters") or {}
+    given = drive_config.get("winding_resistance")
+    coefficients = []
+    for session in sessions:
+        if session.name not in mine:
+            continue
+        axes = [
+            ax if given is None else replace(ax, winding_resistance=float(given[i]))
+            for i, ax in enumerate(session.axes)
+        ]
+        if all(ax.copper() is not None for ax in axes):
+            coefficients.append([ax.copper() for ax in axes])
+    copper = np.mean(coefficients, axis=0) if coefficients else None
+    source = (
+        f"robot {chosen}: identified on {len(mine)} session(s) ({', '.join(mine) or 'none'}), pooled (random effects)"
+        + (f"; config drive.parameters for {', '.join(sorted(overrides))}" if overrides else "")
+    )
+    train = DriveTrain.from_values(drive_values(table, overrides), copper=copper, speed=drive_config["coulomb_speed"])
+    return SweepDrive(train, table, chosen, mine, source)
+
+
+def require_copper(objective: str, train: DriveTrain) -> None:
+    """Refuse (one line) a landscape objective that needs a winding resistance ``train`` lacks."""
+    if objective == "electrical" and train.copper is None:
+        raise ConfigError(
+            "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
+            "or winding_resistance in the sessions' axes)"
+        )
