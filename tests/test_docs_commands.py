@@ -39,8 +39,19 @@ def test_the_docs_name_commands_to_run():
     assert any(c.startswith("pipeline model ") for c in commands) and any("--help" in c for c in commands)
 
 
-@pytest.mark.parametrize("command", documented_commands())
-def test_a_documented_command_runs(command, small_workflow, tmp_path):
+def _run(command: str, cwd: Path, tmp_path: Path) -> None:
     argv = [PIPELINE, *shlex.split(command.replace("/tmp/", f"{tmp_path}/"))[1:]]
-    proc = subprocess.run(argv, cwd=small_workflow, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(argv, cwd=cwd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, (command, proc.stderr[-2000:])
+
+
+@pytest.mark.parametrize("command", [c for c in documented_commands() if "data/" in c])
+def test_a_documented_command_on_the_data_runs(command, small_workflow, tmp_path):
+    """A command that reads a session: on the test workflow's finished working directory."""
+    _run(command, small_workflow, tmp_path)
+
+
+@pytest.mark.parametrize("command", [c for c in documented_commands() if "data/" not in c])
+def test_a_documented_command_runs(command, tmp_path):
+    """A command that reads no data (a stage's --help, the generated docs): anywhere."""
+    _run(command, tmp_path, tmp_path)
