@@ -157,12 +157,22 @@ def test_ci_tests_the_lowest_versions_the_project_allows():
 
 
 def test_the_readme_is_a_front_door_and_no_document_points_outside_the_repository():
-    """README.md at most 150 lines; it and docs/ name no ../shared/ (a user's clone has none), and
-    every relative link of theirs finds its file."""
+    """README.md at most 150 lines; no path of it or of docs/ climbs out of the repository (a
+    user's clone has nothing beside it), every Markdown file that they, the code or the tests name
+    is in the tree, and every relative link of theirs finds its file."""
     pages = [REPO_ROOT / "README.md", *sorted((REPO_ROOT / "docs").glob("*.md"))]
     assert len((REPO_ROOT / "README.md").read_text().splitlines()) <= 150
+    in_tree = {p.name for p in REPO_ROOT.rglob("*.md") if ".venv" not in p.parts}
+    # the docs and the code may name any Markdown file; the tests make their own (x.md), so of theirs
+    # a capitalised note's name only (README.md, a team's note)
+    named_by = [(p, r"\b([A-Za-z][\w-]*\.md)\b") for p in [*pages, *sorted((REPO_ROOT / "src").rglob("*.py"))]]
+    named_by += [(p, r"\b([A-Z][A-Z_-]*\.md)\b") for p in sorted((REPO_ROOT / "tests").rglob("*.py"))]
+    for source, pattern in named_by:
+        named = set(re.findall(pattern, source.read_text())) - in_tree
+        assert not named, f"{source.relative_to(REPO_ROOT)} names {sorted(named)}, not in the repository"
     for page in pages:
         text = page.read_text()
-        assert "../shared" not in text and "shared/DESIGN" not in text, page.name
+        for up in re.findall(r"(?:\.\./)+[\w.-]+", text):
+            assert (page.parent / up).resolve().is_relative_to(REPO_ROOT), f"{page.name}: {up} is outside"
         for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", text):
             assert (page.parent / target).exists(), f"{page.name} links to {target}, not in the tree"
