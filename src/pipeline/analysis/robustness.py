@@ -22,6 +22,7 @@ import numpy as np
 from scipy.optimize import differential_evolution
 
 from .designs import wrap
+from .sweep import de_options
 
 #: comparison.parquet's margins to infeasibility [deg]: along alpha1, along alpha2, any direction
 MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
@@ -123,21 +124,14 @@ def _search(energy, bounds, tolerance_deg, band, settings, rng, start) -> tuple[
         return np.where(np.isfinite(e), e, penalty)
 
     lo, hi = np.array([b[0] for b in bounds], float), np.array([b[1] for b in bounds], float)
-    res = differential_evolution(
-        objective,
-        bounds=list(zip(lo, hi, strict=True)),
-        strategy=settings.get("strategy", "best1bin"),
-        maxiter=min(int(settings["maxiter"]), SEARCH["maxiter"]),
-        popsize=min(int(settings["popsize"]), SEARCH["popsize"]),
-        tol=max(float(settings["tol"]), SEARCH["tol"]),
-        mutation=tuple(settings["mutation"]),
-        recombination=float(settings["recombination"]),
-        rng=rng,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        x0=None if start is None else np.clip(np.asarray(start, float), lo, hi),
+    options = de_options(settings)
+    options.update(  # lightened: at most SEARCH's generations and population, at least its tolerance
+        maxiter=min(options["maxiter"], SEARCH["maxiter"]),
+        popsize=min(options["popsize"], SEARCH["popsize"]),
+        tol=max(options["tol"], SEARCH["tol"]),
     )
+    x0 = None if start is None else np.clip(np.asarray(start, float), lo, hi)
+    res = differential_evolution(objective, bounds=list(zip(lo, hi, strict=True)), rng=rng, x0=x0, **options)
     return float(res.x[0]), float(res.x[1]), float(res.fun) if res.fun < penalty else np.inf
 
 

@@ -135,6 +135,23 @@ class SearchResult:
     bounds: tuple[tuple[float, float], tuple[float, float]]
 
 
+def de_options(settings: Mapping) -> dict:
+    """:func:`scipy.optimize.differential_evolution`'s options of the config's ``sweep.de``: its
+    strategy, generations, population, tolerance, mutation and recombination; one call per
+    generation (vectorised, deferred updating), no polish."""
+    return {
+        "strategy": settings.get("strategy", "best1bin"),
+        "maxiter": int(settings["maxiter"]),
+        "popsize": int(settings["popsize"]),
+        "tol": float(settings["tol"]),
+        "mutation": tuple(settings["mutation"]),
+        "recombination": float(settings["recombination"]),
+        "polish": False,
+        "vectorized": True,
+        "updating": "deferred",
+    }
+
+
 def search(
     energy: ComputedEnergy,
     bounds,
@@ -163,21 +180,7 @@ def search(
 
     n0 = energy.evaluations
     t0 = time.perf_counter()
-    res = differential_evolution(
-        objective,
-        bounds=list(bounds),
-        strategy=settings.get("strategy", "best1bin"),
-        maxiter=int(settings["maxiter"]),
-        popsize=int(settings["popsize"]),
-        tol=float(settings["tol"]),
-        mutation=tuple(settings["mutation"]),
-        recombination=float(settings["recombination"]),
-        rng=rng,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        callback=callback,
-    )
+    res = differential_evolution(objective, bounds=list(bounds), rng=rng, callback=callback, **de_options(settings))
     seconds = time.perf_counter() - t0
     final = energy(res.x[0], res.x[1])
     return SearchResult(
