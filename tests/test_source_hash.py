@@ -96,3 +96,21 @@ def test_one_stages_hash_is_the_one_every_stage_is_given():
     assert {rule: stage_hash(rule) for rule in ("sweep", "ingest", "report")} == {
         rule: every[rule] for rule in ("sweep", "ingest", "report")
     }
+
+
+def test_the_stored_hashes_are_reused_only_while_no_file_is_written_anew(tmp_path, monkeypatch):
+    import pipeline.source_hash as sh
+
+    pkg = _package(tmp_path / "pkg")
+    monkeypatch.setattr(sh, "stage_entries", lambda: {"r": (("pipeline.entry",), ())})
+    cache = tmp_path / "cache" / "imports.json"
+    first = stage_hashes(pkg, cache=cache)
+    computed = []
+    real = sh.code_hash
+    monkeypatch.setattr(sh, "code_hash", lambda *a, **k: computed.append(a) or real(*a, **k))
+    assert stage_hashes(pkg, cache=cache) == first and not computed  # the stored hashes, nothing hashed
+    (pkg / "base.py").write_text((pkg / "base.py").read_text().replace("1", "3"))  # same size, new contents
+    again = stage_hashes(pkg, cache=cache)
+    assert computed and again != first and again == stage_hashes(pkg)
+    (cache.parent / sh.HASHES_FILE).write_text("{not json")  # a broken store is no store
+    assert stage_hashes(pkg, cache=cache) == again

@@ -114,7 +114,12 @@ def stage_hash(rule: str, root: Path = ROOT) -> str:
 def stage_hashes(root: Path = ROOT, cache: str | Path | None = None) -> dict[str, str]:
     """``{rule: code hash}`` for the workflow's rules (:func:`stage_entries`). ``cache``: a JSON file
     that keeps each module's package imports under the digest of its source, so that the workflow,
-    which computes these hashes every time it starts, parses only the modules that changed."""
+    which computes these hashes every time it starts, parses only the modules that changed; and,
+    beside it (:data:`HASHES_FILE`), the hashes themselves under the :func:`source_fingerprint` of
+    the package, returned as they are while no file of it was written anew."""
+    fingerprint = source_fingerprint(root) if cache is not None else ""
+    if cache is not None and (stored := _stored_hashes(Path(cache).with_name(HASHES_FILE), fingerprint)):
+        return stored
     imports, digests = {}, {}  # the stages share most of their files: read and parse each once
     known = _load_imports(cache, root, imports, digests) if cache is not None else set()
     hashes = {
@@ -122,7 +127,44 @@ def stage_hashes(root: Path = ROOT, cache: str | Path | None = None) -> dict[str
     }
     if cache is not None and set(imports) != known:  # a module parsed anew
         _store_imports(cache, root, imports, digests)
+    if cache is not None:
+        _store_json(Path(cache).with_name(HASHES_FILE), {"fingerprint": fingerprint, "hashes": hashes})
     return hashes
+
+
+#: beside the import cache: the last hashes, under the fingerprint of the files they were computed from
+HASHES_FILE = "stage-hashes.json"
+
+
+def source_fingerprint(root: Path = ROOT) -> str:
+    """A hash of every package file's name, size, modification time and inode: what
+    :func:`stage_hashes` checks before it reuses the hashes it stored (a file written anew, by an
+    edit, a checkout or an install, has a new time or inode; the hashes themselves are of the
+    contents). Reading the folder is a few milliseconds; computing the hashes, a tenth of a second
+    of every workflow start."""
+    import os
+
+    digest = hashlib.sha256()
+    for folder, dirs, names in sorted(os.walk(root)):
+        dirs[:] = sorted(d for d in dirs if d != "__pycache__")
+        for name in sorted(names):
+            st = os.stat(os.path.join(folder, name))
+            rel = os.path.relpath(os.path.join(folder, name), root)
+            digest.update(f"{rel}\0{st.st_size}\0{st.st_mtime_ns}\0{st.st_ino}\n".encode())
+    return digest.hexdigest()
+
+
+def _stored_hashes(path: Path, fingerprint: str) -> dict[str, str] | None:
+    """The hashes stored at ``path`` under ``fingerprint``, None if there are none (or others)."""
+    try:
+        stored = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(stored, dict) or stored.get("fingerprint") != fingerprint:
+        return None
+    hashes = stored.get("hashes")
+    ok = isinstance(hashes, dict) and all(isinstance(k, str) and isinstance(v, str) for k, v in hashes.items())
+    return hashes if ok and hashes else None
 
 
 def _load_imports(cache: str | Path, root: Path, imports: dict, digests: dict) -> set[Path]:
@@ -144,13 +186,18 @@ def _load_imports(cache: str | Path, root: Path, imports: dict, digests: dict) -
 
 
 def _store_imports(cache: str | Path, root: Path, imports: dict, digests: dict) -> None:
-    """Write the import cache (atomically; a folder that cannot take it is left alone)."""
+    """Write the import cache."""
+    entries = {p.relative_to(root).as_posix(): [digests[p].hex(), sorted(imports[p])] for p in sorted(imports)}
+    _store_json(cache, entries)
+
+
+def _store_json(path: str | Path, value) -> None:
+    """Write a cache file (atomically; a folder that cannot take it is left alone)."""
     from .io.atomic import write_text_atomic
 
-    entries = {p.relative_to(root).as_posix(): [digests[p].hex(), sorted(imports[p])] for p in sorted(imports)}
     try:
-        Path(cache).parent.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(cache, json.dumps(entries, indent=0, sort_keys=True) + "\n")
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(path, json.dumps(value, indent=0, sort_keys=True) + "\n")
     except OSError:
         pass
 

@@ -5,7 +5,6 @@ import json
 from pathlib import Path
 
 from snakemake.logging import logger
-from snakemake.utils import validate
 
 from pipeline import _numba_cache
 from pipeline.io import layout
@@ -18,14 +17,17 @@ from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
 from pipeline.stages import command, job_fields, rule_config_json, shell_prefix
 from pipeline.stages.landscape import reads_sessions
 
-# a bad config stops everything before any job, in one line naming the field: the schema (the
-# same file Snakemake's validate reads, defaults filled), then the rules across fields, then
-# whether each trajectory's moves can be planned inside its cycle
+# a bad config stops everything before any job, in one line naming the field: the schema
+# (workflow/schemas/config.schema.yaml, defaults filled), then the rules across fields, then
+# whether each trajectory's moves can be planned inside its cycle. Validated once, by
+# pipeline.io.config rather than snakemake.utils.validate on the same schema: its error is one
+# line naming the field, it counts the values before it walks them (an alias bomb), refuses
+# NaN and infinity, and reads the schema with libyaml (Snakemake's validate would be a second,
+# slower pass over the same rules at every start, a no-op included)
 try:
     check_plans(check_config(validate_config(command_line_switches(config), "config")))
 except ConfigError as exc:
     stop(exc)
-validate(config, schema="../schemas/config.schema.yaml")
 
 # every rule's shell: is `pipeline <stage> ...` (pipeline.stages.command), run by this Python
 # environment's `pipeline`, activated or not (its scripts first on the jobs' PATH)

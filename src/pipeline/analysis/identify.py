@@ -161,7 +161,7 @@ def identify_axis(
     vif = np.full(n, np.inf)
     vif[free] = vif_free
     G = moments.cycles
-    draws = bootstrap(moments, free, p, axis)
+    draws = bootstrap(moments, free, p, axis, separable=bool(np.all(vif_free <= max_vif)))
     sd_cycles = draws.std(axis=0, ddof=1) * np.sqrt(G / (G - 1))
     sd_blocks, B = block_spread(moments, p, free, s.phase)
     t = np.where(sd_cycles >= sd_blocks, stdtrit(G - 1, 0.975), stdtrit(max(B - 1, 1), 0.975))

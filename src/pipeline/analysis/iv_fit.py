@@ -35,6 +35,7 @@ UPPER = np.array([np.inf, np.inf, np.inf, 1.0])
 #: the range the unconstrained estimator searches: any loss, an efficiency that keeps 1/eta finite
 FREE_LOWER = np.array([-np.inf, -np.inf, -np.inf, 0.05])
 FREE_UPPER = np.array([np.inf, np.inf, np.inf, 20.0])
+FREE_BOUNDS = (FREE_LOWER, FREE_UPPER)
 #: bootstrap draws over cycles behind every interval, and their seed (same data, same bytes)
 BOOTSTRAP = 400
 BOOTSTRAP_SEED = 20240614
@@ -55,6 +56,14 @@ def regressors(tau_rb, qd, qdd, sign, motoring) -> np.ndarray:
     m = motoring.astype(float)
     g = 1.0 - m
     return np.stack([tau_rb * m, qdd * m, tau_rb * g, qdd * g, sign, qd], 1)
+
+
+def group_sums(index: np.ndarray, groups: int, values: np.ndarray) -> np.ndarray:
+    """The sums (groups, ...) of the rows of ``values`` (n, ...) in each group (``index`` (n,), 0 to
+    groups - 1): one matrix product with the membership matrix (``np.add.at`` was a tenth of a
+    session's job)."""
+    members = (index[None, :] == np.arange(groups)[:, None]).astype(values.dtype)
+    return (members @ values.reshape(values.shape[0], -1)).reshape((groups, *values.shape[1:]))
 
 
 def coefficients(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -96,12 +105,9 @@ class Moments:
         used = np.linalg.norm(Z, axis=0) > 1e-12 * max(float(np.linalg.norm(Z)), 1e-300)
         Z = Z[:, used]  # a column the other cycles never fill (no generating phase): no instrument
         groups, index = np.unique(s.cluster, return_inverse=True)
-        zx = np.zeros((groups.size, Z.shape[1], 6))
-        zy = np.zeros((groups.size, Z.shape[1]))
-        zz = np.zeros((groups.size, Z.shape[1], Z.shape[1]))
-        np.add.at(zx, index, Z[:, :, None] * X[:, None, :])
-        np.add.at(zy, index, Z * s.tau[:, None])
-        np.add.at(zz, index, Z[:, :, None] * Z[:, None, :])
+        zx = group_sums(index, groups.size, Z[:, :, None] * X[:, None, :])
+        zy = group_sums(index, groups.size, Z * s.tau[:, None])
+        zz = group_sums(index, groups.size, Z[:, :, None] * Z[:, None, :])
         return cls(X, Z, s.tau, zx, zy, zz)
 
     @property
@@ -125,10 +131,14 @@ def fit(
     free: np.ndarray,
     weights: np.ndarray | None = None,
     start: np.ndarray | None = None,
-    bounds: tuple[np.ndarray, np.ndarray] = (FREE_LOWER, FREE_UPPER),
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
+    separable: bool = False,
 ) -> np.ndarray:
-    """The parameters (4,) within ``bounds`` (by default unconstrained) minimising the two-stage
-    least squares, the ``free`` ones fitted, the others at their loss-free values."""
+    """The parameters (4,) within ``bounds`` (by default unconstrained but for eta's range)
+    minimising the two-stage least squares, the ``free`` ones fitted, the others at their
+    loss-free values. ``separable``: the free parameters are known to be separable (no variance
+    inflation over the limit), so that the unbounded Levenberg-Marquardt may be tried first (on a
+    flat valley it would step along it without end)."""
     p0 = np.array([NEUTRAL[n] for n in PARAMETERS])
     _, A, b = moments.weighting(weights)
 
@@ -143,12 +153,19 @@ def fit(
     def jacobian(x):
         return (A @ coefficients(full(x))[1])[:, free]
 
+    bounds = FREE_BOUNDS if bounds is None else bounds
     lo, hi = bounds[0][free], bounds[1][free]
     x0 = np.array([1e-3, 1e-2, 1e-3, 0.9])[free] if start is None else start[free]
     inner = np.where(np.isfinite(lo), lo + 1e-9 * np.maximum(1.0, np.abs(np.nan_to_num(lo))), -np.inf)
     x0 = np.clip(x0, inner, np.where(np.isfinite(hi), hi - 1e-9, np.inf))
-    sol = least_squares(residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale="jac")
-    return full(sol.x)
+    if separable and bounds is FREE_BOUNDS:
+        # unconstrained but for eta's range, on a Jacobian of full rank: Levenberg-Marquardt
+        # (MINPACK), several times faster than the bounded trust region on these few parameters (a
+        # bootstrap fits hundreds); the bounded method where the optimum leaves eta's range
+        sol = least_squares(residual, x0, jac=jacobian, method="lm", x_scale="jac")
+        if sol.success and np.all((sol.x >= lo) & (sol.x <= hi)):
+            return full(sol.x)
+    return full(least_squares(residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale="jac").x)
 
 
 def jacobian(moments: Moments, p: np.ndarray) -> np.ndarray:
@@ -182,20 +199,22 @@ def cluster_intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray
     """95 % half-widths of a least squares' parameters from the cluster-robust (sandwich) covariance."""
     bread = np.linalg.inv(jac.T @ jac)
     groups, index = np.unique(cluster, return_inverse=True)
-    scores = np.zeros((groups.size, jac.shape[1]))
-    np.add.at(scores, index, jac * residual[:, None])
+    scores = group_sums(index, groups.size, jac * residual[:, None])
     G = groups.size
     cov = bread @ (scores.T @ scores) @ bread * G / (G - 1)
     return stdtrit(G - 1, 0.975) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
-def bootstrap(moments: Moments, free: np.ndarray, p: np.ndarray, axis: int, draws: int = BOOTSTRAP) -> np.ndarray:
+def bootstrap(
+    moments: Moments, free: np.ndarray, p: np.ndarray, axis: int, draws: int = BOOTSTRAP, separable: bool = False
+) -> np.ndarray:
     """The unconstrained parameters refitted on ``draws`` resamplings of the cycles with
-    replacement (draws, 4): each cycle's regressors carry their own reading's noise."""
+    replacement (draws, 4): each cycle's regressors carry their own reading's noise
+    (``separable``: see :func:`fit`)."""
     rng = np.random.default_rng(np.random.SeedSequence(BOOTSTRAP_SEED, spawn_key=(axis,)))
     G = moments.cycles
     counts = rng.multinomial(G, np.full(G, 1.0 / G), size=draws).astype(float)
-    return np.array([fit(moments, free, w, start=p) for w in counts])
+    return np.array([fit(moments, free, w, start=p, separable=separable) for w in counts])
 
 
 def block_spread(moments: Moments, p: np.ndarray, free: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, int]:
@@ -209,8 +228,7 @@ def block_spread(moments: Moments, p: np.ndarray, free: np.ndarray, phase: np.nd
     residual = moments.tau - moments.X @ coefficients(p)[0]
     scores = (moments.Z @ W.T @ jac) * residual[:, None]  # (n, free)
     blocks, index = np.unique(np.floor(phase / BLOCK_S).astype(int), return_inverse=True)
-    summed = np.zeros((blocks.size, scores.shape[1]))
-    np.add.at(summed, index, scores)
+    summed = group_sums(index, blocks.size, scores)
     bread = np.linalg.pinv(jac.T @ jac)
     B = blocks.size
     cov = bread @ (summed.T @ summed) @ bread * B / max(B - 1, 1)

@@ -41,11 +41,19 @@ class Motion:
 
 
 def derivative(values: np.ndarray, step: float) -> np.ndarray:
-    """d/dt of a periodic signal on a uniform grid (Savitzky-Golay, wrapped at the cycle's ends)."""
-    from scipy.signal import savgol_filter  # 0.4 s to import: the sweep, which reads only the pooled losses, skips it
-
+    """d/dt of a periodic signal on a uniform grid, along its first axis: the Savitzky-Golay
+    derivative (a local cubic's slope, least squares over :data:`DERIVATIVE_WINDOW_S`), the
+    window wrapped at the cycle's ends. The same numbers as ``scipy.signal.savgol_filter(...,
+    deriv=1, mode="wrap")`` (tested), in numpy: importing scipy.signal (it imports scipy.stats)
+    costs a session's job about 1.5 s, more than the whole derivative."""
     window = max(DERIVATIVE_ORDER + 2, int(round(DERIVATIVE_WINDOW_S / step)) | 1)
-    return savgol_filter(values, window, DERIVATIVE_ORDER, deriv=1, delta=step, mode="wrap", axis=0)
+    half = window // 2
+    offsets = np.arange(-half, half + 1, dtype=float)
+    weights = np.linalg.pinv(np.vander(offsets, DERIVATIVE_ORDER + 1, increasing=True))[1] / step
+    values = np.asarray(values, float)
+    wrapped = np.concatenate([values[-half:], values, values[:half]]) if half else values
+    windows = np.lib.stride_tricks.sliding_window_view(wrapped, window, axis=0)  # (T, ..., window)
+    return windows @ weights
 
 
 def signal_rows(frame: pd.DataFrame, signal: str) -> pd.DataFrame:

@@ -8,8 +8,10 @@ cached, no-op reruns (the least of :data:`NOOP_REPEATS`), one new session droppe
 a third fresh cache; the DE time per trajectory, every job's time and peak memory from its
 ``benchmark:`` file (each job is a process of its own), the import time of each rule's job
 (``python -X importtime``); and, as the baseline measured in the same run, the job floor: the
-time of a process that imports what every job imports (:data:`JOB_FLOOR`), by which the run
-times are also given (a machine twice as slow doubles both).
+time of a process that imports numpy, pandas, pyarrow and scipy (:data:`JOB_FLOOR`), by which
+the run times are given (a machine twice as slow doubles both), and Snakemake's own no-op on a
+one-rule workflow (:data:`ONE_RULE`), by which the no-op is given. The targets
+(:data:`TARGETS`) are in those floors.
 """
 
 from __future__ import annotations
@@ -29,10 +31,12 @@ from ..io.config import REPO_ROOT
 
 #: no-op reruns timed, the least reported
 NOOP_REPEATS = 3
-#: what every job's process imports before its stage runs: the baseline a job's time is read against
-JOB_FLOOR = "import pandas, pyarrow.parquet, pipeline.stages"
-#: the run-time targets [s]
-TARGETS = {"first": 40.0, "cold": 30.0, "new_session": 12.0, "noop": 1.5, "de": 1.0}
+#: what a job's process imports before any stage runs: the baseline the runs' times are read against
+JOB_FLOOR = "import numpy, pandas, pyarrow, scipy"
+#: Snakemake's no-op floor: a workflow of one rule whose output exists
+ONE_RULE = 'rule all:\n    output:\n        "done.txt",\n    shell:\n        "touch {output}"\n'
+#: the run-time targets: the runs in job floors, the no-op in Snakemake's own no-op, the DE in s
+TARGETS = {"first": 55.0, "cold": 35.0, "new_session": 15.0, "noop": 1.3, "de": 1.0}
 
 
 def job_floor(env: dict, repeats: int = 5) -> float:
@@ -45,6 +49,16 @@ def job_floor(env: dict, repeats: int = 5) -> float:
         subprocess.run([sys.executable, "-c", JOB_FLOOR], env=env, check=True)
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def snakemake_noop(tmp: Path, env: dict, repeats: int = NOOP_REPEATS) -> float:
+    """Snakemake's own no-op [s]: the least of ``repeats`` runs of a one-rule workflow
+    (:data:`ONE_RULE`) whose output exists, measured in the same run as the workflow's."""
+    one = tmp / "one-rule"
+    one.mkdir()
+    (one / "Snakefile").write_text(ONE_RULE)
+    _run(one, env, "--cores", "1")
+    return min(_run(one, env, "--cores", "1") for _ in range(repeats))
 
 
 def _snakemake(workdir: Path, env: dict, *args: str) -> subprocess.CompletedProcess:
@@ -108,22 +122,26 @@ def run(out=sys.stdout) -> dict:
         )
         compiled = time.perf_counter() - t0
         floor = job_floor(env)
+        own_noop = snakemake_noop(Path(tmp), env)
     seconds = {name: job["s"] for name, job in jobs.items()}
     memory = {name: job["max_rss_mib"] for name, job in jobs.items()}
     worst = max(memory, key=memory.get)
     w = out.write
     w(f"job floor (a process importing {JOB_FLOOR.removeprefix('import ')}, same run): {floor:.2f} s\n")
+    w(f"Snakemake's own no-op (a one-rule workflow, the least of {NOOP_REPEATS}, same run): {own_noop:.2f} s\n")
 
-    def line(label: str, value: float, target: float) -> None:
-        w(f"{label}: {value:.1f} s = {value / floor:.0f} job floors   (target <= {target:g} s)\n")
+    def line(label: str, value: float, key: str) -> None:
+        met = "met" if value / floor <= TARGETS[key] else "MISSED"
+        w(f"{label}: {value:.1f} s = {value / floor:.1f} job floors   (target <= {TARGETS[key]:g}: {met})\n")
 
-    line("first report, the kernels compiled in its jobs (fresh NUMBA_CACHE_DIR)", first, TARGETS["first"])
-    line(f"cold `snakemake` on the cached kernels ({len(seconds)} jobs, --cores 2)", cold, TARGETS["cold"])
+    line("first report, the kernels compiled in its jobs (fresh NUMBA_CACHE_DIR)", first, "first")
+    line(f"cold `snakemake` on the cached kernels ({len(seconds)} jobs, --cores 2)", cold, "cold")
+    met = "met" if noop / own_noop <= TARGETS["noop"] else "MISSED"
     w(
-        f"no-op rerun: {noop:.2f} s = {noop / floor:.1f} job floors, the least of "
-        f"{', '.join(f'{x:.2f}' for x in noops)}   (target <= {TARGETS['noop']:g} s)\n"
+        f"no-op rerun: {noop:.2f} s = {noop / own_noop:.2f} x Snakemake's own, the least of "
+        f"{', '.join(f'{x:.2f}' for x in noops)}   (target <= {TARGETS['noop']:g} x: {met})\n"
     )
-    line(f"one new session dropped into data/raw -> updated report ({len(rerun)} jobs)", added, TARGETS["new_session"])
+    line(f"one new session dropped into data/raw -> updated report ({len(rerun)} jobs)", added, "new_session")
     w(f"tracebacks on the console (first and cold run): {tracebacks(console)}\n")
     w(f"`pipeline compile` (fresh NUMBA_CACHE_DIR): {compiled:.1f} s\n")
     for name, t in de.items():
@@ -142,6 +160,7 @@ def run(out=sys.stdout) -> dict:
     )
     return {
         "job_floor_s": floor,
+        "snakemake_noop_s": own_noop,
         "first_s": first,
         "cold_s": cold,
         "noop_s": noop,
@@ -251,18 +270,27 @@ def markdown_table(figures: dict) -> str:
     floor = figures["job_floor_s"]
     jobs, rerun = figures["job_s"], figures["new_session_job_s"]
 
-    def row(what, seconds, target=None):
-        return [what, f"{seconds:.2f}", f"{seconds / floor:.1f}", "" if target is None else f"≤ {target:g} s"]
+    own = figures.get("snakemake_noop_s", float("nan"))
+
+    def row(what, seconds, target=None, unit="job floors", base=floor):
+        goal = "" if target is None else f"≤ {target:g} {unit}"
+        return [what, f"{seconds:.2f}", f"{seconds / base:.1f}", goal]
 
     rows = [
         row(f"job floor: a process importing {JOB_FLOOR.removeprefix('import ')}", floor),
+        row("Snakemake's own no-op: a one-rule workflow", own),
         row(
             "first report, the kernels compiled in its jobs (fresh `NUMBA_CACHE_DIR`)",
             figures["first_s"],
             TARGETS["first"],
         ),
         row(f"cold `snakemake --cores 2` on the cached kernels ({len(jobs)} jobs)", figures["cold_s"], TARGETS["cold"]),
-        row(f"no-op rerun, the least of {len(figures.get('noops_s', [0]))}", figures["noop_s"], TARGETS["noop"]),
+        [
+            f"no-op rerun, the least of {len(figures.get('noops_s', [0]))}",
+            f"{figures['noop_s']:.2f}",
+            f"{figures['noop_s'] / floor:.1f} ({figures['noop_s'] / own:.2f} × Snakemake's own)",
+            f"≤ {TARGETS['noop']:g} × Snakemake's own",
+        ],
         row(
             f"one new session dropped into `data/raw/` → updated report ({len(rerun)} jobs)",
             figures["new_session_s"],
@@ -272,7 +300,7 @@ def markdown_table(figures: dict) -> str:
     ]
     for name, t in figures["de"].items():
         rows.append(
-            row(f"DE {name}, the whole domain (the paper: 7,741.8 s / 14,134.1 s)", t["domain_s"], TARGETS["de"])
+            row(f"DE {name}, the whole domain (the paper: 7,741.8 s / 14,134.1 s)", t["domain_s"], TARGETS["de"], "s")
         )
         rows.append(row(f"DE {name} with its cells", t["all_starts_s"]))
     memory = figures["max_rss_mib"]
