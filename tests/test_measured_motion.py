@@ -19,8 +19,9 @@ def test_the_derivative_is_savitzky_golay_wrapped(samples, step):
     values = rng.normal(size=(samples, 3)).cumsum(axis=0)
     window = max(DERIVATIVE_ORDER + 2, int(round(DERIVATIVE_WINDOW_S / step)) | 1)
     reference = savgol_filter(values, window, DERIVATIVE_ORDER, deriv=1, delta=step, mode="wrap", axis=0)
-    np.testing.assert_allclose(derivative(values, step), reference, rtol=0, atol=1e-11 * np.abs(reference).max())
-    np.testing.assert_allclose(derivative(values[:, 1], step), reference[:, 1], rtol=0, atol=1e-11 * np.abs(reference).max())
+    tolerance = 1e-11 * np.abs(reference).max()
+    np.testing.assert_allclose(derivative(values, step), reference, rtol=0, atol=tolerance)
+    np.testing.assert_allclose(derivative(values[:, 1], step), reference[:, 1], rtol=0, atol=tolerance)
 
 
 def test_a_cubic_on_a_periodic_sine_is_differentiated_exactly_enough():

@@ -1,13 +1,21 @@
-"""The report draws what the stages wrote: its modules import no sweep kernel, no path following
-and no optimiser (the curves of Fig. 14-16 and the paper's evaluated optima are the sweep job's
-tables)."""
+"""The report draws what the stages wrote: its modules import no sweep kernel, no path following,
+no optimiser, no interpolation and no numba (the curves of Fig. 14-16 and the paper's evaluated
+optima are the sweep job's tables)."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 
-HEAVY = ("numba", "scipy.optimize", "pipeline.model.sweep_kernel", "pipeline.model.path", "pipeline.analysis.sweep")
+HEAVY = (
+    "numba",
+    "scipy.optimize",
+    "scipy.interpolate",
+    "scipy.signal",
+    "pipeline.model.sweep_kernel",
+    "pipeline.model.path",
+    "pipeline.analysis.sweep",
+)
 
 
 def test_the_report_imports_no_kernel_and_no_optimiser():
@@ -15,6 +23,7 @@ def test_the_report_imports_no_kernel_and_no_optimiser():
         "import sys\n"
         "import pipeline.stages.report, pipeline.report.build, pipeline.report.headline\n"
         "import pipeline.report.session_tables, pipeline.report.figures\n"
+        "from pipeline.signals.accuracy import accuracy_from_outputs\n"
         f"print(sorted(m for m in sys.modules if m.startswith({HEAVY!r})))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

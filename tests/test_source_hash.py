@@ -114,3 +114,17 @@ def test_the_stored_hashes_are_reused_only_while_no_file_is_written_anew(tmp_pat
     assert computed and again != first and again == stage_hashes(pkg)
     (cache.parent / sh.HASHES_FILE).write_text("{not json")  # a broken store is no store
     assert stage_hashes(pkg, cache=cache) == again
+
+
+def test_a_stage_that_imports_a_name_of_the_model_package_hashes_the_module_defining_it():
+    # pipeline.model resolves its names lazily; its TYPE_CHECKING imports keep them in the closure
+    files = {p.name for p in source_closure(["pipeline.analysis.sweep"])}
+    assert {"robot.py", "dynamics.py", "kinematics.py"} <= files
+
+
+def test_the_model_package_names_resolve_to_their_modules():
+    import pipeline.model as model
+
+    assert set(model.__all__) == set(model._SOURCES)
+    for name in model.__all__:
+        assert getattr(model, name).__module__ == f"pipeline.model.{model._SOURCES[name]}"

@@ -47,7 +47,7 @@ def _add_stage(sub, name: str) -> None:
         p.add_argument(option(w), required=True, help=f"the job's {w}")
     for param in spec.params:
         p.add_argument(option(param), dest=param, type=json.loads, default={}, help=f"the rule's {param} param (JSON)")
-    if spec.threads:
+    if spec.takes_threads:
         p.add_argument("--threads", type=int, default=1, help="threads or worker processes (default: %(default)s)")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
         for file, f in files.items():
@@ -73,7 +73,7 @@ def run_stage(name: str, args: argparse.Namespace) -> int:
     wildcards = {w: getattr(args, w) for w in spec.wildcards}
     files = {f: getattr(args, f) for f in (*spec.inputs, *spec.outputs)}
     values = {**wildcards, **{p: getattr(args, p) for p in spec.params}}
-    if spec.threads:
+    if spec.takes_threads:
         values["threads"] = max(1, args.threads)
     if args.job_config is not None:
         config = args.job_config

@@ -25,10 +25,10 @@ IMPORTS_CACHE = ".snakemake/r3energy/source-imports.json"
 
 def stage_entries() -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
     """Per stage (a workflow rule runs one): the package module it enters (its stage module) and
-    the package data files it reads besides its code (:attr:`Spec.data`)."""
+    the package data files it reads besides its code (:attr:`Spec.package_files`)."""
     from .stages import stage, stages
 
-    return {name: ((f"{PACKAGE}.stages.{name}",), stage(name).SPEC.data) for name in stages()}
+    return {name: ((f"{PACKAGE}.stages.{name}",), stage(name).SPEC.package_files) for name in stages()}
 
 
 def module_file(name: str, root: Path = ROOT) -> Path | None:
@@ -108,7 +108,7 @@ def stage_hash(rule: str, root: Path = ROOT) -> str:
     """The code hash of one rule's stage (what :func:`stage_hashes` gives it), its closure alone parsed."""
     from .stages import stage
 
-    return code_hash((f"{PACKAGE}.stages.{rule}",), stage(rule).SPEC.data, root)
+    return code_hash((f"{PACKAGE}.stages.{rule}",), stage(rule).SPEC.package_files, root)
 
 
 def stage_hashes(root: Path = ROOT, cache: str | Path | None = None) -> dict[str, str]:

@@ -11,8 +11,10 @@ import copy
 import functools
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
 import yaml
 
@@ -50,7 +52,7 @@ class Session:
     folder: Path
     trajectory: str
     alpha: tuple[float, float]
-    robot: dict
+    robot: Mapping  # read-only (types.MappingProxyType)
     axes: tuple[AxisSpec, AxisSpec, AxisSpec]
     robot_id: str = "lab"  # the robot the logs come from: losses are pooled over one robot's sessions
 
@@ -89,10 +91,25 @@ class Session:
 
 def read_session(path: str | Path) -> Session:
     """Read and validate a session.yaml (the file or its folder); :class:`LogFormatError` naming
-    the field if bad. The session's name is its folder's name."""
+    the field if bad. The session's name is its folder's name.
+
+    A job's stages read the same session.yaml several times (a composite job's parts, each run of
+    a session): it is parsed and validated once per version of the file (its size, modification
+    time and inode) and the same :class:`Session` handed to each (a frozen dataclass; its ``robot``
+    mapping read-only)."""
     path = Path(path)
     if path.name != SESSION_FILE or path.is_dir():
         path = path / SESSION_FILE
+    try:
+        st = os.stat(path)
+    except OSError:
+        return _parsed_session(path, -1, -1, -1)  # load_yaml names the file and what is wrong
+    return _parsed_session(path, st.st_size, st.st_mtime_ns, st.st_ino)
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed_session(path: Path, size: int, mtime_ns: int, inode: int) -> Session:
+    """:func:`read_session` of one version of the file (a bad one raises, and is not cached)."""
     folder = path.parent
     raw = load_yaml(path)  # size-capped, no aliases
     if not isinstance(raw, dict):
@@ -109,7 +126,7 @@ def read_session(path: str | Path) -> Session:
         folder=folder,
         trajectory=raw["trajectory"],
         alpha=(float(raw["alpha"][0]), float(raw["alpha"][1])),
-        robot=raw["robot"],
+        robot=MappingProxyType(raw["robot"]),
         axes=tuple(AxisSpec(**ax) for ax in raw["axes"]),
         robot_id=str(raw.get("robot_id", "lab")),
     )

@@ -11,17 +11,22 @@ import numpy as np
 import pandas as pd
 
 from ..io.layout import run_of
-from ..io.session import read_session
-from ..motion.planned import session_template
-from .energy import run_energy
-from .ingest import ingest, reading_delays_ms
-from .resample import interpolate, resample
-from .segment import segment
-from .synchronise import synchronise
+
+# The signal chain (ingest to energy, scipy.interpolate with it) is imported by the functions that
+# run it in memory (tests, bench): the report, which compares the stages' files with the truth,
+# does not load it.
 
 
 def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
     """Run ingest -> resample -> segment -> synchronise -> energy in memory for one session."""
+    from ..io.session import read_session
+    from ..motion.planned import session_template
+    from .energy import run_energy
+    from .ingest import ingest, reading_delays_ms
+    from .resample import resample
+    from .segment import segment
+    from .synchronise import synchronise
+
     session = read_session(raw_dir)
     sig = config["signal"]
     step = 1.0 / sig["resample_hz"]
@@ -56,6 +61,8 @@ def sampling_floor(result: dict, truth: str | Path, method: str, rate_hz: float)
     reading lag), interpolated by ``method`` onto a ``rate_hz`` grid and integrated between the
     true boundaries. Its relative error per (run, cycle, axis) against the truth is the floor
     under any per-cycle error of the stages, which see the same instants and less."""
+    from .resample import interpolate
+
     truth = Path(truth)
     signals = pd.read_parquet(truth / "truth.parquet")
     cycles = pd.read_parquet(truth / "cycles.parquet")

@@ -71,14 +71,14 @@ def parts(name: str) -> tuple[Part, ...]:
 
 def _items(part: Part, files: Mapping, values: Mapping) -> list[tuple[dict, dict]]:
     """The files and values (wildcards, params) of each run of ``part`` under the stage's own
-    names: one set, or one per item of its mapped lists (:class:`~pipeline.stages._spec.Part`)."""
-    if not part.each:
+    names: one set, or one per item of its mapped lists (:attr:`~pipeline.stages._spec.Part.per_item`)."""
+    if not part.per_item:
         return [(dict(files), dict(values))]
-    lists = {single: files[plural] for single, plural in part.each if plural in files}
-    given = {single: values[plural] for single, plural in part.each if plural in values}
+    lists = {single: files[plural] for single, plural in part.per_item if plural in files}
+    given = {single: values[plural] for single, plural in part.per_item if plural in values}
     counts = {len(v) for v in (*lists.values(), *given.values())}
     if len(counts) != 1:
-        raise ValueError(f"{part.stage}: the lists {sorted(dict(part.each).values())} differ in length")
+        raise ValueError(f"{part.stage}: the lists {sorted(dict(part.per_item).values())} differ in length")
     return [
         ({**files, **{k: v[i] for k, v in lists.items()}}, {**values, **{k: v[i] for k, v in given.items()}})
         for i in range(counts.pop())
@@ -116,7 +116,7 @@ def command(name: str, from_params: tuple[str, ...] = ()) -> str:
     words = ["pipeline", name, "--job-config {params.config:q}", "--job-log {log:q}"]
     words += [f"{option(w)} {{wildcards.{w}:q}}" for w in spec.wildcards]
     words += [f"{option(p)} {{params.{p}:q}}" for p in spec.params]
-    if spec.threads:
+    if spec.takes_threads:
         words.append("--threads {threads}")
     for kind, files in (("input", spec.inputs), ("output", spec.outputs)):
         words += [f"{option(f)} {{{'params' if f in from_params else kind}.{f}:q}}" for f in files]
@@ -166,7 +166,7 @@ def _kwargs(spec: Spec, files: Mapping, values: Mapping) -> dict:
     """The keyword arguments of a stage's ``run``: its named files, wildcards, params, threads."""
     kwargs = {**_select(spec.inputs, files), **_select(spec.outputs, files)}
     kwargs.update({k: values[k] for k in (*spec.wildcards, *spec.params) if k in values})
-    if spec.threads:
+    if spec.takes_threads:
         kwargs["threads"] = max(1, int(values.get("threads", 1)))
     return kwargs
 
@@ -186,7 +186,7 @@ def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, sessi
     spec = module.SPEC
     inputs, outputs = _select(spec.inputs, files), _select(spec.outputs, files)
     kwargs = _kwargs(spec, files, values)
-    quarantine = session is not None and spec.session
+    quarantine = session is not None and spec.per_session
     upstream = _own_refusal(session, inputs) if quarantine else None
     if upstream:
         print(f"{name}: session {session} refused upstream: {upstream}", file=sys.stderr)
@@ -226,7 +226,7 @@ def run_job(name: str, config: Mapping, files: Mapping, values: Mapping, log: st
     ``threads``), its stderr to the job's ``log``; the exit status.
 
     An input error is one line on the console and in the log. In a job of one session (a stage
-    whose ``SPEC.session`` is set) it *quarantines the session*: the stage writes refusals
+    whose ``SPEC.per_session`` is set) it *quarantines the session*: the stage writes refusals
     (:func:`pipeline.io.parquet.write_refusal`) for its outputs and the job succeeds, the
     session's later stages pass the refusal on without running, the sweep pools only the other
     sessions and the report lists the session with its reason. Elsewhere it fails the job, exit

@@ -33,10 +33,10 @@ class Spec:
     outputs: dict[str, File]
     config: tuple[str, ...] | Callable[[Mapping, dict], tuple[str, ...]] = ()
     wildcards: tuple[str, ...] = ()
-    data: tuple[str, ...] = field(default=())  # package data files it reads (for the code hash)
+    package_files: tuple[str, ...] = field(default=())  # package data files it reads (for the code hash)
     params: tuple[str, ...] = field(default=())  # rule params (JSON-like values) passed by name
-    threads: bool = False  # the stage takes the job's threads (``threads=``): it runs that many workers
-    session: bool = False  # a job of it belongs to one session: an input error refuses that session only
+    takes_threads: bool = False  # the stage takes the job's threads (``threads=``): it runs that many workers
+    per_session: bool = False  # a job of it belongs to one session: an input error refuses that session only
     parts: tuple[Part, ...] = field(default=())  # a composite: the stages it runs in order (:func:`composite`)
 
     def declared_paths(self, config: Mapping, fields: dict) -> tuple[str, ...]:
@@ -50,18 +50,18 @@ class Spec:
 
 @dataclass(frozen=True)
 class Part:
-    """One stage a composite runs: once, or once per item of the lists ``each`` names (pairs of
+    """One stage a composite runs: once, or once per item of the lists ``per_item`` names (pairs of
     the stage's own name of a file or wildcard and the composite's list of them, e.g. ``("log",
     "logs")``: the stage runs on the i-th item of every list, the composite's other files as they
     are; a mapped wildcard is a list param of the composite, e.g. ``("session", "sessions")``)."""
 
     stage: str
     spec: Spec
-    each: tuple[tuple[str, str], ...] = ()
+    per_item: tuple[tuple[str, str], ...] = ()
 
     def files(self) -> tuple[dict[str, File], dict[str, File]]:
         """The part's inputs and outputs under the composite's names (a list where mapped)."""
-        names = dict(self.each)
+        names = dict(self.per_item)
 
         def renamed(files: dict[str, File]) -> dict[str, File]:
             return {names.get(k, k): File(f.help, many=True) if k in names else f for k, f in files.items()}
@@ -81,7 +81,7 @@ def composite(help: str, *parts: Part, wildcards: tuple[str, ...] = ()) -> Spec:
         ins, outs = part.files()
         inputs.update({k: f for k, f in ins.items() if k not in outputs and k not in inputs})
         outputs.update(outs)
-        names = dict(part.each)
+        names = dict(part.per_item)
         mapped_wildcards += [names[w] for w in part.spec.wildcards if w in names]
         wildcards = (*wildcards, *(w for w in part.spec.wildcards if w not in names))
     specs = tuple(part.spec for part in parts)
@@ -98,10 +98,10 @@ def composite(help: str, *parts: Part, wildcards: tuple[str, ...] = ()) -> Spec:
         outputs=outputs,
         config=paths,
         wildcards=tuple(dict.fromkeys(wildcards)),
-        data=union("data"),
+        package_files=union("package_files"),
         params=tuple(dict.fromkeys((*union("params"), *mapped_wildcards))),
-        threads=any(spec.threads for spec in specs),
-        session=any(spec.session for spec in specs),
+        takes_threads=any(spec.takes_threads for spec in specs),
+        per_session=any(spec.per_session for spec in specs),
         parts=parts,
     )
 

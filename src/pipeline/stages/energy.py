@@ -17,7 +17,7 @@ SPEC = Spec(
         "power": File("power.parquet: power and cumulative energy curves per cycle"),
         "summary": File("energy_summary.parquet: per axis and method the mean |E| with its 95 % interval"),
     },
-    session=True,
+    per_session=True,
 )
 
 

@@ -15,7 +15,7 @@ SPEC = Spec(
     },
     outputs={"drive": File("drive.parquet: rotor inertia, Coulomb, viscous, efficiency per axis, joint side")},
     config=("robot", "drive.coulomb_speed", "drive.max_vif"),
-    session=True,
+    per_session=True,
 )
 
 

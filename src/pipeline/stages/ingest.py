@@ -14,7 +14,7 @@ SPEC = Spec(
     },
     outputs={"parsed": File("parsed.parquet: host time and the channels in rad, rad/s, N m")},
     config=("signal.max_log_records",),
-    session=True,
+    per_session=True,
 )
 
 

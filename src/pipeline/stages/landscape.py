@@ -42,7 +42,7 @@ SPEC = Spec(
     },
     config=_config_paths,
     wildcards=("trajectory",),
-    threads=True,  # the sweep kernel's threads
+    takes_threads=True,  # the sweep kernel's threads
 )
 
 
@@ -67,17 +67,24 @@ def run(
     from ..analysis.sweep_drive import require_copper
     from ._sweep_inputs import read_sweep_drive, robot_and_trajectory
 
-    sw, path = config["sweep"], config["path"]
+    settings, path_following = config["sweep"], config["path"]
     robot, traj = robot_and_trajectory(config, trajectory)
     train, regen = None, False
     if reads_sessions(config):
         train = read_sweep_drive(config["drive"], drives, session_yamls, config["sweep"].get("robot") or None).train
         regen = bool(config["drive"]["regenerative"])
-        require_copper(sw["objective"], train)
+        require_copper(settings["objective"], train)
     energy = ComputedEnergy(
-        robot, traj, sw["objective"], path["max_step"], path["min_condition"], train, regen, threads=threads
+        robot,
+        traj,
+        settings["objective"],
+        path_following["max_step"],
+        path_following["min_condition"],
+        train,
+        regen,
+        threads=threads,
     )
-    land, results, compare, timing = primary_sweep(energy, sw, lambda msg: print(msg, file=sys.stderr))
+    land, results, compare, timing = primary_sweep(energy, settings, lambda msg: print(msg, file=sys.stderr))
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
     landscape_file.write(
         landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure, traj.p

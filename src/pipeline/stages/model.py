@@ -22,7 +22,7 @@ SPEC = Spec(
     },
     outputs={"model": File("model.parquet: theta, theta', theta'', tau = M theta'' + V + G, power, energy")},
     config=_config,
-    session=True,
+    per_session=True,
 )
 
 

@@ -28,11 +28,11 @@ SPEC = Spec(
         "figures": File("the figure files (reports/figures/*.png)", many=True),
     },
     config=("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal"),  # the page shows them all
-    data=("report/templates", "report/captions"),
+    package_files=("report/templates", "report/captions"),
     # refused: {session folder: the one-line reason it was refused before any job ran}; cache: a
     # folder that keeps each figure between runs (pipeline.report.figure_cache), or none
     params=("refused", "cache"),
-    threads=True,  # the figures are drawn by that many worker processes
+    takes_threads=True,  # the figures are drawn by that many worker processes
 )
 
 

@@ -10,7 +10,7 @@ SPEC = Spec(
     inputs={"parsed": File("the run's parsed.parquet")},
     outputs={"resampled": File("resampled.parquet: the channels on a uniform grid, gaps flagged")},
     config=("signal.resample_hz", "signal.interpolation", "signal.max_gap_ms"),
-    session=True,
+    per_session=True,
 )
 
 

@@ -50,7 +50,7 @@ SPEC = Spec(
         "cycle_table": File("cycle_table.parquet: start, end, completeness and quality per cycle"),
     },
     config=_config,
-    session=True,
+    per_session=True,
 )
 
 

@@ -27,7 +27,7 @@ SPEC = Spec(
     },
     config=("robot", "trajectories.{trajectory}", "sweep", "path", "drive"),
     wildcards=("trajectory",),
-    threads=True,  # the sweep kernel's threads
+    takes_threads=True,  # the sweep kernel's threads
 )
 
 
@@ -101,52 +101,59 @@ def run(
     from ..io.parquet import write_parquet
     from ._sweep_inputs import read_sweep_drive, robot_and_trajectory
 
-    sw, path, dc = config["sweep"], config["path"], config["drive"]
+    settings, path_following, drive_config = config["sweep"], config["path"], config["drive"]
     robot, traj = robot_and_trajectory(config, trajectory)
-    losses = read_sweep_drive(dc, drives, session_yamls, sw.get("robot") or None)
+    losses = read_sweep_drive(drive_config, drives, session_yamls, settings.get("robot") or None)
     train, pooled_table, source = losses.train, losses.table, losses.source
     whose = {"robot_id": losses.robot_id, "loss_sessions": losses.loss_sessions}  # whose losses the objectives pool
-    regen = bool(dc["regenerative"])
-    require_copper(sw["objective"], train)
+    regen = bool(drive_config["regenerative"])
+    require_copper(settings["objective"], train)
 
     def computed(objective):
         return ComputedEnergy(
-            robot, traj, objective, path["max_step"], path["min_condition"], train, regen, threads=threads
+            robot,
+            traj,
+            objective,
+            path_following["max_step"],
+            path_following["min_condition"],
+            train,
+            regen,
+            threads=threads,
         )
 
-    skipped = [o for o in sw["objectives"] if o == "electrical" and train.copper is None]
+    skipped = [o for o in settings["objectives"] if o == "electrical" and train.copper is None]
     for o in skipped:
         print(f"objective {o}: skipped, {SKIPPED_ELECTRICAL}", file=sys.stderr)
-    primary = measure(sw["objective"], regen)
-    others = {o: computed(o) for o in sw["objectives"] if o not in skipped and measure(o, regen) != primary}
+    primary = measure(settings["objective"], regen)
+    others = {o: computed(o) for o in settings["objectives"] if o not in skipped and measure(o, regen) != primary}
 
     def progress(msg):
         print(msg, file=sys.stderr)
 
-    energy = computed(sw["objective"])
+    energy = computed(settings["objective"])
     *part, read_measure = landscape_file.read(landscape, landscape_timing)
     if read_measure != energy.measure:
         raise ConfigError(f"{landscape}: holds the sweep on {read_measure}, not on sweep.objective's {energy.measure}")
-    _, table, compare, times = sweep(energy, sw, progress, others, primary=tuple(part))
-    measures = {sw["objective"]: energy, **others}  # one per measure, each optimum under every one
+    _, table, compare, times = sweep(energy, settings, progress, others, primary=tuple(part))
+    measures = {settings["objective"]: energy, **others}  # one per measure, each optimum under every one
     draws = drive_train_draws(  # paired: the same draws for every architecture and measure
         pooled_table,
         DRAWS,
-        np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 2])),
-        dc.get("parameters"),
+        np.random.default_rng(np.random.SeedSequence([int(settings["de"]["seed"]), 2])),
+        drive_config.get("parameters"),
         train.copper,
         train.coulomb_speed,
     )
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
-    bounds = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
-    tolerance = float(sw.get("robust_tolerance_deg", 2.0))
+    bounds = (tuple(settings["alpha1"]), tuple(settings["alpha2"]))
+    tolerance = float(settings.get("robust_tolerance_deg", 2.0))
     # the designs first: the robust search's rivals are the other designs' local optima (a twin
     # of the optimum under a symmetry of the energy has the same robust optimum, mapped)
-    rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 3]))
+    rng = np.random.default_rng(np.random.SeedSequence([int(settings["de"]["seed"]), 3]))
     table, symmetries_found = annotate(table, measures, bounds, rng)
-    robust = robust_optima(measures, table, optima, bounds, tolerance, ROBUST_BAND, sw["de"], progress)
-    references = reference_architectures(trajectory, sw["compare"], drives, session_yamls)
+    robust = robust_optima(measures, table, optima, bounds, tolerance, ROBUST_BAND, settings["de"], progress)
+    references = reference_architectures(trajectory, settings["compare"], drives, session_yamls)
     found = [
         (f"robust optimum of {o}", r["alpha1"], r["alpha2"]) for o, r in robust.items() if np.isfinite(r["energy"])
     ]
@@ -154,7 +161,9 @@ def run(
     compared = comparison_table(measures, rows, optima, draws)
     compared = with_margins(compared, rows, lambda a, b: energy(a, b).energy)  # the path's: any measure's
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
-    curve_table = paper.architecture_curves(robot, traj, sw["compare"], path["max_step"], path["min_condition"], link)
+    curve_table = paper.architecture_curves(
+        robot, traj, settings["compare"], path_following["max_step"], path_following["min_condition"], link
+    )
     # each domain optimum's energy interval is its own measure's row of the comparison
     own = {
         r.measure: (r.energy_low, r.energy_high)
@@ -176,7 +185,7 @@ def run(
         **whose,
     }
     write_parquet(compared, comparison, "sweep", comparison_meta, {**COMPARISON_UNITS, **dict.fromkeys(MARGINS, "deg")})
-    curve_meta = {"trajectory": trajectory, "architectures": [list(map(float, a)) for a in sw["compare"]]}
+    curve_meta = {"trajectory": trajectory, "architectures": [list(map(float, a)) for a in settings["compare"]]}
     write_parquet(curve_table, curves, "sweep", curve_meta, {})
     references = [  # de.parquet's: each objective's energy of the orthogonal arm and the sessions' (the comparison's)
         {
@@ -192,7 +201,7 @@ def run(
     ]
     meta = {
         "trajectory": trajectory,
-        "objective": sw["objective"],
+        "objective": settings["objective"],
         "objectives": list(others),
         "compare": compare,
         "references": references,

@@ -14,7 +14,7 @@ SPEC = Spec(
         "offsets": File("offsets.parquet: each run's clock offset"),
     },
     config=("trajectories.{trajectory}.cycle", "signal.resample_hz", "signal.max_lag_s"),
-    session=True,
+    per_session=True,
 )
 
 

@@ -18,7 +18,7 @@ SPEC = Spec(
     outputs={"validation": File("validation.parquet: MSE and totals per axis, quantity and model")},
     config=("drive", "robot"),
     wildcards=("session",),
-    session=True,
+    per_session=True,
 )
 
 
