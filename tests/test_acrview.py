@@ -94,7 +94,6 @@ MALFORMED = {
     "non-numeric": (lambda t: _mutate(t, "55257,", "55257,abc"), 13, "is not a number"),
     "NaN value": (lambda t: t.replace(t.splitlines()[13].split(",")[2], "nan", 1), 14, "not a finite number"),
     "time not increasing": (lambda t: _mutate(t, "55288,", "55250,"), 14, "is not after"),
-    "truncated last line": (lambda t: t[:-7], 16, "truncated last line"),
     "wrong encoding": (lambda t: _mutate(t, "ACR9640", "ACR\xe99640"), 2, "not UTF-8"),
     "not a log": (lambda t: "hello,world\n1,2\n", 1, "ACR-View"),
     "time in seconds": (
@@ -109,6 +108,29 @@ MALFORMED = {
         "were seconds given?",
     ),
 }
+
+
+@pytest.mark.parametrize("cut", [1, 7, 12])
+def test_a_log_cut_off_mid_line_keeps_its_complete_records(tmp_path, cut):
+    """An export cut off mid-line (aborted, interrupted): the cut line is dropped, however much of
+    it was written (a number cut short would still parse), and every complete record kept."""
+    text = _valid_text()
+    whole = tmp_path / "whole.csv"
+    whole.write_text(text)
+    path = tmp_path / "run01.csv"
+    path.write_text(text[:-cut])
+    full, log = read_log(whole), read_log(path)
+    assert full.cut_line is None and log.cut_line == len(text.splitlines())
+    np.testing.assert_array_equal(log.time_ms, full.time_ms[:-1])
+    np.testing.assert_array_equal(log.values, full.values[:-1])
+
+
+def test_a_log_cut_off_in_its_first_record_is_an_empty_run(tmp_path):
+    lines = _valid_text().splitlines()
+    path = tmp_path / "run01.csv"
+    path.write_text("\n".join(lines[:10]) + "\n" + lines[10][:4])
+    log = read_log(path)
+    assert log.cut_line == 11 and log.time_ms.size == 0
 
 
 def test_a_header_with_no_rows_is_an_empty_run(tmp_path):

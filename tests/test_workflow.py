@@ -128,12 +128,22 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
 
 
 def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
-    """Removing a run's log drops that run from every per-session table: synchronise, energy and
+    """A run cut off mid-line keeps its complete records, named on the console and in the report;
+    removing a run's log drops that run from every per-session table: synchronise, energy and
     their dependants rerun on the runs that are left; the stale interim files are not read."""
     workdir = copy_workdir(small_workflow, tmp_path / "w")
     mine = user_session(workdir, "mine")
+    cut = mine / "run05.csv"  # an export cut off mid-line: the run goes on with its complete records
+    cut.write_text(cut.read_text()[:-5])
+    before = cut.read_bytes()
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "ingest: mine/run05: cut off mid-line" in proc.stderr and cut.read_bytes() == before
+    assert "run05" in set(pd.read_parquet(workdir / "data/processed/mine/energy.parquet").run)
+    html = (workdir / "reports" / "index.html").read_text()
+    assert re.search(r"kept in part: run05 \(cut off mid-line.{0,40}: its last line, \d+, dropped", html), re.findall(
+        r".{80}cut off.{80}", html
+    )
     (mine / "run06.csv").unlink()
     counts, _ = _planned(snakemake(workdir, "-n"))
     assert counts == {

@@ -93,6 +93,7 @@ class RawLog:
     values: np.ndarray
     header: dict[str, str] = field(default_factory=dict)
     lines: dict[str, int] = field(default_factory=dict)  # line of each header key and "channel N"
+    cut_line: int | None = None  # the last line, dropped: it has no line end (an export cut off)
 
     def to_frame(self):
         """Long table (pandas): one row per sample and channel (time_ms, axis, quantity, unit, value)."""
@@ -162,8 +163,10 @@ def read_log(path: str | Path) -> RawLog:
         lineno = text[: text.index("\x00")].count("\n") + 1
         raise LogFormatError(path, lineno, "NUL character: not a text log")
     lines = text.split("\n")
-    if lines[-1] != "":
-        raise LogFormatError(path, len(lines), "truncated last line (the file does not end with a line end)")
+    # a last line without a line end is an export cut off mid-line (aborted, interrupted): its
+    # text cannot be trusted (a number cut short still parses), so it is dropped and the
+    # complete records before it kept; RawLog.cut_line says so
+    cut_line = len(lines) if lines[-1] != "" else None
     lines = [ln[:-1] if ln.endswith("\r") else ln for ln in lines[:-1]]
 
     header: dict[str, str] = {}
@@ -240,4 +243,4 @@ def read_log(path: str | Path) -> RawLog:
         raise LogFormatError(
             path, first, f"time stamps {median:.3g} ms apart (median): the column is time [ms]; were seconds given?"
         )
-    return RawLog(str(path), channels, time_ms, values, header, where)
+    return RawLog(str(path), channels, time_ms, values, header, where, cut_line)

@@ -29,6 +29,7 @@ from ..analysis.comparison import architectures
 from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
+from ..signals.ingest import CUT_OFF
 from . import formatting as F
 from .headline import headline, paper_claims, paper_tables
 from .names import caption_html
@@ -130,6 +131,9 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
             r.run: read_metadata(run_files[r.run]["cycle_table"])["params"].get("left_out", "no complete cycle")
             for r in offsets.itertuples()
             if not np.isfinite(r.offset_s) and r.run in run_files
+        },
+        "cut_off": {  # each run whose log was cut off mid-line: its complete records kept
+            r: note for r in runs if (note := read_metadata(run_files[r]["parsed"])["params"].get(CUT_OFF))
         },
     }
     rigid = validation[validation.model == "rigid"]

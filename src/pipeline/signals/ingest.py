@@ -62,7 +62,20 @@ def ingest(session: Session, log_path: str | Path) -> tuple[pd.DataFrame, dict]:
             )
         frame[ch.name] = log.values[:, k] * joint_conversion(session.axes, ch.quantity, ch.axis)
         units[ch.name] = UNITS[ch.quantity]
-    return pd.DataFrame(frame), units
+    out = pd.DataFrame(frame)
+    if log.cut_line is not None:
+        out.attrs[CUT_OFF] = cut_off_reason(log.cut_line)
+    return out, units
+
+
+#: the key of a parsed run's note (its frame's ``attrs``, then parsed.parquet's params) that the
+#: log was cut off mid-line
+CUT_OFF = "cut_off"
+
+
+def cut_off_reason(line: int) -> str:
+    """What the report and the console say of a log whose last line, ``line``, has no line end."""
+    return f"cut off mid-line (an aborted export?): its last line, {line}, dropped, the complete records kept"
 
 
 def reading_delays_ms(session: Session, columns) -> dict[str, float]:

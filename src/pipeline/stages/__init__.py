@@ -39,6 +39,7 @@ __all__ = [
     "command",
     "config_subset",
     "job_fields",
+    "notice",
     "option",
     "parts",
     "rule_config",
@@ -98,6 +99,14 @@ def rule_config_json(name: str, config: Mapping, wildcards) -> str:
     order (a stage may list trajectories or masses as the config does; the same config gives the
     same text, so Snakemake's params trigger sees only edits)."""
     return json.dumps(rule_config(name, config, wildcards), separators=(",", ":"))
+
+
+def notice(line: str) -> None:
+    """A line a user should read though the job succeeds (a run kept in part, left out): in the
+    job's log and on the console (:func:`run_job` sends a stage's stderr to its log)."""
+    print(line, file=sys.stderr)
+    if sys.stderr is not sys.__stderr__ and sys.__stderr__ is not None:
+        print(line, file=sys.__stderr__)
 
 
 def option(name: str) -> str:

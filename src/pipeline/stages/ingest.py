@@ -23,7 +23,8 @@ def run(config, *, log: str, session_yaml: str, parsed: str) -> None:
     from ..errors import LogFormatError
     from ..io.parquet import write_parquet
     from ..io.session import read_session
-    from ..signals.ingest import ingest, reading_delays_ms
+    from ..signals.ingest import CUT_OFF, ingest, reading_delays_ms
+    from . import notice
 
     session = read_session(session_yaml)
     limit = int(config["signal"]["max_log_records"])
@@ -31,4 +32,8 @@ def run(config, *, log: str, session_yaml: str, parsed: str) -> None:
     if len(frame) > limit:
         raise LogFormatError(log, None, f"{len(frame)} records, more than signal.max_log_records ({limit})")
     delays = {col: {"delay_ms": repr(d)} for col, d in reading_delays_ms(session, frame.columns).items()}
-    write_parquet(frame, parsed, "ingest", {"session": session.name, "run": layout.run_of(log)}, units, delays)
+    params = {"session": session.name, "run": layout.run_of(log)}
+    if CUT_OFF in frame.attrs:  # the run goes on with its complete records; the report names it
+        params[CUT_OFF] = frame.attrs[CUT_OFF]
+        notice(f"ingest: {session.name}/{layout.run_of(log)}: {frame.attrs[CUT_OFF]}")
+    write_parquet(frame, parsed, "ingest", params, units, delays)
