@@ -36,3 +36,14 @@ def test_a_sessions_robot_is_read_from_its_yaml_and_defaults_to_lab(tmp_path):
     (tmp_path / "c" / "session.yaml").write_text(yaml.safe_dump({**spec, "robot_id": "$(rm -rf)"}))
     with pytest.raises(LogFormatError, match="robot_id"):
         read_session(tmp_path / "c")
+
+
+def test_a_session_is_predicted_by_the_other_sessions_of_its_robot_only():
+    from pipeline.analysis.robots import predicting_sessions
+
+    robots = {"a": "lab", "b": "lab", "c": "other", "d": "lab"}
+    counts = {"a": 12, "b": 12, "c": 12, "d": 0}  # d identified nothing
+    assert predicting_sessions("a", "lab", counts, robots)[0] == ["b"]
+    sessions, source = predicting_sessions("c", "other", counts, robots)
+    assert sessions == ["c"] and "a fit, not a prediction" in source
+    assert predicting_sessions("d", "lab", counts, robots)[0] == ["a", "b"]

@@ -389,3 +389,20 @@ def test_a_jobs_config_keeps_the_configs_order():
     assert given == rule_config("report", config, {})
     assert list(given["trajectories"]) == list(config["trajectories"])
     assert list(given["robot"]["masses"]) == list(config["robot"]["masses"])
+
+
+def test_the_stage_contracts_the_workflow_reads_when_it_parses_import_no_heavy_library():
+    """The workflow imports every stage's SPEC at each start, a no-op included: the contracts
+    load none of the libraries the stages' work needs (they import them inside ``run``)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, pipeline.stages as S\n"
+        "[S.stage(n) for n in S.stages()]\n"
+        "from pipeline.source_hash import stage_hashes\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & "
+        "{'pandas', 'pyarrow', 'numba', 'scipy', 'matplotlib', 'jinja2'}))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

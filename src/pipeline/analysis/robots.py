@@ -37,3 +37,17 @@ def sweep_robot(configured: str | None, robots: Mapping[str, str | None]) -> str
     raise ConfigError(
         f"sweep.robot: the sessions come from several robots ({', '.join(measured)}): name the one to sweep"
     )
+
+
+def predicting_sessions(
+    session: str, robot_id: str, loss_counts: Mapping[str, int], robots: Mapping[str, str | None]
+) -> tuple[list[str], str]:
+    """Whose losses predict ``session`` in its validation (leave one session out): the other
+    sessions of its robot that identified any loss (``loss_counts``: rows of each session's
+    drive.parquet), else, when there is none, the session's own (a fit, not a prediction); and the
+    sentence that says which."""
+    others = sorted(n for n, rows in loss_counts.items() if n != session and robots.get(n) == robot_id and rows)
+    if others:
+        return others, f"the other sessions of robot {robot_id} ({', '.join(others)})"
+    own = f"this session's own: a fit, not a prediction (no other session of robot {robot_id} can predict it)"
+    return [session], own

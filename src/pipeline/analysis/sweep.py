@@ -197,6 +197,12 @@ def search(
     )
 
 
+def domain_of(results: list[SearchResult]) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The domain the searches of a sweep covered: the bounds of its search from the whole domain
+    (the landscape's, so that what a later job adds is searched over the same domain)."""
+    return next(r.bounds for r in results if r.start == "domain")
+
+
 def percentage_difference(e_a: float, e_b: float) -> float:
     """Table VI: how much more architecture b spends than a, in % of a."""
     return 100.0 * (e_b - e_a) / e_a
@@ -249,11 +255,15 @@ def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[
 
 
 def objective_searches(
-    others: Mapping[str, ComputedEnergy], settings: Mapping, progress: Callable[[str], None] = lambda msg: None
+    others: Mapping[str, ComputedEnergy],
+    settings: Mapping,
+    progress: Callable[[str], None] = lambda msg: None,
+    domain: tuple | None = None,
 ) -> list[tuple[str, SearchResult]]:
-    """DE over the whole domain on each objective of ``others``: (objective, result) in order."""
+    """DE over the whole ``domain`` (by default the settings') on each objective of ``others``:
+    (objective, result) in order."""
     sw = settings
-    domain = (tuple(sw["alpha1"]), tuple(sw["alpha2"]))
+    domain = (tuple(sw["alpha1"]), tuple(sw["alpha2"])) if domain is None else domain
     out = []
     for k, (name, other) in enumerate(others.items()):
         rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 1, k]))
@@ -295,6 +305,8 @@ def sweep(
     times (kept apart: same config, same table bytes)."""
     land, results, compare, timing = primary if primary is not None else primary_sweep(energy, settings, progress)
     timing = {**timing, "de_seconds": dict(timing["de_seconds"])}
-    rows = [(energy.objective, r) for r in results] + objective_searches(others or {}, settings, progress)
+    rows = [(energy.objective, r) for r in results] + objective_searches(
+        others or {}, settings, progress, domain_of(results)
+    )
     timing["de_seconds"].update({f"{o}: {r.start}": r.seconds for o, r in rows[len(results) :]})
     return land, de_table(rows), compare, timing

@@ -238,7 +238,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
         "best": best,
         "cells": cells,
         "feasible": float(land.feasible.mean()),
-        "grid": config["sweep"]["grid"],
+        "grid": [int(land.alpha1.nunique()), int(land.alpha2.nunique())],  # the landscape's own
         "compare": meta["compare"],
         "grid_seconds": timing["grid_seconds"],
         "de_seconds": float(sum(timing["de_seconds"].values())),

@@ -4,14 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..io import layout
+from ..report.inputs import PER_RUN, PER_SESSION, PER_TRAJECTORY
 from ._spec import File, Spec
-
-#: a session's measured tables: they stand when only its model is refused
-MEASURED = ("energy", "energy_summary", "synced")
-PER_SESSION = ("energy", "power", "model", "validation", "synced", "offsets", "drive", "energy_summary")
-PER_RUN = {"parsed": "parsed", "resampled": "resampled", "cycle_tables": "cycle_table"}
-PER_TRAJECTORY = ("landscape", "de", "comparison", "curves", "timing")
 
 SPEC = Spec(
     help="the HTML report (reports/index.html)",
@@ -64,54 +58,15 @@ def run(
 
 def _build(config, html: str, figures: list[str], truth_cycles: list[str], refused, files: dict, writer) -> None:
     """:func:`run`'s work, its figures drawn by ``writer``."""
-    import pandas as pd
-
-    from ..errors import unexpected
-    from ..io.parquet import refusal_of
+    from ..report import figures as F
     from ..report.build import build_report
-    from ..signals.accuracy import accuracy_from_outputs
+    from ..report.inputs import grouped, truth_accuracy
 
-    refused = dict(refused or {})
-    sessions = {layout.session_of(p): {} for p in files["energy"]}
-    for kind in PER_SESSION:
-        for p in files[kind]:
-            sessions[layout.session_of(p)][kind] = p
-    for kind, name in PER_RUN.items():
-        for p in files[kind]:
-            sessions[layout.session_of_run(p)].setdefault("runs", {}).setdefault(layout.run_of(p), {})[name] = p
-    unmodelled = {}
-    for s in list(sessions):  # a session refused by one of its jobs: listed with its reason, not shown
-        reason = next((r for k in PER_SESSION if (r := refusal_of(sessions[s][k]))), None)
-        if reason and not any(refusal_of(sessions[s][k]) for k in MEASURED):
-            # its energy stands, its model does not (the robot ran another motion than its trajectory)
-            unmodelled[s] = {"reason": reason, **{k: sessions[s][k] for k in MEASURED}}
-            del sessions[s]
-        elif reason:
-            refused[s] = reason
-            del sessions[s]
-    sweeps = {layout.trajectory_of(p): {} for p in files["landscape"]}
-    for kind in PER_TRAJECTORY:
-        for p in files[kind]:
-            sweeps[layout.trajectory_of(p)][kind] = p
-    accuracy, truths = {}, {layout.session_of(p): p for p in truth_cycles}
-    for s in list(sessions):
-        if s in truths:
-            truth = truths[s]
-            tables = {run: pd.read_parquet(f["cycle_table"]) for run, f in sessions[s]["runs"].items()}
-            try:
-                accuracy[s] = accuracy_from_outputs(
-                    tables, pd.read_parquet(sessions[s]["energy"]), pd.read_parquet(sessions[s]["offsets"]), truth
-                )
-            except Exception as exc:  # a bug in one session's part of the report: the report goes on without it
-                refused[s] = unexpected("report", exc, f"session {s}")
-                del sessions[s]
+    sessions, sweeps, refused, unmodelled = grouped(files, refused)
+    accuracy, truths = truth_accuracy(sessions, truth_cycles, refused)
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    refused = build_report(
-        config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, set(truths)
-    )
-    from ..report import figures as F
-
+    refused = build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, truths)
     for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why
         if not path.exists():
             why = {**refused, **{s: u["reason"] for s, u in unmodelled.items()}}

@@ -95,7 +95,7 @@ def run(
     from ..analysis.designs import annotate
     from ..analysis.pooled_losses import drive_train_draws
     from ..analysis.robustness import MARGINS, robust_optima, with_margins
-    from ..analysis.sweep import ComputedEnergy, measure, sweep
+    from ..analysis.sweep import ComputedEnergy, domain_of, measure, sweep
     from ..analysis.sweep_drive import require_copper
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
@@ -146,7 +146,7 @@ def run(
     )
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
-    bounds = (tuple(settings["alpha1"]), tuple(settings["alpha2"]))
+    bounds = domain_of(part[1])  # the landscape's domain
     tolerance = float(settings.get("robust_tolerance_deg", 2.0))
     # the designs first: the robust search's rivals are the other designs' local optima (a twin
     # of the optimum under a symmetry of the energy has the same robust optimum, mapped)

@@ -46,7 +46,7 @@ def run(
 
     from ..analysis.measured_motion import measured_curves
     from ..analysis.pooled_losses import drive_values, pooled
-    from ..analysis.robots import drive_robots
+    from ..analysis.robots import drive_robots, predicting_sessions
     from ..analysis.validation import band_draws, validate
     from ..io import layout
     from ..io.parquet import write_parquet
@@ -57,15 +57,9 @@ def run(
     d = config["drive"]
     own = read_session(session_yaml)
     tables = {layout.session_of(p): pd.read_parquet(p) for p in drives}
-    robots = drive_robots(drives)
-    others = sorted(n for n, t in tables.items() if n != session and robots[n] == own.robot_id and len(t))
-    if others:
-        source = f"the other sessions of robot {own.robot_id} ({', '.join(others)})"
-    else:
-        source = (
-            f"this session's own: a fit, not a prediction (no other session of robot {own.robot_id} can predict it)"
-        )
-    loss_sessions = others or [session]
+    loss_sessions, source = predicting_sessions(
+        session, own.robot_id, {n: len(t) for n, t in tables.items()}, drive_robots(drives)
+    )
     losses = pooled([tables[n] for n in loss_sessions])
     overrides = d.get("parameters") or {}
     values = drive_values(losses, overrides)
