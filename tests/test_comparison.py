@@ -23,6 +23,9 @@ class _Energy:
     def with_drive(self, train):
         return _Energy(self.measure, train["scale"], train["offset"])
 
+    def under_drives(self, trains, a1, a2):  # ComputedEnergy's: each train's energies, stacked
+        return np.array([self.with_drive(train)(a1, a2).energy for train in trains])
+
 
 def test_the_same_architecture_is_one_row_named_by_all_that_share_it():
     rows = architectures([("optimum of drive", 0.5, 1.0), ("the orthogonal arm", -1.5708, 3.1416)]

@@ -96,3 +96,31 @@ def test_de_is_deterministic_for_a_seed(setup):
         for _ in range(2)
     ]
     assert (runs[0].alpha1, runs[0].alpha2, runs[0].energy) == (runs[1].alpha1, runs[1].alpha2, runs[1].energy)
+
+
+def test_the_energy_under_many_drive_trains_is_each_ones_energy():
+    """ComputedEnergy.under_drives (the comparison's paired draws) equals the energy through each
+    drive train on its own, best branch per train, NaN where infeasible, for every measure."""
+    from pipeline.analysis.sweep import ComputedEnergy
+    from pipeline.io.config import load_config
+    from pipeline.model.drive import DriveTrain
+    from pipeline.motion.trajectory import build_trajectory
+
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    traj = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=80)
+    rng = np.random.default_rng(11)
+    trains = [
+        DriveTrain(
+            *(rng.uniform(lo, hi, 3) for lo, hi in ((0, 0.01), (0, 0.3), (0, 0.05), (0.6, 1.0))),
+            copper=rng.uniform(0, 1, 3),
+        )
+        for _ in range(3)
+    ]
+    a1, a2 = np.linspace(-3, 3, 7), np.linspace(3, -3, 7)
+    for objective in ("drive", "electrical", "mechanical"):
+        ce = ComputedEnergy(robot, traj, objective, drive=trains[0])
+        drawn = ce.under_drives(trains, a1, a2)
+        expected = np.array([ce.with_drive(t)(a1, a2).energy for t in trains])
+        assert np.isnan(drawn).any() and np.isfinite(drawn).any()
+        np.testing.assert_array_equal(drawn, expected)

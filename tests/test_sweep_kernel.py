@@ -125,3 +125,32 @@ def test_the_kernel_runs_exactly_the_threads_it_is_given(monkeypatch, threads):
     if threads == 1:
         assert seen == [threading.get_ident()]  # in the calling thread, no pool
     assert not any(t.name.startswith("r3energy-sweep") for t in threading.enumerate())  # none left running
+
+
+def test_one_path_following_for_many_drive_trains_gives_each_ones_bits():
+    """``drives``: every architecture's path followed once for all the drive trains; each drive
+    train's energies are those of a call with that drive alone, bit for bit, on any thread count."""
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    tr = build_trajectory("table_i", cfg["trajectories"]["table_i"], robot, samples=80)
+    batch = robot.with_alpha(*np.meshgrid(np.linspace(-3, 3, 5), np.linspace(-3, 3, 4), indexing="ij"))
+    rng = np.random.default_rng(5)
+    trains = [
+        DriveTrain(
+            rng.uniform(0, 0.01, 3),
+            rng.uniform(0, 0.3, 3),
+            rng.uniform(0, 0.05, 3),
+            rng.uniform(0.6, 1.0, 3),
+            copper=rng.uniform(0, 1, 3),
+            coulomb_speed=rng.uniform(0.005, 0.05, 3),
+        )
+        for _ in range(4)
+    ]
+    many = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drives=trains, threads=2)
+    assert many.feasible.any() and (~many.feasible).any()
+    for k, train in enumerate(trains):
+        one = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a, drive=train)
+        np.testing.assert_array_equal(many.status, one.status)
+        for name, values in one.measures.items():
+            assert many.measures[name][k].shape == values.shape
+            assert many.measures[name][k].tobytes() == values.tobytes(), name

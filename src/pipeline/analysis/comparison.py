@@ -99,7 +99,7 @@ def comparison_table(
             None,
         )
         if ce.measure.startswith(("drive", "electrical")) and draws:
-            drawn = np.array([ce.with_drive(train)(a1, a2).energy for train in draws])  # (draws, rows)
+            drawn = ce.under_drives(list(draws), a1, a2)  # (draws, rows), each row's path followed once
         else:
             drawn = point[None, :]  # no loss parameter: the draws change nothing
         nan = np.full_like(point, np.nan)

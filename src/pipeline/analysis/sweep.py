@@ -83,7 +83,7 @@ class ComputedEnergy:
             self.threads,
         )
 
-    def __call__(self, alpha1, alpha2) -> Evaluation:
+    def _swept(self, alpha1, alpha2, drives: list[DriveTrain] | None = None):
         a1, a2 = np.broadcast_arrays(np.asarray(alpha1, float), np.asarray(alpha2, float))
         res = sweep_energy(
             self.robot.with_alpha(a1, a2),
@@ -95,8 +95,13 @@ class ComputedEnergy:
             self.min_condition,
             self.drive if self.measure.startswith(("drive", "electrical")) else None,  # the link's: no drive pass
             threads=self.threads,
+            drives=drives,
         )
         self.evaluations += a1.size
+        return res
+
+    def __call__(self, alpha1, alpha2) -> Evaluation:
+        res = self._swept(alpha1, alpha2)
         per_branch = res.measures[self.measure].sum(-1)  # (..., 4)
         masked = np.where(res.feasible, per_branch, np.inf)
         branch = np.argmin(masked, axis=-1)
@@ -104,6 +109,17 @@ class ComputedEnergy:
         feasible = np.isfinite(best)
         per_axis = np.take_along_axis(res.energy.absolute, branch[..., None, None], -2)[..., 0, :]
         return Evaluation(np.where(feasible, best, np.nan), np.where(feasible, branch, -1), feasible, per_axis)
+
+    def under_drives(self, drives: list[DriveTrain], alpha1, alpha2) -> np.ndarray:
+        """The energy (NaN where infeasible) of every architecture through each drive train of
+        ``drives`` (drives, ...): the same numbers as ``self.with_drive(d)(alpha1, alpha2).energy``
+        for each, every architecture's path followed once for all of them."""
+        if not self.measure.startswith(("drive", "electrical")):  # the link's measure: no drive in it
+            return np.broadcast_to(self(alpha1, alpha2).energy, (len(drives), *np.shape(alpha1))).copy()
+        res = self._swept(alpha1, alpha2, drives)
+        per_branch = res.measures[self.measure].sum(-1)  # (drives, ..., 4)
+        best = np.where(res.feasible, per_branch, np.inf).min(axis=-1)
+        return np.where(np.isfinite(best), best, np.nan)
 
 
 def landscape(energy: ComputedEnergy, alpha1: tuple[float, float], alpha2: tuple[float, float], grid: tuple[int, int]):

@@ -41,7 +41,8 @@ MEASURES = (
 @njit(cache=True, nogil=True)
 def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, status):
     n_t = t.shape[0]
-    n_m = E.shape[2]  # 3: the link's energies only; 7: also through the drive train D
+    n_d = D.shape[0]  # drive trains (loss draws): each architecture's path is followed once for all
+    n_m = E.shape[3]  # 3: the link's energies only; 7: also through the drive trains D
     # one thread's scratch, overwritten for every architecture
     CALL = np.empty((n_t, 4, 6))
     T = np.empty(8)
@@ -58,9 +59,10 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
         for b in range(4):
             st = K.follow_path(P[i], CALL, solved, p, T, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
             status[i, b] = st
-            for m in range(n_m):
-                for j in range(3):
-                    E[i, b, m, j] = 0.0 if st == K.STATUS_OK else np.nan
+            for d in range(n_d):
+                for m in range(n_m):
+                    for j in range(3):
+                        E[i, d, b, m, j] = 0.0 if st == K.STATUS_OK else np.nan
             if st != K.STATUS_OK:
                 continue
             if n_m == 3:  # the link's energies only: the lean loop
@@ -69,34 +71,39 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
                     for j in range(3):
                         p1 = tau[n, j] * qd[n, j]
                         p0 = tau[n - 1, j] * qd[n - 1, j]
-                        E[i, b, 0, j] += h * (p1 + p0)
-                        E[i, b, 1, j] += h * (abs(p1) + abs(p0))
-                        E[i, b, 2, j] += h * (max(p1, 0.0) + max(p0, 0.0))
+                        E[i, 0, b, 0, j] += h * (p1 + p0)
+                        E[i, 0, b, 1, j] += h * (abs(p1) + abs(p0))
+                        E[i, 0, b, 2, j] += h * (max(p1, 0.0) + max(p0, 0.0))
+                for d in range(1, n_d):
+                    for m in range(3):
+                        for j in range(3):
+                            E[i, d, b, m, j] = E[i, 0, b, m, j]
                 continue
-            for n in range(n_t):
-                for j in range(3):
-                    link = tau[n, j] * qd[n, j]
-                    cur[0, j] = link
-                    cur[1, j] = abs(link)
-                    cur[2, j] = max(link, 0.0)
-                    # the drive train (pipeline.model.drive.motor_torque), joint side
-                    load = tau[n, j] + D[0, j] * qdd[n, j]
-                    ratio = 1.0 / D[3, j] if load * qd[n, j] >= 0.0 else D[3, j]
-                    tm = ratio * load + D[1, j] * np.tanh(qd[n, j] / speed[j]) + D[2, j] * qd[n, j]
-                    motor = tm * qd[n, j]
-                    elec = motor + D[4, j] * tm * tm
-                    cur[3, j] = max(motor, 0.0)
-                    cur[4, j] = motor
-                    cur[5, j] = max(elec, 0.0)
-                    cur[6, j] = elec
-                if n > 0:
-                    h = 0.5 * (t[n] - t[n - 1])
+            for d in range(n_d):
+                for n in range(n_t):
+                    for j in range(3):
+                        link = tau[n, j] * qd[n, j]
+                        cur[0, j] = link
+                        cur[1, j] = abs(link)
+                        cur[2, j] = max(link, 0.0)
+                        # the drive train (pipeline.model.drive.motor_torque), joint side
+                        load = tau[n, j] + D[d, 0, j] * qdd[n, j]
+                        ratio = 1.0 / D[d, 3, j] if load * qd[n, j] >= 0.0 else D[d, 3, j]
+                        tm = ratio * load + D[d, 1, j] * np.tanh(qd[n, j] / speed[d, j]) + D[d, 2, j] * qd[n, j]
+                        motor = tm * qd[n, j]
+                        elec = motor + D[d, 4, j] * tm * tm
+                        cur[3, j] = max(motor, 0.0)
+                        cur[4, j] = motor
+                        cur[5, j] = max(elec, 0.0)
+                        cur[6, j] = elec
+                    if n > 0:
+                        h = 0.5 * (t[n] - t[n - 1])
+                        for m in range(n_m):
+                            for j in range(3):
+                                E[i, d, b, m, j] += h * (cur[m, j] + prev[m, j])
                     for m in range(n_m):
                         for j in range(3):
-                            E[i, b, m, j] += h * (cur[m, j] + prev[m, j])
-                for m in range(n_m):
-                    for j in range(3):
-                        prev[m, j] = cur[m, j]
+                            prev[m, j] = cur[m, j]
 
 
 def _run_loop(P: np.ndarray, order: np.ndarray, *rest, threads: int = 1) -> None:
@@ -135,27 +142,35 @@ def sweep_energy(
     min_condition: float = DEFAULT_MIN_CONDITION,
     drive: DriveTrain | None = None,
     threads: int = 1,
+    drives: list[DriveTrain] | None = None,
 ) -> SweepResult:
     """Cycle energy of the path (t (T,), p, v, a (T, 3)) for every architecture of ``robot``: the
     link's (signed, absolute, motoring) and, with a ``drive``, the motors' and the electrical
     energy too (every one of :data:`MEASURES`; without a drive only the first three), on
-    ``threads`` threads (the same bits on any number)."""
-    measures_out = MEASURES if drive is not None else MEASURES[:3]
-    drive = DriveTrain() if drive is None else drive
+    ``threads`` threads (the same bits on any number).
+
+    ``drives`` instead of ``drive``: several drive trains (the draws of the losses' uncertainty),
+    each architecture's path followed once for all of them; every measure then has a leading
+    axis of the drive trains (drives, *shape, 4, 3)."""
+    trains = drives if drives is not None else [DriveTrain() if drive is None else drive]
+    measures_out = MEASURES if drives is not None or drive is not None else MEASURES[:3]
     # read-only, as the model's public functions pass them: the IK, path and RNEA helpers the
     # two share compile once (numba specialises on writability)
     P = kernel_argument(robot.packed().reshape(-1, robot.packed().shape[-1]))
     t, p, v, a = (kernel_argument(np.asarray(x, dtype=float)) for x in (t, p, v, a))
-    n = P.shape[0]
-    E = np.empty((n, 4, len(measures_out), 3))
+    n, n_d = P.shape[0], len(trains)
+    E = np.empty((n, n_d, 4, len(measures_out), 3))
     status = np.empty((n, 4), dtype=np.int64)
     order = np.random.default_rng(0).permutation(n)
-    # a fresh writable (3,) array whether the drive gives one speed or three: one specialisation
-    speed = np.array(np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,)), dtype=float, order="C")
-    args = (t, p, v, a, float(max_step), float(min_condition), drive.packed(), speed, E, status)
+    D = np.ascontiguousarray(np.stack([d.packed() for d in trains]), dtype=float)  # (drives, 5, 3)
+    # writable (drives, 3) whether a drive gives one speed or three: one specialisation
+    speed = np.array([np.broadcast_to(np.asarray(d.coulomb_speed, float), (3,)) for d in trains], dtype=float)
+    args = (t, p, v, a, float(max_step), float(min_condition), D, speed, E, status)
     _run_loop(P, order, *args, threads=threads)
     shape = robot.shape
-    E = E.reshape(shape + (4, len(measures_out), 3))
+    E = np.moveaxis(E, 1, 0).reshape((n_d,) + shape + (4, len(measures_out), 3))
+    if drives is None:
+        E = E[0]
     measures = {m: E[..., k, :] for k, m in enumerate(measures_out)}
     return SweepResult(
         energy=Energy(signed=measures["signed"], absolute=measures["absolute"], motoring=measures["motoring"]),
