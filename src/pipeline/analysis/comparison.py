@@ -121,3 +121,34 @@ def comparison_table(
                 }
             )
     return pd.DataFrame(out, columns=list(COLUMNS))
+
+
+def with_energy_intervals(table: pd.DataFrame, compared: pd.DataFrame, optima: Mapping) -> pd.DataFrame:
+    """de.parquet's searches with ``energy_ci_low``/``energy_ci_high``: each domain optimum's
+    interval is its own measure's row of the comparison (``optima``: objective -> angles); NaN for
+    the other searches."""
+    own = {
+        r.measure: (r.energy_low, r.energy_high)
+        for r in compared.itertuples()
+        if r.measure in optima and same_architecture(optima[r.measure], (r.alpha1, r.alpha2))
+    }
+    domain = (table.start == "domain").to_numpy()
+    pairs = [own.get(o, (np.nan, np.nan)) if d else (np.nan, np.nan) for o, d in zip(table.objective, domain)]
+    return table.assign(energy_ci_low=[p[0] for p in pairs], energy_ci_high=[p[1] for p in pairs])
+
+
+def energies_of(references: Sequence[tuple[str, float, float]], compared: pd.DataFrame) -> list[dict]:
+    """Each reference architecture (name, α1, α2) with its energy under every measure of the
+    comparison: [{"name", "alpha": [α1, α2], "energy": {measure: J}}]."""
+    return [
+        {
+            "name": name,
+            "alpha": [a1, a2],
+            "energy": {
+                r.measure: float(r.energy)
+                for r in compared.itertuples()
+                if same_architecture((a1, a2), (r.alpha1, r.alpha2))
+            },
+        }
+        for name, a1, a2 in references
+    ]

@@ -90,11 +90,11 @@ def run(
     import numpy as np
 
     from ..analysis import landscape_file, paper
+    from ..analysis.compared_architectures import compare_architectures
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
-    from ..analysis.comparison import architectures, comparison_table, same_architecture
-    from ..analysis.designs import annotate
+    from ..analysis.comparison import energies_of, with_energy_intervals
     from ..analysis.pooled_losses import drive_train_draws
-    from ..analysis.robustness import MARGINS, robust_optima, with_margins
+    from ..analysis.robustness import MARGINS
     from ..analysis.sweep import ComputedEnergy, domain_of, measure, sweep
     from ..analysis.sweep_drive import require_copper
     from ..io.atomic import write_text_atomic
@@ -109,17 +109,10 @@ def run(
     regen = bool(drive_config["regenerative"])
     require_copper(settings["objective"], train)
 
+    limits = (path_following["max_step"], path_following["min_condition"])
+
     def computed(objective):
-        return ComputedEnergy(
-            robot,
-            traj,
-            objective,
-            path_following["max_step"],
-            path_following["min_condition"],
-            train,
-            regen,
-            threads=threads,
-        )
+        return ComputedEnergy(robot, traj, objective, *limits, train, regen, threads=threads)
 
     skipped = [o for o in settings["objectives"] if o == "electrical" and train.copper is None]
     for o in skipped:
@@ -148,65 +141,35 @@ def run(
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
     bounds = domain_of(part[1])  # the landscape's domain
     tolerance = float(settings.get("robust_tolerance_deg", 2.0))
-    # the designs first: the robust search's rivals are the other designs' local optima (a twin
-    # of the optimum under a symmetry of the energy has the same robust optimum, mapped)
-    rng = np.random.default_rng(np.random.SeedSequence([int(settings["de"]["seed"]), 3]))
-    table, symmetries_found = annotate(table, measures, bounds, rng)
-    robust = robust_optima(measures, table, optima, bounds, tolerance, ROBUST_BAND, settings["de"], progress)
     references = reference_architectures(trajectory, settings["compare"], drives, session_yamls)
-    found = [
-        (f"robust optimum of {o}", r["alpha1"], r["alpha2"]) for o, r in robust.items() if np.isfinite(r["energy"])
-    ]
-    rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + found + references)
-    compared = comparison_table(measures, rows, optima, draws)
-    compared = with_margins(compared, rows, lambda a, b: energy(a, b).energy)  # the path's: any measure's
+    table, symmetries_found, robust, compared = compare_architectures(
+        measures, table, optima, bounds, references, draws, tolerance, ROBUST_BAND, settings["de"],
+        lambda a, b: energy(a, b).energy, progress,
+    )  # fmt: skip
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
-    curve_table = paper.architecture_curves(
-        robot, traj, settings["compare"], path_following["max_step"], path_following["min_condition"], link
-    )
-    # each domain optimum's energy interval is its own measure's row of the comparison
-    own = {
-        r.measure: (r.energy_low, r.energy_high)
-        for r in compared.itertuples()
-        if r.measure in optima and same_architecture(optima[r.measure], (r.alpha1, r.alpha2))
-    }
-    domain_row = (table.start == "domain").to_numpy()
-    low = [own.get(o, (np.nan,) * 2)[0] if d else np.nan for o, d in zip(table.objective, domain_row)]
-    high = [own.get(o, (np.nan,) * 2)[1] if d else np.nan for o, d in zip(table.objective, domain_row)]
-    table = table.assign(energy_ci_low=low, energy_ci_high=high)
+    curve_table = paper.architecture_curves(robot, traj, settings["compare"], *limits, link)
+    table = with_energy_intervals(table, compared, optima)
     comparison_meta = {
         "trajectory": trajectory,
         "measures": {o: ce.measure for o, ce in measures.items()},
         "draws": DRAWS,
         "saving": "what the optimum of the measure saves against the architecture, in % of its energy",
-        "skipped": {o: SKIPPED_ELECTRICAL for o in skipped},
-        "robust": {"tolerance_deg": tolerance, "band": ROBUST_BAND, **{o: r for o, r in robust.items()}},
+        "skipped": dict.fromkeys(skipped, SKIPPED_ELECTRICAL),
+        "robust": {"tolerance_deg": tolerance, "band": ROBUST_BAND, **robust},
         "table_vi": paper.table_vi_differences(curve_table),
         **whose,
     }
     write_parquet(compared, comparison, "sweep", comparison_meta, {**COMPARISON_UNITS, **dict.fromkeys(MARGINS, "deg")})
     curve_meta = {"trajectory": trajectory, "architectures": [list(map(float, a)) for a in settings["compare"]]}
     write_parquet(curve_table, curves, "sweep", curve_meta, {})
-    references = [  # de.parquet's: each objective's energy of the orthogonal arm and the sessions' (the comparison's)
-        {
-            "name": name,
-            "alpha": [a1, a2],
-            "energy": {
-                r.measure: float(r.energy)
-                for r in compared.itertuples()
-                if same_architecture((a1, a2), (r.alpha1, r.alpha2))
-            },
-        }
-        for name, a1, a2 in references
-    ]
     meta = {
         "trajectory": trajectory,
         "objective": settings["objective"],
         "objectives": list(others),
         "compare": compare,
-        "references": references,
+        "references": energies_of(references, compared),  # the orthogonal arm's and the sessions'
         "symmetries": symmetries_found,  # name: largest relative energy difference under it
-        "skipped": {o: SKIPPED_ELECTRICAL for o in skipped},
+        "skipped": dict.fromkeys(skipped, SKIPPED_ELECTRICAL),
         "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
         **whose,  # robot_id, loss_sessions: whose losses the drive objectives pooled
     }

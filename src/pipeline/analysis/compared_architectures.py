@@ -1,0 +1,48 @@
+"""Every architecture a trajectory's sweep compares (the optima of each measure, their robust
+optima, the orthogonal arm, the paper's, the sessions'), each under every measure with its
+interval and its margins to infeasibility: what the sweep job decides once its searches are done.
+
+The designs come first (:func:`pipeline.analysis.designs.annotate`): the robust search's rivals
+are the other designs' local optima, and a twin of an optimum under a symmetry of the energy has
+the same robust optimum, mapped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .comparison import architectures, comparison_table
+from .designs import annotate
+from .robustness import robust_optima, with_margins
+
+
+def compare_architectures(
+    measures: Mapping[str, object],
+    searches: pd.DataFrame,
+    optima: Mapping[str, tuple[float, float]],
+    bounds,
+    references: Sequence[tuple[str, float, float]],
+    draws: Sequence[object],
+    tolerance_deg: float,
+    band: float,
+    de_settings: Mapping,
+    feasibility: Callable,
+    progress: Callable[[str], None] = lambda msg: None,
+) -> tuple[pd.DataFrame, dict, dict, pd.DataFrame]:
+    """(searches with their designs, the symmetries found, the robust optima, the comparison
+    table with margins). ``measures``: objective -> ComputedEnergy; ``optima``: each objective's
+    domain optimum; ``references``: (name, α1, α2) besides the optima; ``draws``: the paired drive
+    trains of the losses; ``feasibility``: (α1, α2) -> energy, NaN where the path cannot be followed
+    (any measure's: the margins are the path's)."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(de_settings["seed"]), 3]))
+    searches, symmetries = annotate(searches, measures, bounds, rng)
+    robust = robust_optima(measures, searches, optima, bounds, tolerance_deg, band, de_settings, progress)
+    found = [
+        (f"robust optimum of {o}", r["alpha1"], r["alpha2"]) for o, r in robust.items() if np.isfinite(r["energy"])
+    ]
+    rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + found + list(references))
+    compared = with_margins(comparison_table(measures, rows, optima, draws), rows, feasibility)
+    return searches, symmetries, robust, compared
