@@ -128,3 +128,15 @@ def test_the_model_package_names_resolve_to_their_modules():
     assert set(model.__all__) == set(model._SOURCES)
     for name in model.__all__:
         assert getattr(model, name).__module__ == f"pipeline.model.{model._SOURCES[name]}"
+
+
+def test_the_fingerprint_ignores_the_compiled_files_python_writes(tmp_path):
+    from pipeline.source_hash import source_fingerprint
+
+    pkg = _package(tmp_path / "pkg")
+    before = source_fingerprint(pkg)
+    (pkg / "__pycache__").mkdir()
+    (pkg / "__pycache__" / "entry.cpython-311.pyc").write_bytes(b"\0")
+    assert source_fingerprint(pkg) == before
+    (pkg / "new.py").write_text("")
+    assert source_fingerprint(pkg) != before

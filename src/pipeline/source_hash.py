@@ -144,14 +144,14 @@ def source_fingerprint(root: Path = ROOT) -> str:
     of every workflow start."""
     import os
 
-    digest = hashlib.sha256()
-    for folder, dirs, names in sorted(os.walk(root)):
-        dirs[:] = sorted(d for d in dirs if d != "__pycache__")
-        for name in sorted(names):
+    entries = []
+    for folder, dirs, names in os.walk(root):
+        dirs[:] = [d for d in dirs if d != "__pycache__"]  # the compiled files Python writes itself
+        for name in names:
             st = os.stat(os.path.join(folder, name))
             rel = os.path.relpath(os.path.join(folder, name), root)
-            digest.update(f"{rel}\0{st.st_size}\0{st.st_mtime_ns}\0{st.st_ino}\n".encode())
-    return digest.hexdigest()
+            entries.append(f"{rel}\0{st.st_size}\0{st.st_mtime_ns}\0{st.st_ino}\n")
+    return hashlib.sha256("".join(sorted(entries)).encode()).hexdigest()
 
 
 def _stored_hashes(path: Path, fingerprint: str) -> dict[str, str] | None:
