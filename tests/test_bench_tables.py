@@ -104,6 +104,7 @@ def test_the_workflow_benchs_table_gives_every_run_in_job_floors_of_the_same_run
 
     figures = {
         "job_floor_s": 0.5,
+        "snakemake_noop_s": 1.6,
         "first_s": 45.0,
         "cold_s": 30.0,
         "noop_s": 2.0,
@@ -122,9 +123,11 @@ def test_the_workflow_benchs_table_gives_every_run_in_job_floors_of_the_same_run
         line.split(" | ")[0].lstrip("| "): line.split(" | ")[1:] for line in text.splitlines() if line.startswith("|")
     }
     first = next(v for k, v in rows.items() if k.startswith("first report"))
-    assert first[:3] == ["45.00", "90.0", "≤ 40 s |"]  # 45 s over a 0.5 s floor
+    assert first[:3] == ["45.00", "90.0", "≤ 55 job floors |"]  # 45 s over a 0.5 s floor
     cold = next(v for k, v in rows.items() if k.startswith("cold"))
     assert cold[1] == "60.0" and "(3 jobs)" in next(k for k in rows if k.startswith("cold"))
+    noop = next(v for k, v in rows.items() if k.startswith("no-op"))  # against Snakemake's own no-op
+    assert noop[1] == "4.0 (1.25 × Snakemake's own)" and noop[2] == "≤ 1.3 × Snakemake's own |"
     assert "700 MiB (report.tsv" in text and "report 1 x 8.00, sweep 2 x 3.00" in text
 
 
