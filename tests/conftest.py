@@ -3,6 +3,7 @@ test config (.test/config) in a temporary working directory."""
 
 from __future__ import annotations
 
+import ast
 import shutil
 import subprocess
 import sys
@@ -72,6 +73,14 @@ def snakemake_command(workdir: Path, *args: str, cores: int = 2) -> list[str]:
 def snakemake(workdir: Path, *args: str, cores: int = 2) -> subprocess.CompletedProcess:
     """Run the repository's workflow (workflow/Snakefile) in ``workdir``."""
     return subprocess.run(snakemake_command(workdir, *args, cores=cores), capture_output=True, text=True)
+
+
+def loaded_modules(code: str, prefixes: tuple[str, ...]) -> list[str]:
+    """The modules named by ``prefixes`` (a top-level name or a dotted prefix) that a fresh
+    interpreter has loaded after running ``code``: what a job importing that code pays for."""
+    probe = f"{code}\nimport sys\nprint(sorted(m for m in sys.modules if m.startswith({prefixes!r})))\n"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    return ast.literal_eval(out)
 
 
 def as_measured(folder: Path) -> Path:

@@ -3,11 +3,9 @@ import of scipy.signal (which imports scipy.stats) in a session's job."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
+from conftest import loaded_modules
 from scipy.signal import savgol_filter
 
 from pipeline.analysis.measured_motion import DERIVATIVE_ORDER, DERIVATIVE_WINDOW_S, derivative
@@ -33,11 +31,9 @@ def test_a_cubic_on_a_periodic_sine_is_differentiated_exactly_enough():
 
 def test_the_session_analysis_imports_neither_scipy_signal_nor_scipy_stats():
     code = (
-        "import sys, numpy as np\n"
+        "import numpy as np\n"
         "import pipeline.analysis.measured_motion as m, pipeline.analysis.identify, pipeline.analysis.validation\n"
         "import pipeline.stages.analyse_session, pipeline.signals.segment, pipeline.signals.resample\n"
         "m.derivative(np.zeros((100, 3)), 0.01)\n"
-        "print(sorted(k for k in sys.modules if k.startswith(('scipy.signal', 'scipy.stats'))))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]", out
+    assert loaded_modules(code, ("scipy.signal", "scipy.stats")) == []

@@ -4,8 +4,7 @@ optima are the sweep job's tables)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
+from conftest import loaded_modules
 
 HEAVY = (
     "numba",
@@ -20,11 +19,8 @@ HEAVY = (
 
 def test_the_report_imports_no_kernel_and_no_optimiser():
     code = (
-        "import sys\n"
         "import pipeline.stages.report, pipeline.report.build, pipeline.report.headline\n"
         "import pipeline.report.session_tables, pipeline.report.figures\n"
         "from pipeline.signals.accuracy import accuracy_from_outputs\n"
-        f"print(sorted(m for m in sys.modules if m.startswith({HEAVY!r})))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]", out
+    assert loaded_modules(code, HEAVY) == []

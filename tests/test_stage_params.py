@@ -394,15 +394,9 @@ def test_a_jobs_config_keeps_the_configs_order():
 def test_the_stage_contracts_the_workflow_reads_when_it_parses_import_no_heavy_library():
     """The workflow imports every stage's SPEC at each start, a no-op included: the contracts
     load none of the libraries the stages' work needs (they import them inside ``run``)."""
-    import subprocess
-    import sys
+    from conftest import loaded_modules
 
     code = (
-        "import sys, pipeline.stages as S\n"
-        "[S.stage(n) for n in S.stages()]\n"
-        "from pipeline.source_hash import stage_hashes\n"
-        "print(sorted({m.split('.')[0] for m in sys.modules} & "
-        "{'pandas', 'pyarrow', 'numba', 'scipy', 'matplotlib', 'jinja2'}))\n"
+        "import pipeline.stages as S\n[S.stage(n) for n in S.stages()]\nfrom pipeline.source_hash import stage_hashes\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]", out
+    assert loaded_modules(code, ("pandas", "pyarrow", "numba", "scipy", "matplotlib", "jinja2")) == []
