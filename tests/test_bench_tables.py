@@ -218,3 +218,28 @@ def test_the_cli_writes_a_benchs_figures_as_its_block(tmp_path, monkeypatch):
     text = doc.read_text()
     assert "`pipeline bench rig --session orthogonal` (" in text and "old" not in text and text.endswith("after\n")
     assert "| orthogonal | 6 | 279,400 | 0.640 (≤ 5) | 6.4 | 10.0× |" in text
+
+
+def test_the_sessions_benchs_table_gives_the_last_sessions_update_against_the_first():
+    from pipeline.bench.sessions import markdown_table
+
+    figures = {
+        "n": 100,
+        "job_floor_s": 0.7,
+        "one_s": 40.0,
+        "many_s": 900.0,
+        "last_s": 100.0,
+        "ratio": 2.5,
+        "one_jobs_s": {"report.tsv": 8.0, "validate_sessions.tsv": 5.0},
+        "last_jobs_s": {"report.tsv": 30.0, "validate_sessions.tsv": 9.0},
+        "max_rss_mib": 800.0,
+        "max_rss_job": "100 sessions: report.tsv",
+    }
+    text = markdown_table(figures)
+    rows = {
+        line.split(" | ")[0].lstrip("| "): line.split(" | ")[1:] for line in text.splitlines() if line.startswith("|")
+    }
+    assert rows["session 101 → updated report"] == ["100.0", "2.50", "≤ 3 × the first |"]
+    assert rows["99 more sessions → 100 beside the default ones"][0] == "900.0"
+    assert "800 MiB (100 sessions: report.tsv; target ≤ 1024 MiB)" in text
+    assert "of session 101: report 1 x 30.00, validate_sessions 1 x 9.00" in text

@@ -9,7 +9,7 @@ import pytest
 
 from pipeline.analysis.measured_motion import measured_curves
 from pipeline.analysis.pooled_losses import drive_values, pooled
-from pipeline.analysis.validation import validate
+from pipeline.analysis.validation import experiment, validate
 from pipeline.bench.drive import CASES, case_config, session_result, true_values
 from pipeline.io.config import load_config
 from pipeline.model.drive import DriveTrain
@@ -47,7 +47,7 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     # on the measured motion, the drive model with the session's losses predicts its mean |E| within 1 %
     train = DriveTrain.from_values(drive_values(pooled([table])), speed=cfg["drive"]["coulomb_speed"])
     measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
-    v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+    v = validate(s["model"], experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase), train, measured)
     v = v[(v.model == "drive_measured") & (v.quantity == "energy_abs")]
     assert len(v) == 3 and (v.rel_error.abs() < 0.01).all(), v.to_string()
     assert (v.experiment_low < v.experiment_total).all() and (v.experiment_total < v.experiment_high).all()
@@ -65,7 +65,7 @@ def test_the_drive_models_band_spans_the_losses_uncertainty(tmp_path):
     table = pooled([s["drive"]])
     train = DriveTrain.from_values(drive_values(table), speed=cfg["drive"]["coulomb_speed"])
     measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
-    args = (s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+    args = (s["model"], experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase), train, measured)
 
     def band(t):
         d = validate(*args, drive_train_draws(t, 100, np.random.default_rng(0), speed=cfg["drive"]["coulomb_speed"]))
@@ -100,7 +100,9 @@ def test_the_rigs_true_losses_at_the_sessions_friction_explain_its_energy(tmp_pa
 
     def abs_total(level):
         train = true_train(cfg["rig"]["axes"], level, pooled([s["drive"]]), cfg["drive"]["coulomb_speed"])
-        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+        v = validate(
+            s["model"], experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase), train, measured
+        )
         return v[(v.model == "drive_measured") & (v.quantity == "energy_abs")].set_index("axis")
 
     own = abs_total(s["scale"])

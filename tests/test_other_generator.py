@@ -13,7 +13,7 @@ from pipeline.analysis.departure import MAX_DEPARTURE, MAX_WHOLE_DEPARTURE, chec
 from pipeline.analysis.identify import identify
 from pipeline.analysis.measured_motion import measured_curves
 from pipeline.analysis.pooled_losses import drive_values, pooled
-from pipeline.analysis.validation import validate
+from pipeline.analysis.validation import experiment, validate
 from pipeline.errors import LogFormatError
 from pipeline.io.session import read_session
 from pipeline.model import Robot
@@ -117,8 +117,7 @@ def test_the_drive_model_with_the_other_sessions_losses_predicts_the_measured_ab
         measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
         v = validate(
             s["model"],
-            s["result"]["synced"],
-            s["result"]["power"],
+            experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase),
             DriveTrain.from_values(values, speed=speed),
             measured,
         )

@@ -16,7 +16,7 @@ from pipeline.analysis.curves import model_curves
 from pipeline.analysis.identify import identify
 from pipeline.analysis.measured_motion import measured_curves
 from pipeline.analysis.pooled_losses import drive_values
-from pipeline.analysis.validation import validate
+from pipeline.analysis.validation import experiment, validate
 from pipeline.io.session import read_session
 from pipeline.model import Robot
 from pipeline.model.drive import DriveTrain
@@ -87,6 +87,8 @@ def test_the_drive_model_on_the_measured_motion_explains_the_measured_abs_energy
     for name, s in sessions.items():
         measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
         train = DriveTrain.from_values(drive_values(s["drive"]), speed=config["drive"]["coulomb_speed"])
-        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured)
+        v = validate(
+            s["model"], experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase), train, measured
+        )
         err = v[(v.model == "drive_measured") & (v.quantity == "energy_abs")].rel_error.to_numpy()
         assert err.size == 3 and (np.abs(err) < 0.01).all(), (name, err)

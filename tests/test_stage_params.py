@@ -79,7 +79,10 @@ def _files(root: Path, session: str, runs: list[str]) -> dict:
         "cycle_tables": [f(layout.CYCLE_TABLE, run=r) for r in runs],
         **{
             k: f(getattr(layout, k.upper()))
-            for k in ("synced", "offsets", "energy", "power", "model", "validation", "drive", "energy_summary")
+            for k in (
+                "synced", "offsets", "energy", "power", "model", "validation", "drive", "energy_summary",
+                "experiment", "measured_model",
+            )
         },
         "drives": [f(layout.DRIVE)],
         "session_yamls": [f(layout.SESSION_YAML)],
@@ -121,7 +124,7 @@ def _jobs(root: Path, out: Path):
     for session_yaml in (src["session_yaml"], str(out / "pp" / "session.yaml")):
         yield _job("segment", src, out, session_yaml=session_yaml, resampled=src["resampled"][1])
         yield _job("model", src, out, session_yaml=session_yaml)
-    for rule in ("synchronise", "energy", "identify"):
+    for rule in ("synchronise", "energy", "identify", "validation_basis"):
         yield _job(rule, src, out)
     validate = _job("validate", src, out)
     yield validate[0], {"session": "orthogonal"}, validate[2]
@@ -139,6 +142,8 @@ def _jobs(root: Path, out: Path):
             **{k: str(out / "session" / f"{k}.parquet") for k in ("synced", "offsets", "energy", "power", "model")},
             "summary": str(out / "session" / "summary.parquet"),
             "drive": str(out / "session" / "drive.parquet"),
+            "experiment": str(out / "session" / "experiment.parquet"),
+            "measured_model": str(out / "session" / "measured_model.parquet"),
         },
     )
     yield (
@@ -147,10 +152,9 @@ def _jobs(root: Path, out: Path):
         {
             "sessions": ["orthogonal"],
             "models": [src["model"]],
-            "synced": [src["synced"]],
-            "powers": [src["power"]],
+            "measured_models": [src["measured_model"]],
+            "experiments": [src["experiment"]],
             "drives": src["drives"],
-            "session_yamls": [src["session_yaml"]],
             "validations": [str(out / "validations" / "orthogonal.parquet")],
         },
     )

@@ -116,6 +116,10 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     br.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
     br.add_argument("--session", default="orthogonal", help="simulated session of the config (default: %(default)s)")
     bw = bench_sub.add_parser("workflow", help="cold and no-op workflow time, DE time, job memory")
+    bn = bench_sub.add_parser("sessions", help="many sessions in one run: the n+1-st session's update, job memory")
+    bn.add_argument(
+        "--n", type=int, default=100, help="measured sessions beside the default ones (default: %(default)s)"
+    )
     bs = bench_sub.add_parser("signal", help="signal stages against the rig's ground truth")
     bs.add_argument("--config", default=str(DEFAULT_CONFIG))
     bs.add_argument("--data", default="data", help="folder with raw/ and truth/ (default: %(default)s)")
@@ -152,7 +156,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bc.add_argument("--seed", type=int, default=None, help="the family's seed (default: the bench's own)")
     bc.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
     bc.add_argument("--rows", metavar="CSV", default=None, help="also write every case's rows (truth, interval) there")
-    for p in (bm, br, bw, bs, bd, bc):
+    for p in (bm, br, bw, bn, bs, bd, bc):
         p.add_argument(
             "--markdown",
             metavar="FILE",
@@ -197,6 +201,10 @@ def _bench(args: argparse.Namespace, argv: list[str]) -> int:
         from .bench import workflow
 
         figures, table = workflow.run(), workflow.markdown_table
+    elif args.target == "sessions":
+        from .bench import sessions
+
+        figures, table = sessions.run(args.n), sessions.markdown_table
     elif args.target == "calibration":
         from .bench import calibration
 

@@ -6,10 +6,9 @@
 rule validate_sessions:
     input:
         models=every_session(layout.MODEL),
-        synced=every_session(layout.SYNCED),
-        powers=every_session(layout.POWER),
+        measured_models=every_session(layout.MEASURED_MODEL),
+        experiments=every_session(layout.EXPERIMENT),
         drives=every_session(layout.DRIVE),
-        session_yamls=every_session(layout.SESSION_YAML),
     output:
         validations=every_session(layout.VALIDATION),
     log:

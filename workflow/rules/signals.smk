@@ -17,6 +17,8 @@ rule analyse_session:
         summary=layout.ENERGY_SUMMARY,
         model=layout.MODEL,
         drive=layout.DRIVE,
+        experiment=layout.EXPERIMENT,
+        measured_model=layout.MEASURED_MODEL,
     log:
         "logs/analyse_session/{session}.log",
     benchmark:

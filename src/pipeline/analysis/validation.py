@@ -85,22 +85,59 @@ def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.nda
     return {k: np.percentile(v, [2.5, 97.5], axis=0) for k, v in totals.items()}
 
 
+#: the experiment table's series per axis: the mean cycle's velocity samples; the mean cycle's
+#: signed and absolute energy on the model's phase, up to the shortest cycle; each cycle's totals
+SERIES = ("velocity", "energy", "energy_abs", "energy_cycles", "energy_abs_cycles")
+
+
+def experiment(synced: pd.DataFrame, power: pd.DataFrame, phase: np.ndarray) -> pd.DataFrame:
+    """What the session measured, as :func:`validate` compares a model with it, on the model's
+    cycle clock ``phase``: per axis the :data:`SERIES` (columns ``axis``, ``series``, ``phase``,
+    ``value``; a cycle total's phase is NaN). It depends on no model and no loss, so a session's
+    is computed once (stage ``validation_basis``) and read by every validation of it."""
+    parts = []
+
+    def add(axis: int, series: str, at, values) -> None:
+        values = np.asarray(values, float)
+        at = np.full(values.size, np.nan) if at is None else np.asarray(at, float)
+        parts.append(pd.DataFrame({"axis": axis, "series": series, "phase": at, "value": values}))
+
+    mean = synced[synced.cycle == 0]
+    phase = np.asarray(phase, float)
+    for axis in (1, 2, 3):
+        v = mean[mean.signal == f"velocity_{axis}"].sort_values("phase")
+        if len(v):
+            add(axis, "velocity", v.phase, v.value)
+        if (power.axis == axis).any():
+            cycles = power[power.axis == axis].groupby(["run", "cycle"])
+            ph = phase[phase <= cycles.phase.max().min()]
+            for value in ("energy", "energy_abs"):
+                add(axis, value, ph, mean_cycle(power, value, ph, axis))
+            # each cycle's totals: signed at the cycle's end, |E| its peak
+            add(axis, "energy_cycles", None, cycles.energy.last())
+            add(axis, "energy_abs_cycles", None, cycles.energy_abs.max())
+    columns = {"axis": pd.Series(dtype="int64"), "series": pd.Series(dtype=object)}
+    empty = pd.DataFrame({**columns, "phase": pd.Series(dtype=float), "value": pd.Series(dtype=float)})
+    return pd.concat(parts, ignore_index=True) if parts else empty
+
+
 def validate(
     model: pd.DataFrame,
-    synced: pd.DataFrame,
-    power: pd.DataFrame,
+    measured_experiment: pd.DataFrame,
     drive: DriveTrain | None = None,
     measured: pd.DataFrame | None = None,
     draws: list[DriveTrain] | None = None,
 ) -> pd.DataFrame:
     """The validation table (Sec. 8.2): per axis and model the MSE of theta' and of the signed and
-    absolute energy, and the cycle totals. Models: ``rigid`` (Eq. 13 alone, on the planned motion),
+    absolute energy, and the cycle totals, against the session's ``measured_experiment``
+    (:func:`experiment`). Models: ``rigid`` (Eq. 13 alone, on the planned motion),
     ``drive`` (with the drive-train losses, when ``drive`` is given) and ``drive_measured`` (the
     same on the measured motion, when ``measured`` curves are given: what the dynamics and the
     losses explain once the servo's tracking error is out; energy rows only). With ``draws`` of the
     losses (:func:`pipeline.analysis.identify.drive_train_draws`) the drive models' totals get their 95 %
     band (``model_low``, ``model_high``, :func:`model_band`): where another session's losses may
     put them; NaN otherwise."""
+    series = {key: g for key, g in measured_experiment.groupby(["axis", "series"], sort=False)}
     models = {"rigid": (model, None)}
     if drive is not None:
         models["drive"] = (model_curves_with_drive(model, drive), model)
@@ -108,7 +145,7 @@ def validate(
             models["drive_measured"] = (model_curves_with_drive(measured, drive), measured)
     tables = []
     for name, (m, motion) in models.items():
-        t = _validate(m, synced, power).assign(model=name, model_low=np.nan, model_high=np.nan)
+        t = _validate(m, series).assign(model=name, model_low=np.nan, model_high=np.nan)
         if draws and motion is not None:
             band = model_band(motion, draws)
             for quantity, (low, high) in band.items():
@@ -122,59 +159,45 @@ def validate(
     ]
 
 
-def _validate(model: pd.DataFrame, synced: pd.DataFrame, power: pd.DataFrame) -> pd.DataFrame:
+def _validate(model: pd.DataFrame, series: dict) -> pd.DataFrame:
+    """:func:`validate`'s rows of one model's curves against the experiment's ``series`` (by
+    (axis, series name), :func:`experiment`'s groups)."""
     rows = []
-    mean = synced[synced.cycle == 0]
+    blank = dict.fromkeys(("experiment_total", "experiment_low", "experiment_high", "model_total"), np.nan)
     for axis in (1, 2, 3):
-        v = mean[mean.signal == f"velocity_{axis}"].sort_values("phase")
-        if len(v):
-            ph = v.phase.to_numpy()
-            v_model = np.interp(ph, model.phase, model[f"qd_{axis}"])
+        v = series.get((axis, "velocity"))
+        if v is not None:
+            v_model = np.interp(v.phase.to_numpy(), model.phase, model[f"qd_{axis}"])
+            mse = float(np.mean((v.value.to_numpy() - v_model) ** 2))
+            rows.append(
+                {"axis": axis, "quantity": "velocity", "mse": mse, "unit": "rad^2/s^2", **blank}
+                | {"rel_error": np.nan, "error_share_abs": np.nan}
+            )
+        if (axis, "energy_cycles") not in series:
+            continue
+        per_cycle = {k: series[(axis, f"{k}_cycles")].value.to_numpy(float) for k in ("energy", "energy_abs")}
+        totals = {k: float(v.mean()) for k, v in per_cycle.items()}
+        flow = totals["energy_abs"]
+        for value, col in (("energy", f"energy_{axis}"), ("energy_abs", f"energy_abs_{axis}")):
+            exp = series[(axis, value)].value.to_numpy(float)
+            mod = model[col].to_numpy()[: exp.size]
+            exp_total = totals[value]
+            half = mean_half_width(per_cycle[value])
+            mod_total = float(model[col].iloc[-1])
             rows.append(
                 {
                     "axis": axis,
-                    "quantity": "velocity",
-                    "mse": float(np.mean((v.value.to_numpy() - v_model) ** 2)),
-                    "unit": "rad^2/s^2",
-                    "experiment_total": np.nan,
-                    "experiment_low": np.nan,
-                    "experiment_high": np.nan,
-                    "model_total": np.nan,
-                    "rel_error": np.nan,
-                    "error_share_abs": np.nan,
+                    "quantity": value,
+                    "mse": float(np.mean((exp - mod) ** 2)),
+                    "unit": "J^2",
+                    "experiment_total": exp_total,
+                    "experiment_low": exp_total - half,
+                    "experiment_high": exp_total + half,
+                    "model_total": mod_total,
+                    "rel_error": (exp_total - mod_total) / mod_total if mod_total else np.nan,
+                    "error_share_abs": (exp_total - mod_total) / flow if flow else np.nan,
                 }
             )
-        if (power.axis == axis).any():
-            cycles = power[power.axis == axis].groupby(["run", "cycle"])
-            ph = model.phase.to_numpy()
-            ph = ph[ph <= cycles.phase.max().min()]
-            # the experiment's cycle totals, mean over the cycles: signed at the cycle's end, |E| its peak
-            per_cycle = {
-                "energy": cycles.energy.last().to_numpy(float),
-                "energy_abs": cycles.energy_abs.max().to_numpy(float),
-            }
-            totals = {k: float(v.mean()) for k, v in per_cycle.items()}
-            flow = totals["energy_abs"]
-            for value, col in (("energy", f"energy_{axis}"), ("energy_abs", f"energy_abs_{axis}")):
-                exp = mean_cycle(power, value, ph, axis)
-                mod = model[col].to_numpy()[: ph.size]
-                exp_total = totals[value]
-                half = mean_half_width(per_cycle[value])
-                mod_total = float(model[col].iloc[-1])
-                rows.append(
-                    {
-                        "axis": axis,
-                        "quantity": value,
-                        "mse": float(np.mean((exp - mod) ** 2)),
-                        "unit": "J^2",
-                        "experiment_total": exp_total,
-                        "experiment_low": exp_total - half,
-                        "experiment_high": exp_total + half,
-                        "model_total": mod_total,
-                        "rel_error": (exp_total - mod_total) / mod_total if mod_total else np.nan,
-                        "error_share_abs": (exp_total - mod_total) / flow if flow else np.nan,
-                    }
-                )
     return pd.DataFrame(
         rows,
         columns=["axis", "quantity", "mse", "unit", *EXPERIMENT, "model_total", "rel_error", "error_share_abs"],

@@ -26,7 +26,7 @@ from ..analysis.curves import model_curves
 from ..analysis.identify import identify
 from ..analysis.measured_motion import measured_curves
 from ..analysis.pooled_losses import drive_values, pooled
-from ..analysis.validation import band_draws, validate
+from ..analysis.validation import band_draws, experiment, validate
 from ..io.config import load_config
 from ..io.session import read_session
 from ..model import Robot
@@ -179,16 +179,17 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
         train = DriveTrain.from_values(drive_values(others), speed=speed)
         draws = band_draws(others, name, speed=speed)  # as the validate stage draws them
         measured = measured_curves(s["result"]["synced"], s["model"], s["robot"])
-        v = validate(s["model"], s["result"]["synced"], s["result"]["power"], train, measured, draws)
+        seen = experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase)
+        v = validate(s["model"], seen, train, measured, draws)
         # the same model with the session's own losses: a fit, what the model's form explains
         own = DriveTrain.from_values(drive_values(pooled([s["drive"]])), speed=speed)
-        fit = validate(s["model"], s["result"]["synced"], s["result"]["power"], own, measured)
+        fit = validate(s["model"], seen, own, measured)
         fit = fit[fit.model == "drive_measured"].assign(model="own_losses")
         # the floor: the rig's true losses at the other sessions' friction level, what a perfect
         # identification on the others predicts (the dither, which has no truth, theirs)
         level = np.nanmean([o["scale"] for other, o in sessions.items() if other != name], axis=0)
         exact = true_train(cfg["rig"]["axes"], level, others, speed)
-        floor = validate(s["model"], s["result"]["synced"], s["result"]["power"], exact, measured)
+        floor = validate(s["model"], seen, exact, measured)
         floor = floor[floor.model == "drive_measured"].assign(model="floor")
         v = pd.concat([v, fit, floor], ignore_index=True)
         v = v[v.model.isin(MODELS) & v.quantity.isin(["energy", "energy_abs"])]

@@ -3,7 +3,9 @@ package version in the file's key-value metadata (docs/formats.md, "Conventions"
 
 from __future__ import annotations
 
+import functools
 import json
+import os
 from pathlib import Path
 
 import pandas as pd
@@ -57,6 +59,29 @@ def read_metadata(path: str | Path) -> dict:
     """The provenance metadata written by :func:`write_parquet`."""
     meta = pq.read_schema(path).metadata or {}
     return json.loads(meta[META_KEY]) if META_KEY in meta else {}
+
+
+def _version(path: str | Path) -> tuple[str, int, int, int]:
+    """``path`` with what tells one version of its file from another (size, mtime, inode)."""
+    st = os.stat(path)
+    return str(path), st.st_size, st.st_mtime_ns, st.st_ino
+
+
+@functools.lru_cache(maxsize=4096)
+def _read_version(path: str, size: int, mtime_ns: int, inode: int) -> tuple[pd.DataFrame, dict]:
+    return pd.read_parquet(path), read_metadata(path)
+
+
+def read_table_once(path: str | Path) -> pd.DataFrame:
+    """The table at ``path``, read once per version of the file in a process: a job whose parts
+    each read every session's table (validate_sessions: each session is predicted by all the
+    others) reads each file once, not once a part. The same object each time: do not modify it."""
+    return _read_version(*_version(path))[0]
+
+
+def read_metadata_once(path: str | Path) -> dict:
+    """:func:`read_metadata` of ``path``, read once per version of the file (:func:`read_table_once`)."""
+    return _read_version(*_version(path))[1]
 
 
 def read_field_metadata(path: str | Path) -> dict[str, dict[str, str]]:

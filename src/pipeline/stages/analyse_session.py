@@ -1,5 +1,5 @@
 """Rule ``analyse_session``: everything a session's own files give, in one job: every run through
-ingest, resample and segment, then synchronise, energy, model and identify.
+ingest, resample and segment, then synchronise, energy, model, identify and what validate compares (validation_basis).
 
 Each part is still its own stage (module, function and ``pipeline`` command) writing its own
 files, the per-run ones per run (parsed, resampled, cycles, cycle_table); the rule runs them in
@@ -13,7 +13,7 @@ its energy, its model and the losses are refused (:func:`pipeline.stages.run_job
 
 from __future__ import annotations
 
-from . import energy, identify, ingest, model, resample, segment, synchronise
+from . import energy, identify, ingest, model, resample, segment, synchronise, validation_basis
 from ._spec import Part, composite
 
 #: a run's own file names and the job's lists of them (one file per run, in the same order)
@@ -26,7 +26,7 @@ RUN_FILES = (
 )
 
 SPEC = composite(
-    "one session's logs -> per run parsed, resampled, cycles; synced, energy, model and drive",
+    "one session's logs -> per run parsed, resampled, cycles; synced, energy, model, drive, validation basis",
     Part("ingest", ingest.SPEC, RUN_FILES),
     Part("resample", resample.SPEC, RUN_FILES),
     Part("segment", segment.SPEC, RUN_FILES),
@@ -34,5 +34,6 @@ SPEC = composite(
     Part("energy", energy.SPEC),
     Part("model", model.SPEC),
     Part("identify", identify.SPEC),
+    Part("validation_basis", validation_basis.SPEC),
     wildcards=("session",),  # the session an input error refuses
 )

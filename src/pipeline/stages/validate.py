@@ -4,19 +4,18 @@ measurement, without and with the drive train
 
 from __future__ import annotations
 
-from ._spec import SESSION_YAML, File, Spec
+from ._spec import File, Spec
 
 SPEC = Spec(
     help="MSE between model and experiment, rigid and with the drive train (validation.parquet)",
     inputs={
         "model": File("the session's model.parquet"),
-        "synced": File("the session's synced.parquet"),
-        "power": File("the session's power.parquet"),
+        "measured_model": File("the session's measured_model.parquet (validation_basis)"),
+        "experiment": File("the session's experiment.parquet (validation_basis)"),
         "drives": File("every session's drive.parquet (the others' losses predict this one's)", many=True),
-        **SESSION_YAML,
     },
     outputs={"validation": File("validation.parquet: MSE and totals per axis, quantity and model")},
-    config=("drive", "robot"),
+    config=("drive",),
     wildcards=("session",),
     per_session=True,
 )
@@ -27,10 +26,9 @@ def run(
     *,
     session: str,
     model: str,
-    synced: str,
-    power: str,
+    measured_model: str,
+    experiment: str,
     drives: list[str],
-    session_yaml: str,
     validation: str,
 ) -> None:
     """Compare model and experiment on the cycle clock (:func:`pipeline.analysis.validation.validate`).
@@ -38,28 +36,26 @@ def run(
     The drive model's losses are a prediction, not a fit: those identified on the *other* sessions
     of the same robot (``robot_id``), pooled (leave one session out); the session's own only when
     no other session of its robot has any, and the metadata says so (``drive_from``,
-    ``robot_id``, ``loss_sessions``)."""
+    ``robot_id``, ``loss_sessions``). The session's robot is its drive.parquet's; the experiment and
+    the measured motion's curves are read as stage ``validation_basis`` wrote them, once per session."""
     import sys
 
     import numpy as np
     import pandas as pd
 
-    from ..analysis.measured_motion import measured_curves
     from ..analysis.pooled_losses import drive_values, pooled
-    from ..analysis.robots import drive_robots, predicting_sessions
+    from ..analysis.robots import predicting_sessions
     from ..analysis.validation import band_draws, validate
     from ..io import layout
-    from ..io.parquet import write_parquet
-    from ..io.session import read_session
-    from ..model import Robot
+    from ..io.parquet import read_metadata_once, read_table_once, write_parquet
     from ..model.drive import DriveTrain
 
     d = config["drive"]
-    own = read_session(session_yaml)
-    tables = {layout.session_of(p): pd.read_parquet(p) for p in drives}
-    loss_sessions, source = predicting_sessions(
-        session, own.robot_id, {n: len(t) for n, t in tables.items()}, drive_robots(drives)
-    )
+    # every part of a validate_sessions job reads every session's drive table: read once a job
+    tables = {layout.session_of(p): read_table_once(p) for p in drives}
+    robots = {layout.session_of(p): read_metadata_once(p).get("params", {}).get("robot_id") for p in drives}
+    robot_id = robots[session]
+    loss_sessions, source = predicting_sessions(session, robot_id, {n: len(t) for n, t in tables.items()}, robots)
     losses = pooled([tables[n] for n in loss_sessions])
     overrides = d.get("parameters") or {}
     values = drive_values(losses, overrides)
@@ -70,10 +66,8 @@ def run(
         f"{session}: drive losses from {source}: { ({k: v.round(6).tolist() for k, v in values.items()}) }",
         file=sys.stderr,
     )
-    planned, synced_table = pd.read_parquet(model), pd.read_parquet(synced)
-    robot = Robot.from_config(own.robot_config(config["robot"]))
-    measured = measured_curves(synced_table, planned, robot)
-    table = validate(planned, synced_table, pd.read_parquet(power), train, measured, draws)
-    meta = {"session": session, "drive_from": source, "robot_id": own.robot_id, "loss_sessions": loss_sessions}
+    planned = pd.read_parquet(model)
+    table = validate(planned, pd.read_parquet(experiment), train, pd.read_parquet(measured_model), draws)
+    meta = {"session": session, "drive_from": source, "robot_id": robot_id, "loss_sessions": loss_sessions}
     meta["drive"] = {k: np.asarray(v, float).tolist() for k, v in train.values().items()}  # the losses used
     write_parquet(table, validation, "validate", meta, {})

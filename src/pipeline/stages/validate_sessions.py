@@ -16,9 +16,8 @@ from ._spec import Part, composite
 SESSION_ITEMS = (
     ("session", "sessions"),
     ("model", "models"),
-    ("synced", "synced"),
-    ("power", "powers"),
-    ("session_yaml", "session_yamls"),
+    ("measured_model", "measured_models"),
+    ("experiment", "experiments"),
     ("validation", "validations"),
 )
 

@@ -1,0 +1,83 @@
+"""The validation against the experiment (Sec. 8.2): the experiment's series computed once
+(:func:`pipeline.analysis.validation.experiment`) and a model's rows against them, on a session
+built by hand whose every figure is known; and a table read once per version of its file."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from pipeline.analysis.validation import experiment, validate
+from pipeline.io.parquet import read_table_once, write_parquet
+
+PHASE = np.round(np.arange(0.0, 1.0 + 1e-9, 0.01), 10)
+
+
+def _session():
+    """Axis 2 logged: the mean cycle's velocity 1 - t rad/s at 50 phases; two cycles of one run
+    whose cumulative energies are 1 t and 3 t (|E| 2 t and 4 t), the second cycle 0.9 s long."""
+    vphase = np.linspace(0.0, 1.0, 50)
+    synced = pd.DataFrame({"cycle": 0, "signal": "velocity_2", "phase": vphase[::-1], "value": 1.0 - vphase[::-1]})
+    cycles = []
+    for cycle, (k, end) in enumerate(((1.0, 1.0), (3.0, 0.9)), start=1):
+        t = PHASE[PHASE <= end + 1e-12]
+        cycles.append(
+            pd.DataFrame(
+                {"axis": 2, "run": "run01", "cycle": cycle, "phase": t, "energy": k * t, "energy_abs": 2 * k * t}
+            )
+        )
+    return synced, pd.concat(cycles, ignore_index=True)
+
+
+def _model():
+    m = pd.DataFrame({"phase": PHASE})
+    for i in (1, 2, 3):
+        m[f"qd_{i}"] = 1.1 - PHASE  # off by 0.1 rad/s everywhere
+        m[f"energy_{i}"] = 2.0 * PHASE  # the experiment's mean cycle exactly
+        m[f"energy_abs_{i}"] = 4.0 * PHASE + 0.5  # 0.5 J above it
+    return m
+
+
+def test_the_experiments_series_hold_the_mean_cycle_and_each_cycles_total():
+    synced, power = _session()
+    e = experiment(synced, power, PHASE)
+    assert set(e.axis) == {2}
+    s = {k: g for k, g in e.groupby("series")}
+    np.testing.assert_array_equal(s["velocity"].phase, np.linspace(0.0, 1.0, 50))  # sorted by phase
+    assert s["energy"].phase.max() == pytest.approx(0.9)  # up to the shortest cycle
+    np.testing.assert_allclose(s["energy"].value, 2.0 * s["energy"].phase, atol=1e-12)
+    np.testing.assert_allclose(s["energy_cycles"].value, [1.0, 2.7])  # each cycle's end
+    np.testing.assert_allclose(s["energy_abs_cycles"].value, [2.0, 5.4])  # each cycle's peak
+    assert s["energy_cycles"].phase.isna().all()
+
+
+def test_a_models_rows_against_the_experiment_are_the_known_errors():
+    synced, power = _session()
+    v = validate(_model(), experiment(synced, power, PHASE)).set_index("quantity")
+    assert list(v.model.unique()) == ["rigid"] and set(v.axis) == {2}
+    assert v.loc["velocity", "mse"] == pytest.approx(0.01, rel=1e-9)
+    assert v.loc["energy", "mse"] == pytest.approx(0.0, abs=1e-20)
+    assert v.loc["energy_abs", "mse"] == pytest.approx(0.25, rel=1e-9)
+    totals = np.array([1.0, 2.7])
+    half = stats.t.ppf(0.975, 1) * totals.std(ddof=1) / np.sqrt(2)  # Student t over two cycles
+    row = v.loc["energy"]
+    assert row.experiment_total == pytest.approx(1.85)
+    assert (row.experiment_low, row.experiment_high) == pytest.approx((1.85 - half, 1.85 + half))
+    assert row.model_total == pytest.approx(2.0)
+    assert row.rel_error == pytest.approx((1.85 - 2.0) / 2.0)
+    assert row.error_share_abs == pytest.approx((1.85 - 2.0) / 3.7)  # over the experiment's |E|
+
+
+def test_a_table_is_read_once_per_version_of_its_file(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_parquet(pd.DataFrame({"x": [1.0]}), path, "test", {})
+    first = read_table_once(path)
+    assert read_table_once(path) is first
+    write_parquet(pd.DataFrame({"x": [2.0, 3.0]}), path, "test", {})
+    st = path.stat()
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 1))  # a new version, whatever the clock's step
+    assert read_table_once(path).x.tolist() == [2.0, 3.0]
