@@ -111,3 +111,18 @@ def test_a_landscape_on_a_small_domain_leaves_the_marks_off_it_out(tmp_path):
     figures.save(fig, tmp_path / "fig17.png")
     height, width = mpimg.imread(tmp_path / "fig17.png").shape[:2]
     assert width < 2000 and height < 2000
+
+
+def test_at_most_a_few_figures_per_worker_wait_to_be_drawn(tmp_path):
+    """However many figures a report has, at most IN_FLIGHT per worker are held undrawn (their
+    arguments, a session's tables, in memory); every one is still written."""
+    from pipeline.report import render
+
+    with FigureWriter(2) as writer:
+        most = 0
+        for i in range(12):
+            writer.draw("landscape", LAND, BEST, f"landscape {i}", path=tmp_path / f"{i}.png")
+            most = max(most, len(writer.undrawn()))
+        writer.wait()
+    assert most <= render.IN_FLIGHT * 2
+    assert all((tmp_path / f"{i}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for i in range(12))

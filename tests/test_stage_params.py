@@ -80,8 +80,16 @@ def _files(root: Path, session: str, runs: list[str]) -> dict:
         **{
             k: f(getattr(layout, k.upper()))
             for k in (
-                "synced", "offsets", "energy", "power", "model", "validation", "drive", "energy_summary",
-                "experiment", "measured_model",
+                "synced",
+                "offsets",
+                "energy",
+                "power",
+                "model",
+                "validation",
+                "drive",
+                "energy_summary",
+                "experiment",
+                "measured_model",
             )
         },
         "drives": [f(layout.DRIVE)],

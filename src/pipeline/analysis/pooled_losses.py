@@ -84,10 +84,14 @@ def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
     rows = []
     tables = [t for t in tables if len(t)]  # a refused session's table has no rows
     both = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=["axis", "parameter", "value"])
+    # each row's estimate at once (row by row, the same numbers as per group), then per group
+    est_all, se_all = estimates(both) if len(both) else (np.zeros(0), np.zeros(0))
+    axes, names = both.axis.to_numpy(), both.parameter.to_numpy()
+    ident_all = both.identifiable.to_numpy(bool) if "identifiable" in both else np.ones(len(both), bool)
     for axis in (1, 2, 3):
         for name in ALL_PARAMETERS:
-            d = both[(both.axis == axis) & (both.parameter == name)] if len(both) else both
-            est, se = estimates(d) if len(d) else (np.zeros(0), np.zeros(0))
+            rows_of = (axes == axis) & (names == name)
+            est, se = est_all[rows_of], se_all[rows_of]
             ok = np.isfinite(est) & np.isfinite(se) & (se > 0)
             value, low, high, spread = np.nan, np.nan, np.nan, np.nan
             if ok.any():
@@ -102,7 +106,7 @@ def pooled(tables: list[pd.DataFrame]) -> pd.DataFrame:
                     "ci_high": high,
                     "spread": spread,
                     "sessions": int(ok.sum()),
-                    "identified": int(d.identifiable.astype(bool)[ok].sum()) if ok.any() else 0,
+                    "identified": int(ident_all[rows_of][ok].sum()) if ok.any() else 0,
                 }
             )
     return pd.DataFrame(rows)
@@ -112,10 +116,10 @@ def drive_values(table: pd.DataFrame, overrides: dict | None = None) -> dict[str
     """Per parameter the (3,) values of a drive or pooled table (NaN where it has none: a
     parameter the motion does not excite, an axis no run logs),
     replaced by the config's ``drive.parameters`` where it gives them."""
+    given = {(p, int(a)): float(v) for p, a, v in zip(table.parameter, table.axis, table.value, strict=True)}
     out = {}
     for name in ALL_PARAMETERS:
-        d = table[table.parameter == name].set_index("axis")
-        out[name] = np.array([float(d.value.get(axis, np.nan)) for axis in (1, 2, 3)])
+        out[name] = np.array([given.get((name, axis), np.nan) for axis in (1, 2, 3)])
         if overrides and name in overrides:
             out[name] = np.asarray(overrides[name], float)
     return out
@@ -128,27 +132,20 @@ def drive_draws(table: pd.DataFrame, n: int, rng: np.random.Generator) -> list[d
     pooled table's between-session standard deviation (0 for one session's table): the value another
     session of the same drive may have. Parameters without an interval stay at their value."""
     base = drive_values(table)
-    sd = {}
-    for name in PARAMETERS:
-        out = np.zeros(3)
-        for a in (1, 2, 3):
-            d = table[(table.parameter == name) & (table.axis == a)]
-            if len(d):
-                r = d.iloc[0]
-                se = max(float(r.ci_high) - float(r.value), float(r.value) - float(r.ci_low)) / Z95
-                spread = float(r["spread"]) if "spread" in d else 0.0
-                out[a - 1] = np.sqrt(np.nan_to_num(se) ** 2 + np.nan_to_num(spread) ** 2)
-        sd[name] = out
-    draws = []
-    for _ in range(n):
-        draw = {}
-        for name in PARAMETERS:
-            lo, hi = RANGES[name]
-            x = base[name] + sd[name] * rng.standard_normal(3)
-            x = np.where(x < lo, 2 * lo - x, x)  # folded at the bounds: no mass piled on them
-            draw[name] = np.clip(np.where(x > hi, 2 * hi - x, x), lo, hi)
-        draws.append(draw)
-    return draws
+    sd = np.zeros((len(PARAMETERS), 3))  # per parameter and axis
+    spread = table["spread"] if "spread" in table else np.zeros(len(table))
+    first = ~table.duplicated(["parameter", "axis"]).to_numpy()  # a row per parameter and axis
+    columns = (table.parameter, table.axis, table.value, table.ci_low, table.ci_high, spread)
+    for name, a, value, low, high, s in zip(*(np.asarray(c)[first] for c in columns), strict=True):
+        if name in PARAMETERS and int(a) in (1, 2, 3):
+            se = max(float(high) - float(value), float(value) - float(low)) / Z95
+            sd[PARAMETERS.index(name), int(a) - 1] = np.sqrt(np.nan_to_num(se) ** 2 + np.nan_to_num(float(s)) ** 2)
+    # (n, parameter, axis): the same stream as a draw at a time, parameter by parameter
+    x = np.stack([base[name] for name in PARAMETERS]) + sd * rng.standard_normal((n, len(PARAMETERS), 3))
+    lo, hi = (np.array([RANGES[name][i] for name in PARAMETERS])[:, None] for i in (0, 1))
+    x = np.where(x < lo, 2 * lo - x, x)  # folded at the bounds: no mass piled on them
+    x = np.clip(np.where(x > hi, 2 * hi - x, x), lo, hi)
+    return [{name: x[i, j] for j, name in enumerate(PARAMETERS)} for i in range(n)]
 
 
 def drive_train_draws(

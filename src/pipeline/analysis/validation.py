@@ -75,10 +75,13 @@ def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.nda
     """The 2.5 and 97.5 percentiles over ``draws`` of drive trains
     (:func:`pipeline.analysis.identify.drive_train_draws`) of the model's cycle totals:
     ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes). The draws are
-    evaluated at once: their parameters stacked (n, 1, 3) against the signals (T, 3)."""
-    stacked = {
-        name: np.stack([np.broadcast_to(getattr(d, name), (3,)) for d in draws])[:, None, :] for name in ALL_PARAMETERS
-    }
+    evaluated at once: their parameters stacked (n, 1, 3) against the signals (T, 3); one the draws
+    share (the smoothing speed and the dither, which are not drawn) is kept (3,), so that what it
+    alone shapes (the smoothed sign, the dither's |P|) is computed once, not once a draw."""
+    stacked = {}
+    for name in ALL_PARAMETERS:
+        values = np.stack([np.broadcast_to(getattr(d, name), (3,)) for d in draws])
+        stacked[name] = values[0] if (values == values[0]).all() else values[:, None, :]
     _, P, abs_power = drive_power(model, DriveTrain(**stacked))
     phase = model.phase.to_numpy(float)
     totals = {"energy": trapezoid(P, phase, axis=-2), "energy_abs": trapezoid(abs_power, phase, axis=-2)}

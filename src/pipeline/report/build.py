@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
 from markupsafe import Markup
@@ -112,8 +113,8 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
     period = float(config["trajectories"][meta["trajectory"]]["cycle"])
     run_files = files["runs"]
     runs = sorted(run_files)
-    show = next(
-        (r for r in runs if {"velocity_2", "torque_2"} <= set(pd.read_parquet(run_files[r]["parsed"]).columns)),
+    show = next(  # the first run that logs axis 2's velocity and torque (its schema read, not its table)
+        (r for r in runs if {"velocity_2", "torque_2"} <= set(pq.read_schema(run_files[r]["parsed"]).names)),
         runs[0],
     )
     parsed = pd.read_parquet(run_files[show]["parsed"])

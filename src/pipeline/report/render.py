@@ -5,6 +5,10 @@ figure is independent of the others. With more than one worker the figures are
 drawn in that many processes, forked before the job has read anything (so that no thread is
 inherited half-way), while the job itself reads the stage files and builds the page; with one,
 in the job's own process. A figure's PNG bytes do not depend on the process that draws it.
+
+At most :data:`IN_FLIGHT` figures per worker wait to be drawn: a figure's arguments (a session's
+tables) are held until it is drawn, so the job's memory stays that of a few sessions however many
+the report has, instead of every session's tables queued at once.
 """
 
 from __future__ import annotations
@@ -14,6 +18,9 @@ import multiprocessing
 import sys
 from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
+
+#: figures per worker submitted and not yet drawn, at most (the job waits for the oldest beyond)
+IN_FLIGHT = 2
 
 
 def _draw(name: str, args: tuple, path: str) -> None:
@@ -51,6 +58,7 @@ class FigureWriter:
         self._pool = None
         self._cache = cache
         self.drawn = self.copied = 0
+        self._workers = workers
         if workers > 1:
             self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
             self._pool.submit(_started).result()
@@ -73,7 +81,18 @@ class FigureWriter:
             self._pending.append((None, str(path), digest))
         else:
             self._pending.append((self._pool.submit(_draw, name, args, str(path)), str(path), digest))
+            self._bound()
         return Image(path)
+
+    def undrawn(self) -> list[Future]:
+        """The figures submitted to the workers and not yet drawn, oldest first."""
+        return [f for f, _, _ in self._pending if f is not None and not f.done()]
+
+    def _bound(self) -> None:
+        """Wait for the oldest figures while more than :data:`IN_FLIGHT` per worker are undrawn."""
+        undrawn = self.undrawn()
+        for future in undrawn[: max(0, len(undrawn) - IN_FLIGHT * self._workers)]:
+            future.result()
 
     def wait(self) -> None:
         """Every figure asked for is written (a worker's error raised here) and kept in the cache."""
