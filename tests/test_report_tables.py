@@ -60,3 +60,21 @@ def test_every_figure_kind_has_its_caption_and_literals_become_code():
     for kind in FIGURE_KINDS:
         assert len(caption(kind)) > 40 and "\n" not in caption(kind)
     assert "<code>segment</code>" in caption_html("raw") and "``" not in caption_html("raw")
+
+
+def test_table_v_gives_each_cycles_resampled_energy_its_mean_power_and_the_raw_one_beside_it():
+    from pipeline.report.session_tables import table_v
+
+    energy = pd.DataFrame(
+        {
+            "method": ["resampled", "eq17_raw", "resampled", "resampled", "eq17_raw", "resampled"],
+            "run": ["run02", "run02", "run01", "run01", "run01", "run01"],
+            "cycle": [1, 1, 2, 2, 2, 1],
+            "axis": [2, 2, 2, 3, 3, 2],
+            "energy_abs": [9.0, 9.5, 4.5, 1.8, 1.9, 3.6],
+        }
+    )
+    rows = table_v(energy, period=9.0)
+    assert [(r["run"], r["cycle"]) for r in rows] == [("run01", 1), ("run01", 2), ("run02", 1)]
+    assert rows[1] == {"run": "run01", "cycle": 2, "E2": 4.5, "P2": 0.5, "E3": 1.8, "P3": 0.2, "raw": {3: 1.9}}
+    assert rows[0]["raw"] == {} and rows[2]["raw"] == {2: 9.5} and rows[2]["P2"] == 1.0

@@ -11,18 +11,17 @@ import pandas as pd
 
 def table_v(energy: pd.DataFrame, period: float) -> list[dict]:
     """Table V's rows: per run and cycle the resampled |E| and mean |P| of each axis, and Eq. 17's
-    |E| on the raw samples beside it."""
-    e = energy[energy.method == "resampled"]
-    rows = []
-    for (run, cycle), g in e.groupby(["run", "cycle"]):
-        row = {"run": run, "cycle": int(cycle)}
-        for r in g.itertuples():
-            row[f"E{r.axis}"] = r.energy_abs
-            row[f"P{r.axis}"] = r.energy_abs / period
-        raw = energy[(energy.method == "eq17_raw") & (energy.run == run) & (energy.cycle == cycle)]
-        row["raw"] = {int(r.axis): r.energy_abs for r in raw.itertuples()}
-        rows.append(row)
-    return rows
+    |E| on the raw samples beside it (``raw``: {axis: |E|}); the rows in run and cycle order."""
+    raw_of: dict[tuple, dict[int, float]] = {}
+    rows: dict[tuple, dict] = {}
+    columns = (energy.method, energy.run, energy.cycle, energy.axis, energy.energy_abs)
+    for method, run, cycle, axis, value in zip(*(c.to_numpy() for c in columns), strict=True):
+        if method == "eq17_raw":
+            raw_of.setdefault((run, cycle), {})[int(axis)] = float(value)
+        elif method == "resampled":
+            row = rows.setdefault((run, cycle), {"run": run, "cycle": int(cycle)})
+            row[f"E{axis}"], row[f"P{axis}"] = float(value), float(value) / period
+    return [{**rows[key], "raw": raw_of.get(key, {})} for key in sorted(rows)]
 
 
 def pooled_losses(drives: list[pd.DataFrame]) -> list[dict]:
