@@ -15,6 +15,7 @@ import yaml
 from conftest import copy_workdir, parquet_hashes, snakemake, user_session
 
 from pipeline.io.parquet import read_metadata
+from pipeline.report.names import caption
 
 
 def _job_counts(output: str) -> dict[str, int]:
@@ -202,9 +203,12 @@ def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, 
     with zipfile.ZipFile(workdir / "report.zip") as zf:
         names = zf.namelist()
         text = "".join(zf.read(n).decode("utf-8", "replace") for n in names if n.endswith((".html", ".js")))
-    for figure in ("fig12_orthogonal.png", "fig17_table_i.png", "fig17_pick_and_place.png", "fig14_table_i.png"):
-        assert any(n.endswith(figure) for n in names), figure
+    pngs = [Path(n).name for n in names if n.endswith(".png")]
+    # a session's four figures (raw, cycles, Fig. 12, 13), a task's four (Fig. 14-17), each once
+    assert pngs.count("orthogonal.png") == 4 and pngs.count("table_i.png") == pngs.count("pick_and_place.png") == 4
     assert "Sessions" in text and "Sweep" in text and "Architectures (Table VI)" in text
+    for kind in ("raw", "fig12", "fig17"):  # each kind's caption, the same file the page's figcaption reads
+        assert caption(kind)[:30] in text, kind
 
 
 def test_slurm_profile_plans_one_cluster_job_per_session(small_workflow):

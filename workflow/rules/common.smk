@@ -12,7 +12,7 @@ from pipeline.errors import ConfigError, stop
 from pipeline.io.config import check_config, command_line_switches, validate_config
 from pipeline.io.discover import discover, objective_problem, refusal_line
 from pipeline.motion.trajectory import check_plans
-from pipeline.report.names import figures
+from pipeline.report.names import CATEGORIES as FIGURE_CATEGORIES
 from pipeline.source_hash import IMPORTS_CACHE, stage_hashes
 from pipeline.stages import command, job_fields, rule_config_json, shell_prefix
 from pipeline.stages.landscape import reads_sessions
@@ -116,7 +116,6 @@ if not SESSIONS:
         "r3energy: no session to analyse: simulate is false and data/raw/ holds no measured session "
         "(a folder of session.yaml and run*.csv logs; see docs/usage.md)"
     )
-FIGURES = figures(SESSIONS, TRAJECTORIES)
 
 
 def run_names(session):

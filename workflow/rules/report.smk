@@ -20,15 +20,18 @@ rule report:
         truth_cycles=every_session(layout.TRUTH_CYCLES, SIMULATED),
     output:
         html=layout.REPORT_BUILD,
+        # a folder per figure kind, whose files are each session's or task's figure of it: a
+        # fixed number of outputs, since Snakemake records each output with every input's checksum
         figures=[
             report(
-                layout.FIGURE.format(name=f.name),
-                caption=f"../../src/pipeline/report/captions/{f.kind}.rst",
-                category=f.category,
-                subcategory=f.subcategory,
-                labels={"figure": f.kind, "of": f.subcategory},
+                directory(layout.FIGURE_FOLDER.format(kind=kind)),
+                patterns=["{of}.png"],
+                caption=f"../../src/pipeline/report/captions/{kind}.rst",
+                category=category,
+                subcategory="{of}",
+                labels={"figure": kind, "of": "{of}"},
             )
-            for f in FIGURES
+            for kind, category in FIGURE_CATEGORIES.items()
         ],
     log:
         "logs/report.log",

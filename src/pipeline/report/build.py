@@ -33,7 +33,7 @@ from ..io.parquet import read_metadata
 from ..signals.ingest import CUT_OFF
 from . import formatting as F
 from .headline import headline, paper_claims, paper_tables
-from .names import caption_html
+from .names import caption_html, figure_file
 from .render import FigureWriter
 from .session_tables import model_misses, pooled_losses, summary_row, table_v, validation_tables, with_drive
 
@@ -141,16 +141,11 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
     vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
     en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
     row = {**summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive), "source": source}
+    path = {kind: fig_dir / figure_file(kind, s) for kind in ("raw", "cycles", "fig12", "fig13")}
     figs = {
-        "raw": draw(
-            "raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=fig_dir / f"raw_{s}.png"
-        ),
-        "cycles": draw(
-            "cycles_overlay", synced, show, 2, f"{s}: {show} on the cycle clock", path=fig_dir / f"cycles_{s}.png"
-        ),
-        "fig12": draw(
-            "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=fig_dir / f"fig12_{s}.png"
-        ),
+        "raw": draw("raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=path["raw"]),
+        "cycles": draw("cycles_overlay", synced, show, 2, f"{s}: {show} on the cycle clock", path=path["cycles"]),
+        "fig12": draw("model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=path["fig12"]),
         "fig13": draw(
             "model_vs_experiment_energy",
             model,
@@ -159,7 +154,7 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
             2,
             f"{s}: Fig. 13",
             with_drive(model, validation_meta.get("drive"), 2),
-            path=fig_dir / f"fig13_{s}.png",
+            path=path["fig13"],
         ),
     }
     entry = {
@@ -209,7 +204,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
         marks,
         LANDSCAPE_MEASURES.get(config["sweep"]["objective"], config["sweep"]["objective"]),
         read_metadata(files["landscape"])["params"].get("task_path"),
-        path=fig_dir / f"fig17_{t}.png",
+        path=fig_dir / figure_file("fig17", t),
     )
     comparison = pd.read_parquet(files["comparison"])
     misses = model_misses({s: v for s, (traj_, v) in validations.items() if traj_ == t})
@@ -223,7 +218,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
         for (a1, a2), g in curves.groupby(["alpha1", "alpha2"], sort=False)
     }
     compare_figs = {
-        k: draw("two_architectures", named, k, path=fig_dir / f"{k}_{t}.png") for k in ("fig14", "fig15", "fig16")
+        k: draw("two_architectures", named, k, path=fig_dir / figure_file(k, t)) for k in ("fig14", "fig15", "fig16")
     }
     primary = de[de.objective == de.objective.iloc[0]]
     best = primary[primary.start == "domain"].iloc[0].to_dict()
@@ -276,7 +271,8 @@ def build_report(
     draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS if k in config})  # what the page shows: all of it
     fig_dir = Path(fig_dir)
-    fig_dir.mkdir(parents=True, exist_ok=True)
+    for kind in FIGURE_KINDS:  # a folder per kind (pipeline.report.names.figure_file)
+        (fig_dir / kind).mkdir(parents=True, exist_ok=True)
     env = Environment(
         loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"])
     )

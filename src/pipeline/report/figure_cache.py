@@ -3,7 +3,7 @@
 The report is one job, and any session's new data reruns it whole; but a figure reads only its
 own data (a session's figures that session's files, Fig. 17 a trajectory's landscape), so a new
 session would redraw every other figure for the same bytes (drawing is most of the job). Each
-figure is kept in one slot, named by a digest of its file name (a session's name never becomes a
+figure is kept in one slot, named by a digest of its kind and file name (a session's name never becomes a
 path), holding the digest of its drawing function, its arguments, the code that
 draws it and the plotting libraries' versions (:func:`key`), then the PNG. A figure whose key
 matches its slot's is copied from it (the same bytes the drawing gives: figures carry no
@@ -46,8 +46,9 @@ def key(name: str, args: tuple) -> str:
 
 
 def slot(cache_dir: str | Path, path: str | Path) -> Path:
-    """The slot of the figure written to ``path``."""
-    return Path(cache_dir) / f"figure-{hashlib.sha256(Path(path).name.encode()).hexdigest()[:16]}.bin"
+    """The slot of the figure written to ``path`` (by its kind's folder and its name)."""
+    name = "/".join(Path(path).parts[-2:])
+    return Path(cache_dir) / f"figure-{hashlib.sha256(name.encode()).hexdigest()[:16]}.bin"
 
 
 def load(cache_dir: str | Path, path: str | Path, digest: str) -> bytes | None:

@@ -15,15 +15,27 @@ class Figure(NamedTuple):
     kind: str
 
 
+#: each figure kind's category in Snakemake's report: a session's four, a task's Table VI
+#: architectures (Fig. 14-16) and its sweep (Fig. 17)
+CATEGORIES = {
+    **dict.fromkeys(("raw", "cycles", "fig12", "fig13"), "Sessions"),
+    **dict.fromkeys(("fig14", "fig15", "fig16"), "Architectures (Table VI)"),
+    "fig17": "Sweep",
+}
+
+
+def figure_file(kind: str, of: str) -> str:
+    """Where figure ``kind`` of session or task ``of`` is written, under the figures folder: one
+    folder per kind (the report rule's outputs are these folders, a fixed number however many
+    sessions there are: Snakemake records every output with all of its job's inputs)."""
+    return f"{kind}/{of}.png"
+
+
 def figures(sessions: list[str], trajectories: list[str]) -> list[Figure]:
     """Every figure the report writes, with its place in the Snakemake report."""
-    out = [Figure(f"{k}_{s}.png", "Sessions", s, k) for s in sessions for k in ("raw", "cycles", "fig12", "fig13")]
-    out += [
-        Figure(f"{k}_{t}.png", "Architectures (Table VI)", t, k)
-        for t in trajectories
-        for k in ("fig14", "fig15", "fig16")
-    ]
-    out += [Figure(f"fig17_{t}.png", "Sweep", t, "fig17") for t in trajectories]
+    kinds = list(CATEGORIES)
+    out = [Figure(figure_file(k, s), CATEGORIES[k], s, k) for s in sessions for k in kinds[:4]]
+    out += [Figure(figure_file(k, t), CATEGORIES[k], t, k) for t in trajectories for k in kinds[4:]]
     return out
 
 

@@ -19,7 +19,7 @@ SPEC = Spec(
     },
     outputs={
         "html": File("reports/index.html"),
-        "figures": File("the figure files (reports/figures/*.png)", many=True),
+        "figures": File("the figure folders, one per kind (reports/figures/{kind}/{session or task}.png)", many=True),
     },
     config=("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal"),  # the page shows them all
     package_files=("report/templates", "report/captions"),
@@ -61,14 +61,15 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
     from ..report import figures as F
     from ..report.build import build_report
     from ..report.inputs import grouped, truth_accuracy
+    from ..report.names import figures as figure_files
 
     sessions, sweeps, refused, unmodelled = grouped(files, refused)
+    names = [*sessions, *refused, *unmodelled]  # before a bug in a session's part moves it to refused
     accuracy, truths = truth_accuracy(sessions, truth_cycles, refused)
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
     refused = build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, truths)
-    for path in map(Path, figures):  # a refused session's figures (the rule declares them) say why
-        if not path.exists():
-            why = {**refused, **{s: u["reason"] for s, u in unmodelled.items()}}
-            session = next((s for s in why if path.stem.endswith(f"_{s}")), path.stem)
-            F.save(F.refused(session, why.get(session, "no data")), path)
+    why = {**refused, **{s: u["reason"] for s, u in unmodelled.items()}}
+    for f in figure_files(list(dict.fromkeys(names)), list(sweeps)):  # a refused session's figures say why
+        if not (fig_dir / f.name).exists():
+            F.save(F.refused(f.subcategory, why.get(f.subcategory, "no data")), fig_dir / f.name)
