@@ -326,3 +326,23 @@ def test_losses_pool_over_one_robots_sessions_only(small_workflow, tmp_path):
     assert params(processed / "mine" / "validation.parquet")["loss_sessions"] == ["mine2"]
     de = params(processed / "sweep" / "table_i" / "de.parquet")
     assert de["robot_id"] == "simulated" and de["loss_sessions"] == ["orthogonal"], de
+
+
+def test_the_report_jobs_outputs_stay_few_as_sessions_are_added(small_workflow, tmp_path):
+    """The report rule's outputs are the page and a folder per figure kind, however many sessions:
+    Snakemake records each output of a job with a checksum of each of its inputs, so outputs that
+    grew with the sessions would make that time grow with their square."""
+    from pipeline.report.names import CATEGORIES
+
+    def report_outputs(root: Path) -> list[str]:
+        _, out = _planned(snakemake(root, "-n", "--forcerun", "report"))
+        block = next(b for b in re.split(r"(?m)^(?=(?:local)?rule \w+:)", out) if b.startswith("localrule report:"))
+        return re.search(r"(?m)^\s+output: (.*)$", block).group(1).split(", ")
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    before = report_outputs(workdir)
+    for name in ("lab_a", "lab_b"):
+        user_session(workdir, name)
+    after = report_outputs(workdir)
+    assert len(before) == len(after) == 1 + len(CATEGORIES)
+    assert {f"reports/figures/{kind}" for kind in CATEGORIES} < set(after)
