@@ -336,7 +336,8 @@ def test_the_report_jobs_outputs_stay_few_as_sessions_are_added(small_workflow, 
 
     def report_outputs(root: Path) -> list[str]:
         _, out = _planned(snakemake(root, "-n", "--forcerun", "report"))
-        block = next(b for b in re.split(r"(?m)^(?=(?:local)?rule \w+:)", out) if b.startswith("localrule report:"))
+        blocks = re.split(r"(?m)^(?=(?:local)?rule \w+:)", out)
+        block = next(b for b in blocks if b.startswith(("rule report:", "localrule report:")))
         return re.search(r"(?m)^\s+output: (.*)$", block).group(1).split(", ")
 
     workdir = copy_workdir(small_workflow, tmp_path / "w")
