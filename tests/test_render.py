@@ -56,9 +56,10 @@ def test_a_figure_that_fails_fails_the_report(tmp_path, workers):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_figure_kept_from_the_same_arguments_is_copied_with_the_bytes_drawing_gives(tmp_path, workers):
-    cache, first, again = tmp_path / "cache", tmp_path / "first", tmp_path / "again"
-    first.mkdir()
-    again.mkdir()
+    # the same kind's folder (reports/figures/{kind}/) in two builds
+    cache, first, again = tmp_path / "cache", tmp_path / "first" / "fig17", tmp_path / "again" / "fig17"
+    first.mkdir(parents=True)
+    again.mkdir(parents=True)
     with FigureWriter(workers, cache) as writer:
         writer.draw("landscape", LAND, BEST, "a landscape", path=first / "b.png")
         writer.draw("refused", "s1", "a reason", path=first / "a.png")
@@ -126,3 +127,11 @@ def test_at_most_a_few_figures_per_worker_wait_to_be_drawn(tmp_path):
         writer.wait()
     assert most <= render.IN_FLIGHT * 2
     assert all((tmp_path / f"{i}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for i in range(12))
+
+
+def test_figures_of_one_name_in_two_kinds_folders_keep_two_slots(tmp_path):
+    """raw/orthogonal.png and fig12/orthogonal.png are two figures: two slots, neither copied for the other."""
+    from pipeline.report import figure_cache
+
+    assert figure_cache.slot(tmp_path, "x/raw/s.png") != figure_cache.slot(tmp_path, "x/fig12/s.png")
+    assert figure_cache.slot(tmp_path, "a/raw/s.png") == figure_cache.slot(tmp_path, "b/raw/s.png")
