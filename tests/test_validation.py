@@ -81,3 +81,19 @@ def test_a_table_is_read_once_per_version_of_its_file(tmp_path):
     st = path.stat()
     os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 1))  # a new version, whatever the clock's step
     assert read_table_once(path).x.tolist() == [2.0, 3.0]
+
+
+def test_draws_without_any_spread_collapse_the_band_onto_the_total():
+    """Draws that all hold the same losses (no interval anywhere): the band is the total itself,
+    per axis, not a scalar."""
+    from pipeline.analysis.validation import model_band
+    from pipeline.model.drive import DriveTrain
+
+    m = _model()
+    for i in (1, 2, 3):
+        m[f"qdd_{i}"] = 0.0
+        m[f"tau_{i}"] = 1.0
+    train = DriveTrain(coulomb=np.full(3, 0.2), efficiency=np.full(3, 0.8))
+    band = model_band(m, [train] * 5)
+    assert band["energy_abs"].shape == band["energy"].shape == (2, 3)
+    np.testing.assert_array_equal(band["energy"][0], band["energy"][1])

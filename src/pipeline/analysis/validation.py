@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, DriveTrain, logged_abs_power, motor_torque
+from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, PARAMETERS, DriveTrain, logged_abs_power, motor_torque
 from ..model.quadrature import cumulative_trapezoid, trapezoid
 from ..signals.energy import mean_half_width
 
@@ -81,7 +81,8 @@ def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.nda
     stacked = {}
     for name in ALL_PARAMETERS:
         values = np.stack([np.broadcast_to(getattr(d, name), (3,)) for d in draws])
-        stacked[name] = values[0] if (values == values[0]).all() else values[:, None, :]
+        shared = name not in PARAMETERS and (values == values[0]).all()  # the drawn ones keep the draws' axis
+        stacked[name] = values[0] if shared else values[:, None, :]
     _, P, abs_power = drive_power(model, DriveTrain(**stacked))
     phase = model.phase.to_numpy(float)
     totals = {"energy": trapezoid(P, phase, axis=-2), "energy_abs": trapezoid(abs_power, phase, axis=-2)}
