@@ -15,11 +15,12 @@ from ..io.discover import SIMULATED_ROBOT as SIMULATED  # the robot of the simul
 
 
 def drive_robots(drives: list[str]) -> dict[str, str | None]:
-    """{session: its robot} of drive.parquet files (None for a refused session's table)."""
+    """{session: its robot} of drive.parquet files (None for a refused session's table); each
+    file's metadata read once per version of it in a process (validate_sessions asks per session)."""
     from ..io import layout
-    from ..io.parquet import read_metadata
+    from ..io.parquet import read_metadata_once
 
-    return {layout.session_of(p): read_metadata(p).get("params", {}).get("robot_id") for p in drives}
+    return {layout.session_of(p): read_metadata_once(p).get("params", {}).get("robot_id") for p in drives}
 
 
 def sweep_robot(configured: str | None, robots: Mapping[str, str | None]) -> str:

@@ -44,7 +44,6 @@ FIGURE_CACHE = ".snakemake/r3energy/figures"
 TIMING = "data/processed/sweep/{trajectory}/timing.json"
 REPORT = "reports/index.html"
 REPORT_BUILD = "reports/.build/index.html"  # the report job writes here; publish replaces REPORT with it
-FIGURES = "reports/figures"
 #: the report's figures of one kind (pipeline.report.names.figure_file)
 FIGURE_FOLDER = "reports/figures/{kind}"
 

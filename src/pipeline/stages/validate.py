@@ -44,16 +44,16 @@ def run(
     import pandas as pd
 
     from ..analysis.pooled_losses import drive_values, pooled
-    from ..analysis.robots import predicting_sessions
+    from ..analysis.robots import drive_robots, predicting_sessions
     from ..analysis.validation import band_draws, validate
     from ..io import layout
-    from ..io.parquet import read_metadata_once, read_table_once, write_parquet
+    from ..io.parquet import read_table_once, write_parquet
     from ..model.drive import DriveTrain
 
     d = config["drive"]
     # every part of a validate_sessions job reads every session's drive table: read once a job
     tables = {layout.session_of(p): read_table_once(p) for p in drives}
-    robots = {layout.session_of(p): read_metadata_once(p).get("params", {}).get("robot_id") for p in drives}
+    robots = drive_robots(drives)
     robot_id = robots[session]
     loss_sessions, source = predicting_sessions(session, robot_id, {n: len(t) for n, t in tables.items()}, robots)
     losses = pooled([tables[n] for n in loss_sessions])
