@@ -28,6 +28,8 @@ from .sweep import de_options
 MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
 #: how far [deg] a margin is looked for, in what coarse steps, and to what resolution
 REACH_DEG, COARSE_DEG, STEP_DEG = 45.0, 1.0, 0.05
+#: the coarse steps evaluated in one call, per direction still without a failure
+CHUNK = 5
 #: the directions of the plane a margin in any direction is looked for along (the axes and the
 #: diagonals among them)
 RAYS = 16
@@ -43,24 +45,33 @@ def _first_failure(energy: Callable, alpha, directions: np.ndarray) -> np.ndarra
     """Per direction (K, 2), unit vectors in degrees) the distance [deg] of the last feasible
     architecture before the first infeasible one, to :data:`STEP_DEG` (a scan every
     :data:`COARSE_DEG` to :data:`REACH_DEG`, then every :data:`STEP_DEG` inside the step where it
-    fails); inf where none fails within reach; 0 where ``alpha`` itself is infeasible."""
+    fails); inf where none fails within reach; 0 where ``alpha`` itself is infeasible.
+
+    The coarse scan goes out :data:`CHUNK` steps at a time and stops on each direction at its
+    first failure: the same first failures as a scan of every step, without the steps beyond."""
     a = np.asarray(alpha, float)
     if not np.isfinite(float(np.asarray(energy(a[0], a[1])))):
         return np.zeros(len(directions))
 
-    def feasible(offsets):  # (K, n) [deg] along each direction -> (K, n) bool, one call
-        probe = a + np.deg2rad(offsets[..., None] * directions[:, None, :])
+    def feasible(rays, offsets):  # (k, n) [deg] along the directions `rays` -> (k, n) bool, one call
+        probe = a + np.deg2rad(offsets[..., None] * directions[rays][:, None, :])
         return np.isfinite(np.asarray(energy(probe[..., 0], probe[..., 1]), float))
 
     def first_bad(ok, offsets):
         bad = ~ok
         return np.where(bad.any(axis=1), np.take_along_axis(offsets, bad.argmax(axis=1)[:, None], 1)[:, 0], np.inf)
 
-    coarse = np.tile(np.arange(1, int(round(REACH_DEG / COARSE_DEG)) + 1) * COARSE_DEG, (len(directions), 1))
-    hit = first_bad(feasible(coarse), coarse)
+    steps = np.arange(1, int(round(REACH_DEG / COARSE_DEG)) + 1) * COARSE_DEG
+    hit = np.full(len(directions), np.inf)
+    for chunk in np.array_split(steps, -(-steps.size // CHUNK)):
+        going = np.flatnonzero(~np.isfinite(hit))  # the directions with no failure yet
+        if going.size == 0:
+            break
+        offsets = np.tile(chunk, (going.size, 1))
+        hit[going] = first_bad(feasible(going, offsets), offsets)
     start = np.where(np.isfinite(hit), hit - COARSE_DEG, 0.0)
     fine = start[:, None] + np.arange(1, int(round(COARSE_DEG / STEP_DEG)) + 1) * STEP_DEG
-    found = np.minimum(first_bad(feasible(fine), fine), hit)
+    found = np.minimum(first_bad(feasible(np.arange(len(directions)), fine), fine), hit)
     return np.where(np.isfinite(found), np.maximum(found - STEP_DEG, 0.0), np.inf)
 
 
