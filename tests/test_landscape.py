@@ -32,7 +32,7 @@ def config():
 def _two_rules(config, out):
     out.mkdir(parents=True, exist_ok=True)
     part = {"landscape": str(out / "landscape.parquet"), "landscape_timing": str(out / "landscape_timing.json")}
-    common = {"trajectory": "table_i", "programs": [], "drives": [], "session_yamls": []}
+    common = {"trajectory": "table_i", "programs": [], "drives": [], "sessions": []}
     stage("landscape").run(rule_config("landscape", config, {"trajectory": "table_i"}), **common, **part)
     de, timing, comparison = str(out / "de.parquet"), str(out / "timing.json"), str(out / "comparison.parquet")
     sweep_config = rule_config("sweep", config, {"trajectory": "table_i"})
@@ -104,7 +104,7 @@ def test_an_electrical_landscape_without_a_winding_resistance_is_refused_in_one_
             trajectory="table_i",
             programs=[],
             drives=[],
-            session_yamls=[],
+            sessions=[],
             landscape=str(tmp_path / "landscape.parquet"),
             landscape_timing=str(tmp_path / "landscape_timing.json"),
         )

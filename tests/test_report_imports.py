@@ -24,3 +24,16 @@ def test_the_report_imports_no_kernel_and_no_optimiser():
         "from pipeline.signals.accuracy import accuracy_from_outputs\n"
     )
     assert loaded_modules(code, HEAVY) == []
+
+
+def test_the_report_jobs_own_process_loads_no_matplotlib():
+    """The job's own process reads the tables, builds the page and copies the unchanged figures
+    from the cache; only its workers draw, so a job whose figures are all unchanged never pays
+    matplotlib's import."""
+    code = (
+        "import pipeline.stages.report, pipeline.report.build, pipeline.report.inputs\n"
+        "import pipeline.report.render, pipeline.report.session_tables, pipeline.report.headline\n"
+        "from pipeline.report import figure_cache\n"
+        "figure_cache.key('fig12', (1, 'a'))\n"
+    )
+    assert loaded_modules(code, ("matplotlib",)) == []

@@ -410,6 +410,7 @@ def test_a_bug_in_a_sessions_job_quarantines_that_session_and_the_job_succeeds(t
     only, refusals for the stage's outputs (the session's later stages pass them on), exit 0."""
     from pipeline import stages
     from pipeline.io.parquet import refusal_of
+    from pipeline.io.session import write_session
     from pipeline.stages import energy
 
     def broken(config, **files):
@@ -420,6 +421,14 @@ def test_a_bug_in_a_sessions_job_quarantines_that_session_and_the_job_succeeds(t
     files = {k: str(tmp_path / "data" / "interim" / "s" / f"{k}.parquet") for k in spec.inputs}
     files |= {k: str(tmp_path / "data" / "processed" / "s" / f"{k}.parquet") for k in spec.outputs}
     (tmp_path / "data" / "processed" / "s").mkdir(parents=True)
+    axis = {"gear_ratio": 10.0, "encoder_counts_per_rev": 8000, "torque_constant": 0.1, "continuous_current": 3.0}
+    session = {
+        "trajectory": "table_i",
+        "alpha": [-1.5707963268, 3.1415926536],
+        "robot": {},
+        "axes": [dict(axis) for _ in range(3)],
+    }
+    files["session_yaml"] = str(write_session(tmp_path / "data" / "raw" / "s", session))  # read before the stage
     log = tmp_path / "energy.log"
     assert stages.run_job("energy", {}, files, {"session": "s"}, str(log)) == 0
     console = capsys.readouterr().err.strip().splitlines()
@@ -448,7 +457,8 @@ if faults and os.path.basename(sys.argv[0]) == "pipeline":
     for session, stage in faults.items():
         module = importlib.import_module("pipeline.stages." + stage)
         def broken(config, _run=module.run, _session=session, **kwargs):
-            if kwargs.get("session") == _session or f"/{_session}/" in "/" + str(kwargs.get("session_yaml")):
+            named = kwargs.get("session")  # a wildcard, or the Session its session.yaml was read as
+            if getattr(named, "name", named) == _session:
                 raise ZeroDivisionError("planted by the test")
             return _run(config, **kwargs)
         module.run = broken

@@ -280,7 +280,7 @@ def test_ingest_records_the_delay_and_resample_applies_it(data, tmp_path):
     ingest_stage.run(
         {"signal": {"max_log_records": 200_000}},
         log=str(raw / "run01.csv"),
-        session_yaml=str(raw / "session.yaml"),
+        session=read_session(raw),
         parsed=str(tmp_path / "parsed.parquet"),
     )
     fields = read_field_metadata(tmp_path / "parsed.parquet")

@@ -34,7 +34,6 @@ def run_case(config: dict, seed: int, index: int) -> list[dict]:
     """The rows of one case: per axis and parameter its truth, the identified value and interval."""
     from ..analysis.curves import model_curves
     from ..analysis.identify import identify
-    from ..io.session import read_session
     from ..model import Robot
     from ..motion.planned import planned_motion
     from ..signals.accuracy import process_session
@@ -54,7 +53,7 @@ def run_case(config: dict, seed: int, index: int) -> list[dict]:
         folder = Path(tmp) / "raw" / case.name
         try:
             result = process_session(cfg, folder, cfg["signal"]["interpolation"])
-            session = read_session(folder)
+            session = result["session"]
             robot = Robot.from_config(session.robot_config(cfg["robot"]))
             step = 1.0 / cfg["signal"]["resample_hz"]
             model = model_curves(robot, *planned_motion("program", made["trajectory"], step, robot))

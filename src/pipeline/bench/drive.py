@@ -28,7 +28,6 @@ from ..analysis.measured_motion import measured_curves
 from ..analysis.pooled_losses import drive_values, pooled
 from ..analysis.validation import band_draws, experiment, validate
 from ..io.config import load_config
-from ..io.session import read_session
 from ..model import Robot
 from ..model.drive import DriveTrain
 from ..motion.planned import needs_robot, planned_motion
@@ -129,7 +128,7 @@ def friction_scale(synced: pd.DataFrame, truth_cycles: pd.DataFrame) -> np.ndarr
 def session_result(config: dict, raw: Path, truth: Path) -> dict:
     """Signal stages, model curves and identification of one simulated session."""
     result = process_session(config, raw, config["signal"]["interpolation"])
-    session = read_session(raw)
+    session = result["session"]
     spec = session.check_trajectory(config)
     robot = Robot.from_config(session.robot_config(config["robot"]))
     step = 1.0 / config["signal"]["resample_hz"]

@@ -57,6 +57,11 @@ class Session:
     robot_id: str = "lab"  # the robot the logs come from: losses are pooled over one robot's sessions
 
     @property
+    def path(self) -> Path:
+        """The session.yaml it was read from."""
+        return self.folder / SESSION_FILE
+
+    @property
     def runs(self) -> list[Path]:
         """The run logs of the session (``run*.csv``), sorted by name."""
         return sorted(self.folder.glob("run*.csv"))

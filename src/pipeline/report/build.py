@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import yaml
-from jinja2 import Environment, PackageLoader, select_autoescape
+from jinja2 import Environment, FileSystemBytecodeCache, PackageLoader, select_autoescape
 from markupsafe import Markup
 
 from ..analysis import paper
@@ -257,6 +257,7 @@ def build_report(
     figures: FigureWriter | None = None,
     unmodelled: dict[str, dict] | None = None,
     simulated: set[str] | None = None,
+    template_cache: str | Path | None = None,
 ) -> dict[str, str]:
     """Write the report: ``sessions`` maps each session to its files (``energy``, ``power``,
     ``model``, ``validation``, ``synced``, ``offsets`` and ``runs``: per run ``parsed``,
@@ -265,17 +266,17 @@ def build_report(
     figures (:class:`~pipeline.report.render.FigureWriter`; by default this process). ``unmodelled``:
     the sessions whose energy stands but whose model was refused (``reason``, ``energy_summary``):
     their measured |E| in the summary table, the reason beside it. ``simulated``: the sessions the
-    simulated rig made (every other one is measured; the report says which is which). Returns the
-    refused sessions with their reasons: those given, and any whose part of the report met a bug."""
+    simulated rig made (every other one is measured; the report says which is which).
+    ``template_cache``: a folder for the page template's compiled form (Jinja2's
+    ``FileSystemBytecodeCache``, checked against the template's source), so that a job does not
+    compile it again. Returns the refused sessions with their reasons: those given, and any whose
+    part of the report met a bug."""
     writer = figures or FigureWriter()
     draw = writer.draw
     config = plain({k: config[k] for k in SECTIONS if k in config})  # what the page shows: all of it
     fig_dir = Path(fig_dir)
     for kind in FIGURE_KINDS:  # a folder per kind (pipeline.report.names.figure_file)
         (fig_dir / kind).mkdir(parents=True, exist_ok=True)
-    env = Environment(
-        loader=PackageLoader("pipeline.report", "templates"), autoescape=select_autoescape(["html", "j2"])
-    )
     ctx: dict = {
         "sessions": [],
         "trajectories": [],
@@ -328,8 +329,24 @@ def build_report(
     ctx["versions"] = {"python": platform.python_version(), **{p: _version(p) for p in PACKAGES}}
     ctx["config_yaml"] = yaml.safe_dump(config, sort_keys=False)
     writer.wait()  # every figure written before the page embeds it
+    write_text_atomic(out_html, page(ctx, template_cache))
+    return ctx["refused"]
+
+
+def page(ctx: dict, template_cache: str | Path | None = None) -> str:
+    """The page (templates/index.html.j2) rendered from ``ctx``, with the number formats and the
+    figures' captions; the template's compiled form kept in ``template_cache`` if given."""
+    compiled = None
+    if template_cache is not None:
+        Path(template_cache).mkdir(parents=True, exist_ok=True)
+        compiled = FileSystemBytecodeCache(str(template_cache))
+    env = Environment(
+        loader=PackageLoader("pipeline.report", "templates"),
+        autoescape=select_autoescape(["html", "j2"]),
+        bytecode_cache=compiled,
+    )
     captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
-    html = env.get_template("index.html.j2").render(
+    return env.get_template("index.html.j2").render(
         **ctx,
         fmt=F.number,
         sig=lambda x, n=4: F.number(x, n, keep=True),  # an energy to n significant digits, zeros kept
@@ -341,5 +358,3 @@ def build_report(
         margin=F.margin,
         captions=captions,
     )
-    write_text_atomic(out_html, html)
-    return ctx["refused"]

@@ -26,15 +26,14 @@ _CODE = tuple(Path(__file__).with_name(n) for n in ("figures.py", "render.py"))
 @functools.cache
 def _code_digest() -> bytes:
     """The digest of the drawing code and the plotting libraries' versions (once a process: a
-    job's figures share it)."""
-    import matplotlib
-    import numpy
-    import pandas
+    job's figures share it; the versions from the installed distributions, so that the job that
+    only copies figures never imports matplotlib)."""
+    from importlib.metadata import version
 
     h = hashlib.sha256()
     for p in _CODE:
         h.update(p.read_bytes())
-    h.update(f"{matplotlib.__version__} {numpy.__version__} {pandas.__version__}".encode())
+    h.update(" ".join(version(d) for d in ("matplotlib", "numpy", "pandas")).encode())
     return h.digest()
 
 

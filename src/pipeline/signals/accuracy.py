@@ -18,7 +18,8 @@ from ..io.layout import run_of
 
 
 def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
-    """Run ingest -> resample -> segment -> synchronise -> energy in memory for one session."""
+    """Run ingest -> resample -> segment -> synchronise -> energy in memory for one session; its
+    :class:`~pipeline.io.session.Session` (``session``) with the tables, read once."""
     from ..io.session import read_session
     from ..motion.planned import session_template
     from .energy import run_energy
@@ -52,6 +53,7 @@ def process_session(config: dict, raw_dir: str | Path, method: str) -> dict:
         "synced": synced,
         "record_ms": records,
         "parsed": parsed_runs,
+        "session": session,
     }
 
 

@@ -171,6 +171,23 @@ def _select(names: Mapping[str, File], files: Mapping) -> dict:
     return {n: files[n] for n in names if n in files}
 
 
+def _read_inputs(spec: Spec, kwargs: dict) -> dict:
+    """``kwargs`` with every input that the stage takes read (its :attr:`File.read_as`) in place
+    of its path: a session.yaml as the :class:`~pipeline.io.session.Session` (a list of them for a
+    list), parsed and validated once a job by :func:`pipeline.io.session.read_session`, the one
+    reader of session.yaml after ingest. A bad file raises its input error here, inside the part."""
+    read = {n: f.read_as for n, f in spec.inputs.items() if f.read_as and n in kwargs}
+    if not read:
+        return kwargs
+    from ..io.session import read_session
+
+    out = {k: v for k, v in kwargs.items() if k not in read}
+    for name, keyword in read.items():
+        paths = kwargs[name]
+        out[keyword] = read_session(paths) if isinstance(paths, str) else [read_session(p) for p in paths]
+    return out
+
+
 def _kwargs(spec: Spec, files: Mapping, values: Mapping) -> dict:
     """The keyword arguments of a stage's ``run``: its named files, wildcards, params, threads."""
     kwargs = {**_select(spec.inputs, files), **_select(spec.outputs, files)}
@@ -185,7 +202,7 @@ def run_stage(name: str, config: Mapping, files: Mapping, values: Mapping) -> No
     input error raises (the command line prints it as one line)."""
     for part in parts(name):
         for item, item_values in _items(part, files, values):
-            stage(part.stage).run(config, **_kwargs(part.spec, item, item_values))
+            stage(part.stage).run(config, **_read_inputs(part.spec, _kwargs(part.spec, item, item_values)))
 
 
 def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, session: str | None, console) -> str | None:
@@ -202,7 +219,7 @@ def _run_part(name: str, config: Mapping, files: Mapping, values: Mapping, sessi
         _refuse(name, outputs, upstream)
         return upstream
     try:
-        module.run(config, **kwargs)
+        module.run(config, **_read_inputs(spec, kwargs))
     except (*INPUT_ERRORS, OSError, MemoryError) as exc:
         reason = refusal(exc)
         if reason is None:

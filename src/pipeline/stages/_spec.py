@@ -10,18 +10,23 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..io.session import declared_trajectory
 
 
 @dataclass(frozen=True)
 class File:
-    """One named input or output of a stage: a help text, and whether it is a list of files."""
+    """One named input or output of a stage: a help text, and whether it is a list of files.
+
+    ``read_as``: the stage's ``run`` takes the file already read under this keyword instead of its
+    path (``session``: a session.yaml as the :class:`~pipeline.io.session.Session` the job parsed
+    and validated once; see :func:`pipeline.stages.run_stage`)."""
 
     help: str
     many: bool = False
     optional: bool = False  # (a list) may be empty
+    read_as: str | None = None
 
 
 @dataclass(frozen=True)
@@ -64,7 +69,7 @@ class Part:
         names = dict(self.per_item)
 
         def renamed(files: dict[str, File]) -> dict[str, File]:
-            return {names.get(k, k): File(f.help, many=True) if k in names else f for k, f in files.items()}
+            return {names.get(k, k): replace(f, many=True) if k in names else f for k, f in files.items()}
 
         return renamed(self.spec.inputs), renamed(self.spec.outputs)
 
@@ -106,8 +111,9 @@ def composite(help: str, *parts: Part, wildcards: tuple[str, ...] = ()) -> Spec:
     )
 
 
-#: the input every stage that reads a session's description names so
-SESSION_YAML = {"session_yaml": File("the session's session.yaml")}
+#: the input every stage that reads a session's description names so: its ``run`` takes the
+#: Session (``session=``), read once a job
+SESSION_YAML = {"session_yaml": File("the session's session.yaml", read_as="session")}
 
 
 #: the input of every stage that plans a trajectory's motion: the joint program file of a

@@ -1,25 +1,25 @@
 """What the landscape and sweep rules read besides their own files: the task (the config's robot
 and trajectory) and the drive train of the sessions' pooled losses
-(:func:`pipeline.analysis.sweep_drive.sweep_drive`, from their drive.parquet and session.yaml)."""
+(:func:`pipeline.analysis.sweep_drive.sweep_drive`, from their drive.parquet and Session)."""
 
 from __future__ import annotations
 
 from ..errors import ConfigError
 
 
-def read_sweep_drive(drive_config: dict, drives: list[str], session_yamls: list[str], robot: str | None = None):
+def read_sweep_drive(drive_config: dict, drives: list[str], sessions: list, robot: str | None = None):
     """:func:`pipeline.analysis.sweep_drive.sweep_drive` of the files ``drives`` (every session's
-    drive.parquet) and ``session_yamls``: a :class:`~pipeline.analysis.sweep_drive.SweepDrive`."""
+    drive.parquet) and ``sessions`` (their :class:`~pipeline.io.session.Session`, as the job read
+    them): a :class:`~pipeline.analysis.sweep_drive.SweepDrive`."""
     import pandas as pd
 
     from ..analysis.robots import drive_robots
     from ..analysis.sweep_drive import sweep_drive
     from ..io import layout
-    from ..io.session import read_session
 
     robots = drive_robots(drives)
     tables = {layout.session_of(p): pd.read_parquet(p) for p in drives}
-    return sweep_drive(drive_config, tables, robots, [read_session(p) for p in session_yamls], robot)
+    return sweep_drive(drive_config, tables, robots, list(sessions), robot)
 
 
 def robot_and_trajectory(config, trajectory: str):

@@ -3,8 +3,13 @@ Eq. 17 and resampled (energy.parquet, power.parquet)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..io import layout
 from ._spec import SESSION_YAML, File, Spec, per_run
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 SPEC = Spec(
     help="experimental energy per axis and cycle (energy.parquet + power.parquet)",
@@ -27,7 +32,7 @@ def run(
     parsed: list[str],
     resampled: list[str],
     cycle_tables: list[str],
-    session_yaml: str,
+    session: Session,
     energy: str,
     power: str,
     summary: str,
@@ -37,10 +42,8 @@ def run(
 
     from ..errors import LogFormatError
     from ..io.parquet import write_parquet
-    from ..io.session import read_session
     from ..signals.energy import axes_with_power, energy_summary, run_energy
 
-    session = read_session(session_yaml)
     by_run = {
         kind: {layout.run_of(p): p for p in paths}
         for kind, paths in (("parsed", parsed), ("resampled", resampled), ("cycle_table", cycle_tables))

@@ -3,7 +3,12 @@ logs, with 95 % intervals (drive.parquet)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ._spec import SESSION_YAML, File, Spec, per_run
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 SPEC = Spec(
     help="drive-train losses per axis identified from the logs (drive.parquet)",
@@ -19,7 +24,7 @@ SPEC = Spec(
 )
 
 
-def run(config, *, synced: str, model: str, parsed: list[str], session_yaml: str, drive: str) -> None:
+def run(config, *, synced: str, model: str, parsed: list[str], session: Session, drive: str) -> None:
     """Two-stage least squares of the measured torque (:func:`pipeline.analysis.identify.identify`);
     every parameter the motion cannot separate is one line in the job log."""
     import sys
@@ -28,10 +33,8 @@ def run(config, *, synced: str, model: str, parsed: list[str], session_yaml: str
 
     from ..analysis.identify import identify
     from ..io.parquet import write_parquet
-    from ..io.session import read_session
     from ..model import Robot
 
-    session = read_session(session_yaml)
     robot = Robot.from_config(session.robot_config(config["robot"]))
     d = config["drive"]
     runs = [pd.read_parquet(p) for p in parsed]

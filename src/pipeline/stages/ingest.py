@@ -3,8 +3,13 @@ joint-side SI samples (parsed.parquet)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..io import layout
 from ._spec import SESSION_YAML, File, Spec
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 SPEC = Spec(
     help="one log -> joint-side SI samples (parsed.parquet)",
@@ -18,15 +23,13 @@ SPEC = Spec(
 )
 
 
-def run(config, *, log: str, session_yaml: str, parsed: str) -> None:
+def run(config, *, log: str, session: Session, parsed: str) -> None:
     """Convert one run's log (:func:`pipeline.signals.ingest.ingest`); velocity delays as field metadata."""
     from ..errors import LogFormatError
     from ..io.parquet import write_parquet
-    from ..io.session import read_session
     from ..signals.ingest import CUT_OFF, ingest, reading_delays_ms
     from . import notice
 
-    session = read_session(session_yaml)
     limit = int(config["signal"]["max_log_records"])
     frame, units = ingest(session, log)
     if len(frame) > limit:

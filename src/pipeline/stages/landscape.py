@@ -34,7 +34,9 @@ SPEC = Spec(
     inputs={
         **PROGRAMS,
         "drives": File("every session's drive.parquet, when sweep.objective has losses", many=True, optional=True),
-        "session_yamls": File("every session's session.yaml, with the drives", many=True, optional=True),
+        "session_yamls": File(
+            "every session's session.yaml, with the drives", many=True, optional=True, read_as="sessions"
+        ),
     },
     outputs={
         "landscape": File("landscape.parquet: the energy on the alpha grid, the DE searches in its metadata"),
@@ -52,7 +54,7 @@ def run(
     trajectory: str,
     programs: list[str],
     drives: list[str],
-    session_yamls: list[str],
+    sessions: list,
     landscape: str,
     landscape_timing: str,
     threads: int = 1,
@@ -71,7 +73,7 @@ def run(
     robot, traj = robot_and_trajectory(config, trajectory)
     train, regen = None, False
     if reads_sessions(config):
-        train = read_sweep_drive(config["drive"], drives, session_yamls, config["sweep"].get("robot") or None).train
+        train = read_sweep_drive(config["drive"], drives, sessions, config["sweep"].get("robot") or None).train
         regen = bool(config["drive"]["regenerative"])
         require_copper(settings["objective"], train)
     energy = ComputedEnergy(

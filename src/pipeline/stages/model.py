@@ -3,8 +3,13 @@ its cycle clock (model.parquet, Eq. 7-16)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..motion import JOINT_PROGRAMS
 from ._spec import PROGRAMS, SESSION_YAML, File, Spec, trajectory_kind
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 
 def _config(config, fields) -> tuple[str, ...]:
@@ -26,7 +31,7 @@ SPEC = Spec(
 )
 
 
-def run(config, *, session_yaml: str, programs: list[str], synced: str, model: str) -> None:
+def run(config, *, session: Session, programs: list[str], synced: str, model: str) -> None:
     """Analytic curves of the session's architecture on its planned cycle (:func:`model_curves`),
     refused for a session whose robot ran another motion than its trajectory
     (:func:`pipeline.analysis.departure.check_motion`: its energy stands, its model does not)."""
@@ -36,11 +41,9 @@ def run(config, *, session_yaml: str, programs: list[str], synced: str, model: s
     from ..analysis.departure import check_motion
     from ..errors import InfeasibleError, LogFormatError
     from ..io.parquet import write_parquet
-    from ..io.session import read_session
     from ..model import Robot
     from ..motion.planned import needs_robot, planned_motion
 
-    session = read_session(session_yaml)
     spec = session.check_trajectory(config)
     robot = Robot.from_config(session.robot_config(config["robot"]))
     step = 1.0 / config["signal"]["resample_hz"]
@@ -49,9 +52,9 @@ def run(config, *, session_yaml: str, programs: list[str], synced: str, model: s
             session.trajectory, spec, step, robot, config["path"] if needs_robot(spec) else None
         )
     except InfeasibleError as exc:
-        raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
+        raise LogFormatError(session.path, None, f"field alpha: {exc}") from None
     curves = model_curves(robot, phase, q, qd, qdd)
-    check_motion(pd.read_parquet(synced), curves, session.name, session.trajectory, session_yaml)
+    check_motion(pd.read_parquet(synced), curves, session.name, session.trajectory, session.path)
     write_parquet(
         curves,
         model,

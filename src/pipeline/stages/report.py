@@ -51,14 +51,14 @@ def run(
     from ..report.render import FigureWriter
 
     with FigureWriter(threads, cache) as writer:  # the workers forked before anything is read
-        _build(config, html, figures, truth_cycles, refused, files, writer)
+        _build(config, html, figures, truth_cycles, refused, files, writer, cache)
     if cache is not None:
         print(f"report: {writer.drawn} figures drawn, {writer.copied} unchanged copied from {cache}", file=sys.stderr)
 
 
-def _build(config, html: str, figures: list[str], truth_cycles: list[str], refused, files: dict, writer) -> None:
-    """:func:`run`'s work, its figures drawn by ``writer``."""
-    from ..report import figures as F
+def _build(config, html, figures, truth_cycles, refused, files: dict, writer, cache=None) -> None:
+    """:func:`run`'s work, its figures drawn by ``writer`` (this process loads matplotlib only for
+    a refused session's placeholder: the workers draw the rest, the cache copies the unchanged)."""
     from ..report.build import build_report
     from ..report.inputs import grouped, truth_accuracy
     from ..report.names import figures as figure_files
@@ -68,8 +68,13 @@ def _build(config, html: str, figures: list[str], truth_cycles: list[str], refus
     accuracy, truths = truth_accuracy(sessions, truth_cycles, refused)
     Path(html).parent.mkdir(parents=True, exist_ok=True)
     fig_dir = Path(figures[0]).parent if figures else Path(html).parent / "figures"
-    refused = build_report(config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, truths)
+    compiled = Path(cache).parent / "templates" if cache else None  # beside the figures' cache
+    refused = build_report(
+        config, sessions, sweeps, Path(html), fig_dir, accuracy, refused, writer, unmodelled, truths, compiled
+    )
     why = {**refused, **{s: u["reason"] for s, u in unmodelled.items()}}
     for f in figure_files(list(dict.fromkeys(names)), list(sweeps)):  # a refused session's figures say why
         if not (fig_dir / f.name).exists():
+            from ..report import figures as F
+
             F.save(F.refused(f.subcategory, why.get(f.subcategory, "no data")), fig_dir / f.name)

@@ -3,8 +3,13 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..motion import JOINT_PROGRAMS
 from ._spec import PROGRAMS, SESSION_YAML, File, Spec, trajectory_kind
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 #: the cycle table's columns (pipeline.signals.segment.segment)
 CYCLE_COLUMNS = {
@@ -55,7 +60,7 @@ SPEC = Spec(
 
 
 def run(
-    config, *, parsed: str, resampled: str, session_yaml: str, programs: list[str], cycles: str, cycle_table: str
+    config, *, parsed: str, resampled: str, session: Session, programs: list[str], cycles: str, cycle_table: str
 ) -> None:
     """Find the cycles of one run against the planned cycle (:func:`pipeline.signals.segment.segment`)."""
     import sys
@@ -64,12 +69,10 @@ def run(
 
     from ..errors import InfeasibleError, LogFormatError, SegmentError
     from ..io.parquet import read_metadata, write_parquet
-    from ..io.session import read_session
     from ..motion.planned import session_template
     from ..signals.ingest import column_units, reading_delays_ms
     from ..signals.segment import segment
 
-    session = read_session(session_yaml)
     min_quality = config["signal"]["min_quality"]
     frame = pd.read_parquet(resampled)
     step = float(frame["time_ms"].diff().median()) / 1000.0
@@ -78,7 +81,7 @@ def run(
     try:
         template, period = session_template(session, config, step)
     except InfeasibleError as exc:
-        raise LogFormatError(session_yaml, None, f"field alpha: {exc}") from None
+        raise LogFormatError(session.path, None, f"field alpha: {exc}") from None
     raw = pd.read_parquet(parsed)
     delays = reading_delays_ms(session, raw.columns)
     params = {"session": session.name, "trajectory": session.trajectory, "min_quality": min_quality}

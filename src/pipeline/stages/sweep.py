@@ -14,7 +14,9 @@ SPEC = Spec(
         "landscape": File("the trajectory's landscape.parquet (rule landscape: the DE on sweep.objective)"),
         "landscape_timing": File("the trajectory's landscape_timing.json (the times of those searches)"),
         "drives": File("every session's drive.parquet (the losses, pooled)", many=True, optional=True),
-        "session_yamls": File("every session's session.yaml (torque constants, gear ratios)", many=True, optional=True),
+        "session_yamls": File(
+            "every session's session.yaml (torque constants, gear ratios)", many=True, optional=True, read_as="sessions"
+        ),
     },
     outputs={
         "de": File("de.parquet: the DE optimum over the domain and from each cell, and per objective"),
@@ -44,24 +46,55 @@ SKIPPED_ELECTRICAL = (
 )
 
 
-def reference_architectures(trajectory: str, compare, drives: list[str], session_yamls: list[str]) -> list[tuple]:
+def reference_architectures(trajectory: str, compare, drives: list[str], sessions: list) -> list[tuple]:
     """The architectures every optimum is set against on ``trajectory``, (name, α1, α2) each: the
     orthogonal arm, the paper's optimum of this trajectory (where it gives one), Table VI's two
     (``compare``) and each analysed session's of this trajectory (a refused one is none)."""
     from ..analysis import paper
     from ..analysis.robots import drive_robots
-    from ..io.session import read_session
 
     out = [("the orthogonal arm", *ORTHOGONAL)]
     if trajectory in paper.OPTIMA:
         out.append(("the paper's optimum", paper.OPTIMA[trajectory]["alpha1"], paper.OPTIMA[trajectory]["alpha2"]))
     out += [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(compare)]
     analysed = {s for s, r in drive_robots(drives).items() if r is not None}
-    for path in session_yamls:
-        session = read_session(path)
+    for session in sessions:
         if session.trajectory == trajectory and session.name in analysed:
             out.append((f"session {session.name}", *(float(a) for a in session.alpha)))
     return out
+
+
+def _measures(settings, train, regen: bool, robot, traj, limits, threads: int):
+    """The sweep's objectives as :class:`~pipeline.analysis.sweep.ComputedEnergy`: ``sweep.objective``'s,
+    every other of ``sweep.objectives`` whose measure differs from it, and those skipped (the
+    electrical one without a winding resistance; each named in the job log)."""
+    import sys
+
+    from ..analysis.sweep import ComputedEnergy, measure
+
+    def computed(objective):
+        return ComputedEnergy(robot, traj, objective, *limits, train, regen, threads=threads)
+
+    skipped = [o for o in settings["objectives"] if o == "electrical" and train.copper is None]
+    for o in skipped:
+        print(f"objective {o}: skipped, {SKIPPED_ELECTRICAL}", file=sys.stderr)
+    primary = measure(settings["objective"], regen)
+    others = {o: computed(o) for o in settings["objectives"] if o not in skipped and measure(o, regen) != primary}
+    return computed(settings["objective"]), others, skipped
+
+
+def _loss_draws(losses, settings, drive_config) -> list:
+    """:data:`DRAWS` drive trains of the pooled losses' uncertainty, paired: the same draws for
+    every architecture and measure (seeded by ``sweep.de.seed``)."""
+    import numpy as np
+
+    from ..analysis.pooled_losses import drive_train_draws
+
+    rng = np.random.default_rng(np.random.SeedSequence([int(settings["de"]["seed"]), 2]))
+    train = losses.train
+    return drive_train_draws(
+        losses.table, DRAWS, rng, drive_config.get("parameters"), train.copper, train.coulomb_speed
+    )
 
 
 def run(
@@ -72,7 +105,7 @@ def run(
     landscape: str,
     landscape_timing: str,
     drives: list[str],
-    session_yamls: list[str],
+    sessions: list,
     de: str,
     comparison: str,
     curves: str,
@@ -87,15 +120,12 @@ def run(
     import json
     import sys
 
-    import numpy as np
-
     from ..analysis import landscape_file, paper
     from ..analysis.compared_architectures import compare_architectures
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
     from ..analysis.comparison import energies_of, with_energy_intervals
-    from ..analysis.pooled_losses import drive_train_draws
     from ..analysis.robustness import MARGINS
-    from ..analysis.sweep import ComputedEnergy, domain_of, measure, sweep
+    from ..analysis.sweep import domain_of, sweep
     from ..analysis.sweep_drive import require_copper
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
@@ -103,58 +133,39 @@ def run(
 
     settings, path_following, drive_config = config["sweep"], config["path"], config["drive"]
     robot, traj = robot_and_trajectory(config, trajectory)
-    losses = read_sweep_drive(drive_config, drives, session_yamls, settings.get("robot") or None)
-    train, pooled_table, source = losses.train, losses.table, losses.source
+    losses = read_sweep_drive(drive_config, drives, sessions, settings.get("robot") or None)
+    train, regen = losses.train, bool(drive_config["regenerative"])
     whose = {"robot_id": losses.robot_id, "loss_sessions": losses.loss_sessions}  # whose losses the objectives pool
-    regen = bool(drive_config["regenerative"])
     require_copper(settings["objective"], train)
-
     limits = (path_following["max_step"], path_following["min_condition"])
-
-    def computed(objective):
-        return ComputedEnergy(robot, traj, objective, *limits, train, regen, threads=threads)
-
-    skipped = [o for o in settings["objectives"] if o == "electrical" and train.copper is None]
-    for o in skipped:
-        print(f"objective {o}: skipped, {SKIPPED_ELECTRICAL}", file=sys.stderr)
-    primary = measure(settings["objective"], regen)
-    others = {o: computed(o) for o in settings["objectives"] if o not in skipped and measure(o, regen) != primary}
+    energy, others, skipped = _measures(settings, train, regen, robot, traj, limits, threads)
 
     def progress(msg):
         print(msg, file=sys.stderr)
 
-    energy = computed(settings["objective"])
     *part, read_measure = landscape_file.read(landscape, landscape_timing)
     if read_measure != energy.measure:
         raise ConfigError(f"{landscape}: holds the sweep on {read_measure}, not on sweep.objective's {energy.measure}")
     _, table, compare, times = sweep(energy, settings, progress, others, primary=tuple(part))
     measures = {settings["objective"]: energy, **others}  # one per measure, each optimum under every one
-    draws = drive_train_draws(  # paired: the same draws for every architecture and measure
-        pooled_table,
-        DRAWS,
-        np.random.default_rng(np.random.SeedSequence([int(settings["de"]["seed"]), 2])),
-        drive_config.get("parameters"),
-        train.copper,
-        train.coulomb_speed,
-    )
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
-    bounds = domain_of(part[1])  # the landscape's domain
     tolerance = float(settings.get("robust_tolerance_deg", 2.0))
-    references = reference_architectures(trajectory, settings["compare"], drives, session_yamls)
+    references = reference_architectures(trajectory, settings["compare"], drives, sessions)
     table, symmetries_found, robust, compared = compare_architectures(
-        measures, table, optima, bounds, references, draws, tolerance, ROBUST_BAND, settings["de"],
-        lambda a, b: energy(a, b).energy, progress,
+        measures, table, optima, domain_of(part[1]), references, _loss_draws(losses, settings, drive_config),
+        tolerance, ROBUST_BAND, settings["de"], lambda a, b: energy(a, b).energy, progress,
     )  # fmt: skip
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
     curve_table = paper.architecture_curves(robot, traj, settings["compare"], *limits, link)
     table = with_energy_intervals(table, compared, optima)
+    skipped_reasons = dict.fromkeys(skipped, SKIPPED_ELECTRICAL)
     comparison_meta = {
         "trajectory": trajectory,
         "measures": {o: ce.measure for o, ce in measures.items()},
         "draws": DRAWS,
         "saving": "what the optimum of the measure saves against the architecture, in % of its energy",
-        "skipped": dict.fromkeys(skipped, SKIPPED_ELECTRICAL),
+        "skipped": skipped_reasons,
         "robust": {"tolerance_deg": tolerance, "band": ROBUST_BAND, **robust},
         "table_vi": paper.table_vi_differences(curve_table),
         **whose,
@@ -169,8 +180,8 @@ def run(
         "compare": compare,
         "references": energies_of(references, compared),  # the orthogonal arm's and the sessions'
         "symmetries": symmetries_found,  # name: largest relative energy difference under it
-        "skipped": dict.fromkeys(skipped, SKIPPED_ELECTRICAL),
-        "drive": {"source": source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
+        "skipped": skipped_reasons,
+        "drive": {"source": losses.source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
         **whose,  # robot_id, loss_sessions: whose losses the drive objectives pooled
     }
     write_parquet(table, de, "sweep", meta, landscape_file.UNITS)

@@ -3,8 +3,13 @@ clock (synced.parquet, offsets.parquet)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..io import layout
 from ._spec import SESSION_YAML, File, Spec, per_run
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 SPEC = Spec(
     help="all runs of a session -> one cycle clock (synced.parquet + offsets.parquet)",
@@ -18,17 +23,15 @@ SPEC = Spec(
 )
 
 
-def run(config, *, cycles: list[str], cycle_tables: list[str], session_yaml: str, synced: str, offsets: str) -> None:
+def run(config, *, cycles: list[str], cycle_tables: list[str], session: Session, synced: str, offsets: str) -> None:
     """Align the runs on their shared signals (:func:`pipeline.signals.synchronise.synchronise`)."""
     import sys
 
     import pandas as pd
 
     from ..io.parquet import read_metadata, write_parquet
-    from ..io.session import read_session
     from ..signals.synchronise import NO_COMPLETE_CYCLE, synchronise
 
-    session = read_session(session_yaml)
     period = float(session.check_trajectory(config)["cycle"])
     step, max_lag = 1.0 / config["signal"]["resample_hz"], config["signal"]["max_lag_s"]
     tables = {layout.run_of(p): p for p in cycle_tables}

@@ -8,7 +8,12 @@ applies them; these two are read, not recomputed."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ._spec import SESSION_YAML, File, Spec
+
+if TYPE_CHECKING:
+    from ..io.session import Session
 
 SPEC = Spec(
     help="the experiment on the cycle clock and the measured motion's model curves, for validate",
@@ -27,9 +32,7 @@ SPEC = Spec(
 )
 
 
-def run(
-    config, *, model: str, synced: str, power: str, session_yaml: str, experiment: str, measured_model: str
-) -> None:
+def run(config, *, model: str, synced: str, power: str, session: Session, experiment: str, measured_model: str) -> None:
     """:func:`pipeline.analysis.validation.experiment` and
     :func:`pipeline.analysis.measured_motion.measured_curves` of the session's tables."""
     import pandas as pd
@@ -38,10 +41,8 @@ def run(
     from ..analysis.measured_motion import measured_curves
     from ..analysis.validation import experiment as experiment_of
     from ..io.parquet import write_parquet
-    from ..io.session import read_session
     from ..model import Robot
 
-    session = read_session(session_yaml)
     planned, synced_table = pd.read_parquet(model), pd.read_parquet(synced)
     table = experiment_of(synced_table, pd.read_parquet(power), planned.phase.to_numpy(float))
     units = {"phase": "s", "value": "rad/s (velocity), J (the energies)"}
