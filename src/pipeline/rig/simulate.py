@@ -20,6 +20,7 @@ from __future__ import annotations
 import shutil
 import tempfile
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,7 +35,7 @@ from ..io.parquet import write_parquet
 from ..io.session import write_session
 from ..model import Robot, mass_matrix
 from . import program as programs
-from .servo import simulate_servo
+from .servo import ServoResult, simulate_servo
 
 STAGE = "simulate"
 
@@ -121,13 +122,10 @@ def _controller(
     return np.stack([kp, ki, kd]), nominal
 
 
-def simulate_run(config: dict, session: str, run: int, quantize: bool | None = None) -> dict:
-    """Simulate one run; returns the log columns and the truth tables (nothing written)."""
-    rig = config["rig"]
-    spec_s = rig["sessions"][session]
-    traj = config["trajectories"][spec_s["trajectory"]]
-    robot = Robot.from_config(config["robot"]).with_alpha(*spec_s["alpha"])
-    ax = rig["axes"]
+def _drive_constants(ax: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The drive's per-axis constants: the drive rows (gear ratio, rotor inertia, Coulomb and
+    viscous friction, gear efficiency), the encoder counts per revolution, the rated torque
+    kt I_cont and the torque limit [N m, motor side]."""
     drive = np.array(
         [ax["gear_ratio"], ax["rotor_inertia"], ax["coulomb_friction"], ax["viscous_friction"], ax["gear_efficiency"]],
         float,
@@ -136,6 +134,112 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
     kt = np.asarray(ax["torque_constant"], float)
     icont = np.asarray(ax["continuous_current"], float)
     tau_limit = np.asarray(ax["torque_limit"], float) / 100.0 * kt * icont
+    return drive, cpr, kt * icont, tau_limit
+
+
+def _poll_times(plan: RunPlan, drift: float, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """The host logger's polls: their true times [s] and host clock readings [ms]. The logger polls
+    from the log start at uneven integer-ms intervals of its own (drifting) clock, up to ``t_end``."""
+    offsets = np.concatenate([[0], np.cumsum(plan.intervals_ms)])
+    log_t = -plan.lead + offsets / 1000.0 / drift
+    log_t = log_t[log_t <= t_end]
+    return log_t, plan.host_start_ms + offsets[: log_t.size]
+
+
+def _logged_values(
+    channels: list[Channel],
+    servo: ServoResult,
+    tick: np.ndarray,
+    cpr: np.ndarray,
+    rated: np.ndarray,
+    noise: np.ndarray,
+    quantize: bool,
+) -> np.ndarray:
+    """The logged value of each channel at the servo ticks ``tick`` (polls x channels): encoder
+    counts, speed [rpm], or torque [% of rated] plus ``noise``; rounded as the export prints them
+    when ``quantize``."""
+    values = np.empty((tick.size, len(channels)))
+    for k, ch in enumerate(channels):
+        i = ch.axis
+        if ch.quantity == "position":
+            values[:, k] = servo.counts[tick, i]
+        elif ch.quantity == "velocity":
+            values[:, k] = servo.velocity_counts[tick, i] * 60.0 / cpr[i]
+        else:
+            values[:, k] = 100.0 * servo.tau_motor[tick, i] / rated[i] + noise[:, k]
+        if quantize:
+            values[:, k] = np.round(
+                values[:, k], 0 if ch.quantity == "position" else (2 if ch.quantity == "torque" else 3)
+            )
+    return values
+
+
+def _truth_table(run: int, t: np.ndarray, host_ms: np.ndarray, servo: ServoResult, gear: np.ndarray) -> pd.DataFrame:
+    """The servo-rate truth of one run: time, host time, and per joint q, q', q'' and the joint
+    torque N tau_m."""
+    per_joint = {"q": servo.q, "qd": servo.qd, "qdd": servo.qdd, "tau": gear * servo.tau_motor}
+    return pd.DataFrame(
+        {"run": np.full(t.size, run, np.int16), "t": t, "host_ms": host_ms}
+        | {f"{name}{i + 1}": col[:, i] for i in range(3) for name, col in per_joint.items()}
+    )
+
+
+def _cycle_table(
+    run: int,
+    t: np.ndarray,
+    edges: np.ndarray,
+    log_t: np.ndarray,
+    servo: ServoResult,
+    ref: programs.Reference,
+    plan: RunPlan,
+    period: float,
+    drift: float,
+    host_of: Callable[[np.ndarray], np.ndarray],
+) -> pd.DataFrame:
+    """Per cycle of one run (between its ``edges``): its window, motion, plan and joint starts and ends
+    in host time, its draws, whether the log (polls at ``log_t``) holds it whole, and per axis the
+    true signed and absolute motor work."""
+    starts = host_of(programs.joint_starts(t, servo.qd, ref.motion))  # physical
+    ends = host_of(ref.joints[..., 1])  # the program's
+    rows = []
+    for c in range(edges.size - 1):
+        lo, hi = edges[c], edges[c + 1]
+        inside = (t >= lo - 1e-12) & (t < hi - 1e-12)
+        w = servo.work[inside]
+        begin, end = ref.motion[c]
+        row = {
+            "run": run,
+            "cycle": c + 1,
+            "start_host_ms": host_of(lo),
+            "end_host_ms": host_of(hi),
+            "motion_start_host_ms": host_of(begin),
+            "motion_end_host_ms": host_of(end),
+            "plan_start_host_ms": host_of(c * period),
+            "motion_clock_host_ms": host_of(ref.clock[c]),
+            "period_host_ms": 1000.0 * period * drift,
+            "complete_in_log": bool(lo >= log_t[0] and hi <= log_t[-1]),  # motion and rests around it
+            "friction_scale": plan.friction_scale[c],
+            "jitter_out_ms": 1000.0 * plan.move_jitter[c, 0],
+            "jitter_back_ms": 1000.0 * plan.move_jitter[c, 1],
+        }
+        for i in range(3):
+            row[f"joint_start_host_ms_{i + 1}"] = starts[c, i]
+            row[f"joint_end_host_ms_{i + 1}"] = ends[c, i]
+        # column by column: numpy's pairwise sum of each column (a sum over axis 0 adds row by row)
+        for i in range(3):
+            row[f"energy_{i + 1}"] = float(w[:, i].sum())
+            row[f"energy_abs_{i + 1}"] = float(np.abs(w[:, i]).sum())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def simulate_run(config: dict, session: str, run: int, quantize: bool | None = None) -> dict:
+    """Simulate one run; returns the log columns and the truth tables (nothing written)."""
+    rig = config["rig"]
+    spec_s = rig["sessions"][session]
+    traj = config["trajectories"][spec_s["trajectory"]]
+    robot = Robot.from_config(config["robot"]).with_alpha(*spec_s["alpha"])
+    drive, cpr, rated, tau_limit = _drive_constants(rig["axes"])
     channels = [Channel.parse(s) for s in rig["signal_sets"][run - 1]]
     cycles = int(rig["cycles_per_run"])
     prog = programs.settings(rig)
@@ -162,66 +266,13 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
         robot.packed(), drive, cpr, (ref.q, ref.qd, ref.qdd), gains, ff, tau_limit, friction, dt, ctl, quantize
     )
 
-    # host logger: polls from the log start at uneven integer-ms intervals of its own clock
-    log_t0 = -plan.lead
-    offsets = np.concatenate([[0], np.cumsum(plan.intervals_ms)])
-    log_t = log_t0 + offsets / 1000.0 / drift
-    log_t = log_t[log_t <= t_end]
-    host_ms = plan.host_start_ms + offsets[: log_t.size]
+    log_t, host_ms = _poll_times(plan, drift, t_end)
     tick = np.clip(np.floor((log_t - t_start) / dt + 1e-9).astype(int), 0, ticks - 1)
-    values = np.empty((log_t.size, len(channels)))
     sigma = rig["noise"]["torque_percent"] if quantize else 0.0
-    for k, ch in enumerate(channels):
-        i = ch.axis
-        if ch.quantity == "position":
-            values[:, k] = servo.counts[tick, i]
-        elif ch.quantity == "velocity":
-            values[:, k] = servo.velocity_counts[tick, i] * 60.0 / cpr[i]
-        else:
-            pct = 100.0 * servo.tau_motor[tick, i] / (kt[i] * icont[i])
-            values[:, k] = pct + sigma * plan.torque_noise[: log_t.size, k]
-    if quantize:  # what the export prints
-        for k, ch in enumerate(channels):
-            values[:, k] = np.round(
-                values[:, k], 0 if ch.quantity == "position" else (2 if ch.quantity == "torque" else 3)
-            )
+    values = _logged_values(channels, servo, tick, cpr, rated, sigma * plan.torque_noise[: log_t.size], quantize)
 
+    log_t0 = -plan.lead
     host_of = lambda ts: plan.host_start_ms + (ts - log_t0) * 1000.0 * drift  # noqa: E731
-    truth = pd.DataFrame({"run": np.full(ticks, run, np.int16), "t": t, "host_ms": host_of(t)})
-    for i in range(3):
-        truth[f"q{i + 1}"] = servo.q[:, i]
-        truth[f"qd{i + 1}"] = servo.qd[:, i]
-        truth[f"qdd{i + 1}"] = servo.qdd[:, i]
-        truth[f"tau{i + 1}"] = drive[0, i] * servo.tau_motor[:, i]
-    starts = programs.joint_starts(t, servo.qd, ref.motion)
-    rows = []
-    for c in range(cycles):
-        lo, hi = edges[c], edges[c + 1]
-        inside = (t >= lo - 1e-12) & (t < hi - 1e-12)
-        w = servo.work[inside]
-        begin, end = ref.motion[c]
-        row = {
-            "run": run,
-            "cycle": c + 1,
-            "start_host_ms": host_of(lo),
-            "end_host_ms": host_of(hi),
-            "motion_start_host_ms": host_of(begin),
-            "motion_end_host_ms": host_of(end),
-            "plan_start_host_ms": host_of(c * period),
-            "motion_clock_host_ms": host_of(ref.clock[c]),
-            "period_host_ms": 1000.0 * period * drift,
-            "complete_in_log": bool(lo >= log_t[0] and hi <= log_t[-1]),  # motion and rests around it
-            "friction_scale": plan.friction_scale[c],
-            "jitter_out_ms": 1000.0 * plan.move_jitter[c, 0],
-            "jitter_back_ms": 1000.0 * plan.move_jitter[c, 1],
-        }
-        for i in range(3):
-            row[f"joint_start_host_ms_{i + 1}"] = host_of(starts[c, i])  # physical
-            row[f"joint_end_host_ms_{i + 1}"] = host_of(ref.joints[c, i, 1])  # the program's
-        for i in range(3):
-            row[f"energy_{i + 1}"] = float(w[:, i].sum())
-            row[f"energy_abs_{i + 1}"] = float(np.abs(w[:, i]).sum())
-        rows.append(row)
     header = {
         "controller": "ACR9640 (simulated)",
         "session": session,
@@ -233,8 +284,8 @@ def simulate_run(config: dict, session: str, run: int, quantize: bool | None = N
         "host_ms": host_ms,
         "values": values,
         "header": header,
-        "truth": truth,
-        "cycles": pd.DataFrame(rows),
+        "truth": _truth_table(run, t, host_of(t), servo, drive[0]),
+        "cycles": _cycle_table(run, t, edges, log_t, servo, ref, plan, period, drift, host_of),
         "log_start_host_ms": int(plan.host_start_ms),
         "first_cycle_host_ms": float(host_of(0.0)),
     }
