@@ -181,60 +181,52 @@ def onto_map(angle: float, low: float) -> float:
     return float(low + np.mod(angle - low, 2 * np.pi))
 
 
-def landscape(
-    land: pd.DataFrame,
-    de: pd.DataFrame,
-    title: str,
-    marks: list[tuple[str, float, float]] = (),
-    measure: str = "cycle energy",
-    task_path=None,
-):
-    """Fig. 17: the energy over (alpha1, alpha2) on a log scale (a clipped 2–98 % range where an
-    energy is not positive), infeasible architectures grey and named, the DE optima of the cells
-    (the starting regions of Fig. 18) and of the whole domain, the members of the optimum's design
-    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm),
-    each moved by whole turns onto the map (said in its label); each cell named by its place
-    (row, column); the colour bar in plain numbers, named by ``measure``; the legend under the map,
-    nothing cut by the frame. ``task_path`` ((T, 3) [m]): the task's end-effector path drawn in
-    space to the map's left, as the paper's Fig. 17 does."""
+def _energy_norm(E: np.ndarray):
+    """The colour scale of the map's energies ``E`` and its name: logarithmic where every finite
+    energy is positive, else linear and clipped to their 2–98 % range."""
     from matplotlib.colors import LogNorm, Normalize
-    from matplotlib.patches import Patch
-    from matplotlib.ticker import FuncFormatter, LogLocator
 
-    a1 = np.unique(land.alpha1)
-    a2 = np.unique(land.alpha2)
-    E = land.sort_values(["alpha1", "alpha2"]).energy.to_numpy().reshape(a1.size, a2.size)
     finite = E[np.isfinite(E)]
     if finite.size and finite.min() > 0:
-        norm, scale = LogNorm(vmin=finite.min(), vmax=finite.max()), "log scale"
-    else:
-        lo, hi = np.percentile(finite, [2, 98]) if finite.size else (0.0, 1.0)
-        norm, scale = Normalize(vmin=lo, vmax=hi), "clipped to its 2–98 % range"
-    cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
+        return LogNorm(vmin=finite.min(), vmax=finite.max()), "log scale"
+    lo, hi = np.percentile(finite, [2, 98]) if finite.size else (0.0, 1.0)
+    return Normalize(vmin=lo, vmax=hi), "clipped to its 2–98 % range"
+
+
+def _map_axes(task_path):
+    """The figure and the axes of the map; with ``task_path`` ((T, 3) [m]), the task's end-effector
+    path drawn in space to the map's left."""
     if task_path is None:
-        fig, ax = plt.subplots(figsize=(6.4, 6.2))
-    else:
-        fig = plt.figure(figsize=(12.0, 6.2))
-        grid = fig.add_gridspec(1, 2, width_ratios=(1.0, 1.15), wspace=0.32)
-        space = fig.add_subplot(grid[0], projection="3d")
-        p = np.asarray(task_path, float)
-        space.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="end-effector path")
-        space.plot(*p[0], "go", ms=6, label="start")
-        space.plot([0.0], [0.0], [0.0], "ks", ms=6, label="base (joint 1)")
-        space.set_xlabel("x [m]")
-        space.set_ylabel("y [m]")
-        space.set_zlabel("z [m]", labelpad=2)
-        space.set_title("the task's path")
-        space.legend(loc="upper left", fontsize=8)
-        ax = fig.add_subplot(grid[1])
-    mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap=cmap, norm=norm)
-    bar = fig.colorbar(mesh, ax=ax, label=f"{measure} a cycle [J], {scale}")
-    plain = FuncFormatter(lambda v, _: f"{v:g}")
-    if isinstance(norm, LogNorm):
+        return plt.subplots(figsize=(6.4, 6.2))
+    fig = plt.figure(figsize=(12.0, 6.2))
+    grid = fig.add_gridspec(1, 2, width_ratios=(1.0, 1.15), wspace=0.32)
+    space = fig.add_subplot(grid[0], projection="3d")
+    p = np.asarray(task_path, float)
+    space.plot(p[:, 0], p[:, 1], p[:, 2], color="k", lw=1.2, label="end-effector path")
+    space.plot(*p[0], "go", ms=6, label="start")
+    space.plot([0.0], [0.0], [0.0], "ks", ms=6, label="base (joint 1)")
+    space.set_xlabel("x [m]")
+    space.set_ylabel("y [m]")
+    space.set_zlabel("z [m]", labelpad=2)
+    space.set_title("the task's path")
+    space.legend(loc="upper left", fontsize=8)
+    return fig, fig.add_subplot(grid[1])
+
+
+def _plain_colour_bar(fig, mesh, ax, label: str) -> None:
+    """The map's colour bar, its ticks in plain numbers (on a log scale at 1, 2 and 5 a decade)."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    bar = fig.colorbar(mesh, ax=ax, label=label)
+    if isinstance(mesh.norm, LogNorm):
         bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
         bar.ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
-    bar.ax.yaxis.set_major_formatter(plain)
-    cells = de[de.start != "domain"]
+    bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+
+
+def _draw_cells(ax, cells: pd.DataFrame) -> None:
+    """Each cell of the domain outlined (dotted) and named by its place in its top left corner."""
     for c in cells.itertuples():
         ax.text(
             c.alpha2_lo + 0.04 * (c.alpha2_hi - c.alpha2_lo),
@@ -256,6 +248,54 @@ def landscape(
                 color="w",
             )
         )
+
+
+def _marks_on_map(
+    marks: list[tuple[str, float, float]], a1: np.ndarray, a2: np.ndarray
+) -> list[tuple[str, float, float]]:
+    """The ``marks`` (name, α1, α2) as drawn on the map of axes ``a1``, ``a2``: each one off the map
+    moved by whole turns onto it (said in its name); one still off it (a domain under a turn) left
+    out, as it would stretch the figure."""
+
+    def placed(m, axis):  # where on the map: as it is if it lies on it, else moved by whole turns
+        return float(m) if axis.min() <= m <= axis.max() else onto_map(m, axis.min())
+
+    moved = [(name, placed(m1, a1), placed(m2, a2), m1, m2) for name, m1, m2 in marks]
+    return [
+        (name if np.allclose((w1, w2), (m1, m2)) else f"{name} (moved by 2π onto the map)", w1, w2)
+        for name, w1, w2, m1, m2 in moved
+        if a1.min() <= w1 <= a1.max() and a2.min() <= w2 <= a2.max()
+    ]
+
+
+def landscape(
+    land: pd.DataFrame,
+    de: pd.DataFrame,
+    title: str,
+    marks: list[tuple[str, float, float]] = (),
+    measure: str = "cycle energy",
+    task_path=None,
+):
+    """Fig. 17: the energy over (alpha1, alpha2) on a log scale (a clipped 2–98 % range where an
+    energy is not positive), infeasible architectures grey and named, the DE optima of the cells
+    (the starting regions of Fig. 18) and of the whole domain, the members of the optimum's design
+    (``de.design``) and ``marks`` (name, α1, α2: the sessions' architectures, the orthogonal arm),
+    each moved by whole turns onto the map (said in its label); each cell named by its place
+    (row, column); the colour bar in plain numbers, named by ``measure``; the legend under the map,
+    nothing cut by the frame. ``task_path`` ((T, 3) [m]): the task's end-effector path drawn in
+    space to the map's left, as the paper's Fig. 17 does."""
+    from matplotlib.patches import Patch
+
+    a1 = np.unique(land.alpha1)
+    a2 = np.unique(land.alpha2)
+    E = land.sort_values(["alpha1", "alpha2"]).energy.to_numpy().reshape(a1.size, a2.size)
+    norm, scale = _energy_norm(E)
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
+    fig, ax = _map_axes(task_path)
+    mesh = ax.pcolormesh(a2, a1, np.ma.masked_invalid(E), shading="auto", cmap=cmap, norm=norm)
+    _plain_colour_bar(fig, mesh, ax, f"{measure} a cycle [J], {scale}")
+    cells = de[de.start != "domain"]
+    _draw_cells(ax, cells)
     handles = [Patch(facecolor="0.8", edgecolor="0.5", label="infeasible: cannot follow the path")]
     handles += [Patch(fill=False, ls=":", edgecolor="k", label="cell i,j of Fig. 18 (i along α1, j along α2)")]
     handles += ax.plot(cells.alpha2, cells.alpha1, "o", mfc="w", mec="k", ms=5, label="DE optimum of each cell")
@@ -263,17 +303,7 @@ def landscape(
     if "design" in de and best.design > 0:
         family = de[(de.design == best.design) & (de.start != "domain")]
         handles += ax.plot(family.alpha2, family.alpha1, "x", color="r", ms=8, mew=1.5, label="the same design")
-
-    def placed(m, axis):  # where on the map: as it is if it lies on it, else moved by whole turns
-        return float(m) if axis.min() <= m <= axis.max() else onto_map(m, axis.min())
-
-    moved = [(name, placed(m1, a1), placed(m2, a2), m1, m2) for name, m1, m2 in marks]
-    inside = [  # a mark still off the map (a domain under a turn) is not drawn: it would stretch the figure
-        (name if np.allclose((w1, w2), (m1, m2)) else f"{name} (moved by 2π onto the map)", w1, w2)
-        for name, w1, w2, m1, m2 in moved
-        if a1.min() <= w1 <= a1.max() and a2.min() <= w2 <= a2.max()
-    ]
-    for k, (name, m1, m2) in enumerate(inside):
+    for k, (name, m1, m2) in enumerate(_marks_on_map(marks, a1, a2)):
         handles += ax.plot(m2, m1, "^v<>sD"[k % 6], mfc="w", mec="k", ms=8, clip_on=False, label=name)
     handles += ax.plot(best.alpha2, best.alpha1, "r*", ms=15, mec="k", clip_on=False, label="DE optimum, whole domain")
     ax.set_xlim(a2.min(), a2.max())
