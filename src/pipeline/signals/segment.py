@@ -68,6 +68,96 @@ def normalised_correlation(signal: np.ndarray, template: np.ndarray) -> np.ndarr
     return np.divide(num, den, out=np.zeros_like(num), where=den > 1e-12 * max(den.max(), 1e-300))
 
 
+def _fitted_template(
+    sig: np.ndarray, tmpl: np.ndarray, every: np.ndarray, min_quality: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The templates (of the run's channels ``tmpl``, of every joint ``every``) and the run's
+    normalised correlation with the first: the plan as it is or, where nothing in the run
+    correlates with it to ``min_quality`` (a program faster or slower than the plan), the plan run
+    at the speed of :data:`STRETCHES` that correlates best."""
+    corr = normalised_correlation(sig, tmpl)
+    if corr.max() < min_quality:
+        stretch = max(STRETCHES, key=lambda f: normalised_correlation(sig, stretched(tmpl, f)).max())
+        tmpl, every = stretched(tmpl, stretch), stretched(every, stretch)
+        corr = normalised_correlation(sig, tmpl)
+    return tmpl, every, corr
+
+
+def _no_cycle(source: str, raw: np.ndarray, corr: np.ndarray, min_quality: float) -> SegmentError:
+    """The refusal of a run in which no window correlates with the template to ``min_quality``;
+    where polling gaps take up more than a tenth of the log (``raw``: NaN in them), it says so."""
+    gaps = float(np.mean(~np.isfinite(raw).all(axis=1)))
+    hint = (
+        f"; {100 * gaps:.0f} % of the log lies in polling gaps longer than signal.max_gap_ms: a slower logger "
+        "needs a larger max_gap_ms"
+        if gaps > 0.1
+        else ""
+    )
+    return SegmentError(
+        f"{source}: no cycle found (best correlation with the planned cycle {corr.max():.2f} < {min_quality}){hint}"
+    )
+
+
+def _candidate_cycles(
+    t_ms: np.ndarray,
+    act: np.ndarray,
+    found: tuple[np.ndarray, np.ndarray, np.ndarray],
+    clock: tuple[float, float],
+    motion: tuple[float, float],
+) -> pd.DataFrame:
+    """The cycles to place, in order (``template_ms``, ``quality``, ``k``: the template's start [ms],
+    its correlation, the cycle's number on the fitted ``clock``, (intercept, slope) [ms]): those the
+    template ``found`` (starts, qualities, numbers), and the cycles the log holds part of (``act``:
+    its activity) that it did not find. ``motion``: the plan's motion (start, end) in a cycle [ms]."""
+    starts, quality, k = found
+    intercept, slope = clock
+    # an incomplete cycle before or after the found ones where the log holds part of its motion
+    rows = []
+    for kk in (k[0] - 1, k[-1] + 1):
+        s0 = intercept + slope * kk
+        lo, hi = max(s0 + motion[0], t_ms[0]), min(s0 + motion[1], t_ms[-1])
+        inside = (t_ms >= lo) & (t_ms <= hi)
+        if hi > lo and inside.any() and np.nanmax(act[inside], initial=0.0) > 5 * REST_FRACTION:
+            rows.append({"template_ms": s0, "quality": np.nan, "k": kk})
+    for s_, q, kk in zip(starts, quality, k):
+        rows.append({"template_ms": s_, "quality": q, "k": kk})
+    # a cycle between two found ones that the template missed (a polling gap in it, a move of its
+    # own timing): where the fitted clock puts it, for the data to place or refuse
+    for kk in sorted(set(np.arange(k[0] + 1, k[-1])) - set(k)):
+        rows.append({"template_ms": intercept + slope * kk, "quality": np.nan, "k": kk})
+    return pd.DataFrame(rows).sort_values("k").reset_index(drop=True)
+
+
+def _mark_incomplete(cycles: pd.DataFrame, t_ms: np.ndarray, period_ms: float) -> None:
+    """Clear (in place) ``complete`` of each placed cycle that the log (times ``t_ms``) does not
+    hold whole, whose edges are not about a period apart or that shares samples with another."""
+    # the log holds the cycle whole, its motion and the rests around it (a resting joint still
+    # spends energy holding its position)
+    cycles["complete"] &= (cycles["start_ms"] >= t_ms[0]) & (cycles["end_ms"] <= t_ms[-1])
+    length = (cycles["end_ms"] - cycles["start_ms"]) / period_ms
+    cycles["complete"] &= (length > 0.5) & (length < 1.5)  # a cycle's edges about a period apart
+    # no two cycles share a sample: one whose window reaches into a neighbour's misplaced an edge
+    # (a joint so slow that its motion reads as rest in parts, a single coarse channel)
+    cycles["complete"] &= ~overlapping(cycles["start_ms"].to_numpy(float), cycles["end_ms"].to_numpy(float))
+    if cycles["motion_start_ms"].isna().all():  # no rest: the template's own cycles only
+        cycles["complete"] &= cycles["quality"].notna()
+
+
+def _on_cycles(resampled: pd.DataFrame, t_ms: np.ndarray, cycles: pd.DataFrame) -> pd.DataFrame:
+    """The resampled run (sample times ``t_ms``) with, per sample, its ``cycle`` (0 outside any)
+    and ``phase`` [s] on the cycle clock."""
+    cyc = np.zeros(t_ms.size, dtype=np.int64)
+    phase = np.full(t_ms.size, np.nan)
+    for row in cycles.itertuples():
+        inside = (t_ms >= row.start_ms) & (t_ms < row.end_ms)
+        cyc[inside] = row.cycle
+        phase[inside] = (t_ms[inside] - row.clock_ms) / 1000.0
+    samples = resampled.copy()
+    samples["cycle"] = cyc
+    samples["phase"] = phase
+    return samples
+
+
 def segment(
     resampled: pd.DataFrame,
     template: dict[int, np.ndarray],
@@ -98,23 +188,10 @@ def segment(
             f"{source}: the log ({sig.shape[0] * step_ms / 1000:.1f} s) is shorter than one cycle ({period:g} s)"
         )
     every = np.stack([template[j] for j in sorted(template)], axis=1)
-    corr = normalised_correlation(sig, tmpl)
-    if corr.max() < min_quality:  # a program faster or slower than the plan: the plan run at its speed
-        stretch = max(STRETCHES, key=lambda f: normalised_correlation(sig, stretched(tmpl, f)).max())
-        tmpl, every = stretched(tmpl, stretch), stretched(every, stretch)
-        corr = normalised_correlation(sig, tmpl)
+    tmpl, every, corr = _fitted_template(sig, tmpl, every, min_quality)
     peaks, quality = separated_peaks(corr, height=min_quality, distance=max(1, int(0.8 * m)))
     if peaks.size == 0:
-        gaps = float(np.mean(~np.isfinite(raw).all(axis=1)))
-        hint = (
-            f"; {100 * gaps:.0f} % of the log lies in polling gaps longer than signal.max_gap_ms: a slower logger "
-            "needs a larger max_gap_ms"
-            if gaps > 0.1
-            else ""
-        )
-        raise SegmentError(
-            f"{source}: no cycle found (best correlation with the planned cycle {corr.max():.2f} < {min_quality}){hint}"
-        )
+        raise _no_cycle(source, raw, corr, min_quality)
     starts = np.array([t_ms[0] + parabolic_peak(corr, int(p)) * step_ms for p in peaks])
     k = np.rint((starts - starts[0]) / (period * 1000.0)) if starts.size >= 2 else np.zeros(1)
     slope, intercept = np.polyfit(k, starts, 1) if starts.size >= 2 else (period * 1000.0, starts[0])
@@ -127,33 +204,9 @@ def segment(
     act[~np.isfinite(raw).all(axis=1)] = np.nan  # polling gaps: neither rest nor motion
     motions = motion_intervals(t_ms, act, 1000.0 * MIN_REST)
     motions = placed_on_all_cycles(motions, joint_samples(resampled, parsed, cols, delays_ms, floor), intercept, slope)
-    # cycles: those the template found, and an incomplete one before or after where the log
-    # holds part of its motion
-    rows = []
-    for kk in (k[0] - 1, k[-1] + 1):
-        s0 = intercept + slope * kk
-        lo, hi = max(s0 + move_lo, t_ms[0]), min(s0 + move_hi, t_ms[-1])
-        inside = (t_ms >= lo) & (t_ms <= hi)
-        if hi > lo and inside.any() and np.nanmax(act[inside], initial=0.0) > 5 * REST_FRACTION:
-            rows.append({"template_ms": s0, "quality": np.nan, "k": kk})
-    for s_, q, kk in zip(starts, quality, k):
-        rows.append({"template_ms": s_, "quality": q, "k": kk})
-    # a cycle between two found ones that the template missed (a polling gap in it, a move of its
-    # own timing): where the fitted clock puts it, for the data to place or refuse
-    for kk in sorted(set(np.arange(k[0] + 1, k[-1])) - set(k)):
-        rows.append({"template_ms": intercept + slope * kk, "quality": np.nan, "k": kk})
-    cycles = pd.DataFrame(rows).sort_values("k").reset_index(drop=True)
+    cycles = _candidate_cycles(t_ms, act, (starts, quality, k), (intercept, slope), (move_lo, move_hi))
     _place_by_motion(cycles, motions, (move_lo, move_hi), (all_lo, all_hi), slope)
-    # complete: the log holds the cycle whole, its motion and the rests around it (a resting joint
-    # still spends energy holding its position)
-    cycles["complete"] &= (cycles["start_ms"] >= t_ms[0]) & (cycles["end_ms"] <= t_ms[-1])
-    length = (cycles["end_ms"] - cycles["start_ms"]) / slope
-    cycles["complete"] &= (length > 0.5) & (length < 1.5)  # a cycle's edges about a period apart
-    # no two cycles share a sample: one whose window reaches into a neighbour's misplaced an edge
-    # (a joint so slow that its motion reads as rest in parts, a single coarse channel)
-    cycles["complete"] &= ~overlapping(cycles["start_ms"].to_numpy(float), cycles["end_ms"].to_numpy(float))
-    if cycles["motion_start_ms"].isna().all():  # no rest: the template's own cycles only
-        cycles["complete"] &= cycles["quality"].notna()
+    _mark_incomplete(cycles, t_ms, slope)
     slope = transition_period(motions, cycles["clock_ms"].to_numpy(), slope)
     cycles.insert(0, "cycle", np.arange(1, len(cycles) + 1))
     cycles["period_s"] = slope / 1000.0
@@ -161,17 +214,7 @@ def segment(
     cycles["joints"] = ",".join(moving_joints)  # the joints whose motion placed the edges
     columns = "cycle start_ms end_ms clock_ms motion_start_ms motion_end_ms quality complete period_s joints"
     cycles = cycles[columns.split()]
-    # per sample: cycle index and phase on the cycle clock
-    cyc = np.zeros(t_ms.size, dtype=np.int64)
-    phase = np.full(t_ms.size, np.nan)
-    for row in cycles.itertuples():
-        inside = (t_ms >= row.start_ms) & (t_ms < row.end_ms)
-        cyc[inside] = row.cycle
-        phase[inside] = (t_ms[inside] - row.clock_ms) / 1000.0
-    samples = resampled.copy()
-    samples["cycle"] = cyc
-    samples["phase"] = phase
-    return samples, cycles
+    return _on_cycles(resampled, t_ms, cycles), cycles
 
 
 def event_labels(times: np.ndarray, ref: float, period_ms: float) -> tuple[np.ndarray, np.ndarray]:
