@@ -143,9 +143,9 @@ def _number(text: str, path, lineno: int, column: str) -> float:
     return value
 
 
-def read_log(path: str | Path) -> RawLog:
-    """Parse one ACR-View log strictly; raises :class:`LogFormatError` on any malformed input."""
-    path = Path(path)
+def _log_lines(path: Path) -> tuple[list[str], int | None]:
+    """The lines of the log at ``path`` (UTF-8 text, a BOM and CR line ends dropped), and the number
+    of its last line if that has no line end (then dropped), else None."""
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -167,12 +167,55 @@ def read_log(path: str | Path) -> RawLog:
     # text cannot be trusted (a number cut short still parses), so it is dropped and the
     # complete records before it kept; RawLog.cut_line says so
     cut_line = len(lines) if lines[-1] != "" else None
-    lines = [ln[:-1] if ln.endswith("\r") else ln for ln in lines[:-1]]
+    return [ln[:-1] if ln.endswith("\r") else ln for ln in lines[:-1]], cut_line
 
+
+def _declared_channel(
+    path: Path, lineno: int, number: int, signal: str, declared: dict[int, tuple[Channel, int]]
+) -> Channel:
+    """The channel ``number`` that line ``lineno`` declares (``signal``: its text), refused if it is
+    not a signal of AXIS0-AXIS2 or repeats the number or the signal of one ``declared`` before it
+    (number -> channel, line)."""
+    try:
+        channel = Channel.parse(signal)
+    except ValueError as exc:
+        raise LogFormatError(path, lineno, f"channel {number}: {exc}") from None
+    if channel.axis not in (0, 1, 2):
+        raise LogFormatError(path, lineno, f"channel {number}: unknown axis AXIS{channel.axis} (AXIS0-AXIS2)")
+    if number in declared:
+        raise LogFormatError(path, lineno, f"channel {number} declared twice (first on line {declared[number][1]})")
+    for other, (ch, ln) in declared.items():
+        if ch == channel:
+            raise LogFormatError(
+                path, lineno, f"channel {number} repeats {channel.label} of channel {other} (line {ln})"
+            )
+    return channel
+
+
+def _channels_in_order(
+    path: Path, declared: dict[int, tuple[Channel, int]], end: int, n_lines: int
+) -> tuple[Channel, ...]:
+    """The ``declared`` channels (number -> channel, line) in the order of their numbers, refused
+    unless there are 1 to MAX_CHANNELS numbered from 1 on; ``end``: the index of the first line
+    after the header lines (of ``n_lines``)."""
+    if not declared:
+        raise LogFormatError(path, end + 1 if end < n_lines else end, "no channel declared")
+    n_ch = len(declared)
+    if n_ch > MAX_CHANNELS:
+        raise LogFormatError(
+            path, max(ln for _, ln in declared.values()), f"{n_ch} channels declared, at most {MAX_CHANNELS}"
+        )
+    if sorted(declared) != list(range(1, n_ch + 1)):
+        raise LogFormatError(path, end, f"channels must be numbered 1..{n_ch}, got {sorted(declared)}")
+    return tuple(declared[k][0] for k in range(1, n_ch + 1))
+
+
+def _read_header(path: Path, lines: list[str]) -> tuple[dict[str, str], dict[str, int], tuple[Channel, ...], int]:
+    """The header lines' fields (``version`` from the title line), the line of each field and of
+    each ``channel N``, the channels in order, and the index of the first line after the header."""
     header: dict[str, str] = {}
     where: dict[str, int] = {}
     declared: dict[int, tuple[Channel, int]] = {}
-    i = 0
     if not lines or not lines[0].startswith(";") or not _TITLE_RE.match(lines[0][1:].strip()):
         raise LogFormatError(path, 1, "first line is not '; ACR-View <version> data capture'")
     header["version"] = _TITLE_RE.match(lines[0][1:].strip()).group(1)
@@ -183,22 +226,7 @@ def read_log(path: str | Path) -> RawLog:
         m = _CHANNEL_RE.match(body)
         if m:
             number = int(m.group(1))
-            try:
-                channel = Channel.parse(m.group(2))
-            except ValueError as exc:
-                raise LogFormatError(path, lineno, f"channel {number}: {exc}") from None
-            if channel.axis not in (0, 1, 2):
-                raise LogFormatError(path, lineno, f"channel {number}: unknown axis AXIS{channel.axis} (AXIS0-AXIS2)")
-            if number in declared:
-                raise LogFormatError(
-                    path, lineno, f"channel {number} declared twice (first on line {declared[number][1]})"
-                )
-            for other, (ch, ln) in declared.items():
-                if ch == channel:
-                    raise LogFormatError(
-                        path, lineno, f"channel {number} repeats {channel.label} of channel {other} (line {ln})"
-                    )
-            declared[number] = (channel, lineno)
+            declared[number] = (_declared_channel(path, lineno, number, m.group(2), declared), lineno)
             where[f"channel {number}"] = lineno
         elif ":" in body:
             key, value = body.split(":", 1)
@@ -207,26 +235,13 @@ def read_log(path: str | Path) -> RawLog:
         elif body:
             raise LogFormatError(path, lineno, f"header line is neither 'key: value' nor a channel: {body!r}")
         i += 1
-    if not declared:
-        raise LogFormatError(path, i + 1 if i < len(lines) else i, "no channel declared")
-    n_ch = len(declared)
-    if n_ch > MAX_CHANNELS:
-        raise LogFormatError(
-            path, max(ln for _, ln in declared.values()), f"{n_ch} channels declared, at most {MAX_CHANNELS}"
-        )
-    if sorted(declared) != list(range(1, n_ch + 1)):
-        raise LogFormatError(path, i, f"channels must be numbered 1..{n_ch}, got {sorted(declared)}")
-    channels = tuple(declared[k][0] for k in range(1, n_ch + 1))
-    if i >= len(lines):
-        raise LogFormatError(path, i, "no column header after the header lines")
-    expected = ["time [ms]"] + [f"channel {k}" for k in range(1, n_ch + 1)]
-    columns = [c.strip() for c in lines[i].split(",")]
-    if columns != expected:
-        raise LogFormatError(
-            path, i + 1, f"column header {lines[i]!r} does not match the declared channels: {','.join(expected)!r}"
-        )
-    rows = lines[i + 1 :]
-    first = i + 2
+    return header, where, _channels_in_order(path, declared, i, len(lines)), i
+
+
+def _records(path: Path, rows: list[str], first: int, n_ch: int) -> tuple[np.ndarray, np.ndarray]:
+    """The host times [ms] (n,) and values (n, ``n_ch``) of the record ``rows`` (the first on line
+    ``first``), refused unless each holds a time and ``n_ch`` finite numbers, the times strictly
+    increasing and in ms."""
     time_ms = np.empty(len(rows))
     values = np.empty((len(rows), n_ch))
     for r, line in enumerate(rows):
@@ -243,4 +258,22 @@ def read_log(path: str | Path) -> RawLog:
         raise LogFormatError(
             path, first, f"time stamps {median:.3g} ms apart (median): the column is time [ms]; were seconds given?"
         )
+    return time_ms, values
+
+
+def read_log(path: str | Path) -> RawLog:
+    """Parse one ACR-View log strictly; raises :class:`LogFormatError` on any malformed input."""
+    path = Path(path)
+    lines, cut_line = _log_lines(path)
+    header, where, channels, i = _read_header(path, lines)
+    n_ch = len(channels)
+    if i >= len(lines):
+        raise LogFormatError(path, i, "no column header after the header lines")
+    expected = ["time [ms]"] + [f"channel {k}" for k in range(1, n_ch + 1)]
+    columns = [c.strip() for c in lines[i].split(",")]
+    if columns != expected:
+        raise LogFormatError(
+            path, i + 1, f"column header {lines[i]!r} does not match the declared channels: {','.join(expected)!r}"
+        )
+    time_ms, values = _records(path, lines[i + 1 :], i + 2, n_ch)
     return RawLog(str(path), channels, time_ms, values, header, where, cut_line)
