@@ -102,44 +102,54 @@ def fixed_combination(draws: np.ndarray, i: int, j: int, t: float) -> tuple[floa
     return beta, float(np.mean(combo)), t * float(np.std(combo, ddof=1))
 
 
-def identify_axis(
-    s: AxisSamples | None, axis: int, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
+def _rows(
+    axis: int,
+    values: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    ident: np.ndarray,
+    reasons: list[str],
+    bound: np.ndarray,
+    cond: float,
+    cycles: int,
+    unconstrained: np.ndarray,
+    sd: np.ndarray,
 ) -> list[dict]:
-    """drive.parquet rows of one axis (:data:`COLUMNS`): the four parameters by two-stage least
-    squares (the instruments: the other cycles' regressors, :func:`axis_samples`), each with the
-    95 % interval of the unconstrained estimator (t quantile times the larger of the bootstrap's
-    and the block sandwich's standard deviation) held in the physical range, and its
-    identifiability measured on these samples."""
+    """The drive.parquet rows (:data:`COLUMNS`) of the four parameters of one axis."""
+    return [
+        {
+            "axis": axis,
+            "parameter": name,
+            "value": float(values[i]),
+            "ci_low": float(low[i]),
+            "ci_high": float(high[i]),
+            "unit": UNITS[name],
+            "identifiable": bool(ident[i]),
+            "at_bound": bool(bound[i]),
+            "reason": reasons[i],
+            "condition": cond,
+            "cycles": cycles,
+            "estimate": float(unconstrained[i]),
+            "sd": float(sd[i]),
+        }
+        for i, name in enumerate(PARAMETERS)
+    ]
+
+
+def _unfitted(axis: int, reasons: list[str], cond: float, cycles: int) -> list[dict]:
+    """The rows of an axis whose four parameters are not fitted (why: ``reasons``): no values, no
+    intervals, none identifiable."""
+    nan = np.full(len(PARAMETERS), np.nan)
+    none = np.zeros(len(PARAMETERS), bool)
+    return _rows(axis, nan, nan, nan, none, reasons, none, cond, cycles, nan, nan)
+
+
+def _excited_fit(s: AxisSamples, speed: float, axis: int) -> tuple[Moments, np.ndarray, np.ndarray, list[str]]:
+    """The two-stage least squares of the parameters the motion excites (the power's direction
+    taken with the first fit's rotor inertia), each one the fit finds no data about dropped in
+    turn: the moments, the unconstrained parameters, which are free (none: nothing excited) and
+    the reason of each one dropped."""
     n = len(PARAMETERS)
-    nan = np.full(n, np.nan)
-    neutral = np.array([NEUTRAL[k] for k in PARAMETERS])
-
-    def rows(values, low, high, ident, reasons, bound, cond, cycles, unconstrained=nan, sd=nan):
-        return [
-            {
-                "axis": axis,
-                "parameter": name,
-                "value": float(values[i]),
-                "ci_low": float(low[i]),
-                "ci_high": float(high[i]),
-                "unit": UNITS[name],
-                "identifiable": bool(ident[i]),
-                "at_bound": bool(bound[i]),
-                "reason": reasons[i],
-                "condition": cond,
-                "cycles": cycles,
-                "estimate": float(unconstrained[i]),
-                "sd": float(sd[i]),
-            }
-            for i, name in enumerate(PARAMETERS)
-        ]
-
-    cycles = 0 if s is None else int(np.unique(s.cluster).size)
-    none = np.zeros(n, bool)
-    if cycles < MIN_CYCLES:
-        why = f"fewer than {MIN_CYCLES} complete cycles log theta' and tau of axis {axis} ({cycles})"
-        return rows(nan, nan, nan, none, [why] * n, none, np.nan, cycles)
-    s = fast_samples(s)
     free = np.ones(n, bool)
     reasons = [""] * n
     for _ in range(n):
@@ -155,20 +165,90 @@ def identify_axis(
             reasons[i] = f"axis {axis} {PARAMETERS[i]}: the motion does not excite it"
         free &= ~dead
         if not free.any():
-            return rows(nan, nan, nan, none, reasons, none, np.inf, cycles)
+            break
+    return moments, p, free, reasons
+
+
+def _spread(
+    moments: Moments, free: np.ndarray, p: np.ndarray, axis: int, phase: np.ndarray, separable: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bootstrap's draws of the parameters, each one's standard deviation (the larger of the
+    bootstrap's over the cycles and the block sandwich's) and the t quantile of its 95 % interval
+    (on the degrees of freedom of the one taken)."""
+    G = moments.cycles
+    draws = bootstrap(moments, free, p, axis, separable=separable)
+    sd_cycles = draws.std(axis=0, ddof=1) * np.sqrt(G / (G - 1))
+    sd_blocks, B = block_spread(moments, p, free, phase)
+    t = np.where(sd_cycles >= sd_blocks, stdtrit(G - 1, 0.975), stdtrit(max(B - 1, 1), 0.975))
+    return draws, np.maximum(sd_cycles, sd_blocks), t
+
+
+def _inseparable(
+    axis: int, draws: np.ndarray, index: np.ndarray, k: int, corr: np.ndarray, vif: float, t: float, max_vif: float
+) -> str:
+    """Why the free parameter ``index[k]`` (variance inflation ``vif``) is not separable: the free
+    one its estimates correlate with the most (``corr``: between the free ones' draws), and the
+    combination of the two that the data fix."""
+    i = index[k]
+    others = [m for m in range(index.size) if m != k]
+    m = max(others, key=lambda m: abs(corr[k, m])) if others else k
+    j = index[m]
+    beta, gamma, half = fixed_combination(draws, i, j, t)
+    name = PARAMETERS[i]
+    return (
+        f"axis {axis} {name}: not separable from {PARAMETERS[j]} on this motion (variance inflation "
+        f"{vif:.3g} > {max_vif:g}, correlation of the estimates {corr[k, m]:+.2f}); the data fix "
+        f"{name} {-beta:+.4g} x {PARAMETERS[j]} = {gamma:.4g} +- {half:.2g}"
+    )
+
+
+def _weak(axis: int, name: str, carried: float, residual: float, signal: float) -> str:
+    """Why a parameter whose term carries ``carried`` [N m rms] of the torque, a share ``signal`` of
+    the misfit the cycles share (``residual`` [N m rms]) under :data:`MIN_SIGNAL`, is not identifiable."""
+    return (
+        f"axis {axis} {name}: its term carries {carried:.2g} N m rms of the torque against a misfit every "
+        f"cycle shares of {residual:.2g} N m rms ({signal:.2g} < {MIN_SIGNAL:g}): the data cannot tell it "
+        "from the misfit"
+    )
+
+
+def _on_bound(axis: int, name: str, unconstrained: float) -> str:
+    """Why a parameter's interval is one-sided: its ``unconstrained`` estimate lies past its physical
+    bound (0, or 1 for the efficiency)."""
+    bound = 0.0 if unconstrained < 0.0 else 1.0
+    return (
+        f"axis {axis} {name}: on its physical bound {bound:g} (the unconstrained estimate is "
+        f"{unconstrained:.3g}; the interval is one-sided from the bound)"
+    )
+
+
+def identify_axis(
+    s: AxisSamples | None, axis: int, speed: float = COULOMB_SPEED, max_vif: float = MAX_VIF
+) -> list[dict]:
+    """drive.parquet rows of one axis (:data:`COLUMNS`): the four parameters by two-stage least
+    squares (the instruments: the other cycles' regressors, :func:`axis_samples`), each with the
+    95 % interval of the unconstrained estimator (t quantile times the larger of the bootstrap's
+    and the block sandwich's standard deviation) held in the physical range, and its
+    identifiability measured on these samples."""
+    n = len(PARAMETERS)
+    neutral = np.array([NEUTRAL[k] for k in PARAMETERS])
+    cycles = 0 if s is None else int(np.unique(s.cluster).size)
+    if cycles < MIN_CYCLES:
+        why = f"fewer than {MIN_CYCLES} complete cycles log theta' and tau of axis {axis} ({cycles})"
+        return _unfitted(axis, [why] * n, np.nan, cycles)
+    s = fast_samples(s)
+    moments, p, free, reasons = _excited_fit(s, speed, axis)
+    if not free.any():
+        return _unfitted(axis, reasons, np.inf, cycles)
     jac = jacobian(moments, p)
     vif_free, cond = variance_inflation(jac[:, free])
     vif = np.full(n, np.inf)
     vif[free] = vif_free
-    G = moments.cycles
-    draws = bootstrap(moments, free, p, axis, separable=bool(np.all(vif_free <= max_vif)))
-    sd_cycles = draws.std(axis=0, ddof=1) * np.sqrt(G / (G - 1))
-    sd_blocks, B = block_spread(moments, p, free, s.phase)
-    t = np.where(sd_cycles >= sd_blocks, stdtrit(G - 1, 0.975), stdtrit(max(B - 1, 1), 0.975))
+    draws, spread, t = _spread(moments, free, p, axis, s.phase, separable=bool(np.all(vif_free <= max_vif)))
     # the value: the fit within the physical range (the others refitted where one is held at its bound)
     inside = np.all((p >= LOWER) & (p <= UPPER))
     held = p if inside else fit(moments, free, start=np.clip(p, LOWER, UPPER), bounds=(LOWER, UPPER))
-    est = intervals(p, np.maximum(sd_cycles, sd_blocks), t, held)
+    est = intervals(p, spread, t, held)
     # what each parameter's term carries of the torque, against what the model misses every cycle alike
     residual = shared_misfit(moments.tau - moments.X @ coefficients(p)[0], s.phase)
     _, dc = coefficients(est.value)
@@ -180,37 +260,16 @@ def identify_axis(
     for k, i in enumerate(index):
         name = PARAMETERS[i]
         if vif[i] > max_vif:
-            others = [m for m in range(index.size) if m != k]
-            m = max(others, key=lambda m: abs(corr[k, m])) if others else k
-            j = index[m]
-            beta, gamma, half = fixed_combination(draws, i, j, float(t[i]))
-            reasons[i] = (
-                f"axis {axis} {name}: not separable from {PARAMETERS[j]} on this motion (variance inflation "
-                f"{vif[i]:.3g} > {max_vif:g}, correlation of the estimates {corr[k, m]:+.2f}); the data fix "
-                f"{name} {-beta:+.4g} x {PARAMETERS[j]} = {gamma:.4g} +- {half:.2g}"
-            )
+            reasons[i] = _inseparable(axis, draws, index, k, corr, vif[i], float(t[i]), max_vif)
         elif signal[i] < MIN_SIGNAL:
-            reasons[i] = (
-                f"axis {axis} {name}: its term carries {carried[i]:.2g} N m rms of the torque against a misfit every "
-                f"cycle shares of {residual:.2g} N m rms ({signal[i]:.2g} < {MIN_SIGNAL:g}): the data cannot tell it "
-                "from the misfit"
-            )
+            reasons[i] = _weak(axis, name, carried[i], residual, signal[i])
         if est.at_bound[i]:
-            bound = 0.0 if est.unconstrained[i] < 0.0 else 1.0
-            reasons[i] = "; ".join(
-                r
-                for r in (
-                    reasons[i],
-                    f"axis {axis} {name}: on its physical bound {bound:g} (the unconstrained estimate is "
-                    f"{est.unconstrained[i]:.3g}; the interval is one-sided from the bound)",
-                )
-                if r
-            )
+            reasons[i] = "; ".join(r for r in (reasons[i], _on_bound(axis, name, est.unconstrained[i])) if r)
     value = np.where(free, est.value, np.nan)
     low, high = np.where(free, est.low, np.nan), np.where(free, est.high, np.nan)
     sd = np.where(free, est.sd, np.nan)
     unconstrained = np.where(free, p, np.nan)
-    return rows(value, low, high, ident, reasons, est.at_bound & free, cond, cycles, unconstrained, sd)
+    return _rows(axis, value, low, high, ident, reasons, est.at_bound & free, cond, cycles, unconstrained, sd)
 
 
 def holding_dither(synced: pd.DataFrame, model: pd.DataFrame, axis: int) -> dict:
