@@ -421,3 +421,38 @@ def test_pooled_intervals_stay_in_the_physical_range_and_a_non_identifiable_loss
     wide = np.array([d["viscous"][0] for d in drive_draws(unsure, 2000, rng)])
     assert wide.std() > 10 * narrow.std() and wide.min() >= 0.0
     assert all(0.0 < d["efficiency"][0] <= 1.0 for d in drive_draws(known, 500, rng))
+
+
+def test_group_sums_are_np_add_at_for_any_grouping():
+    """The moments' per-cycle sums (iv_fit.group_sums) against np.add.at: rows in group order or
+    shuffled, groups left empty, no rows at all."""
+    from pipeline.analysis.iv_fit import group_sums
+
+    rng = np.random.default_rng(11)
+    for trial in range(200):
+        n, groups = int(rng.integers(0, 400)), int(rng.integers(1, 15))
+        index = rng.integers(0, groups, n)
+        if trial % 2:
+            index = np.sort(index)
+        values = rng.normal(size=(n, 4, 3))
+        expected = np.zeros((groups, 4, 3))
+        np.add.at(expected, index, values)
+        np.testing.assert_allclose(group_sums(index, groups, values), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_the_fixed_combination_is_the_ridges_slope_and_the_spread_across_it():
+    """Two parameters the motion cannot separate scatter along a line over the bootstrap's draws:
+    the combination the data fix has that line's slope, and its spread is the scatter across the
+    line only (a slope off by the ratio of two variance conventions would add the ridge's whole
+    spread to it)."""
+    from pipeline.analysis.identify import fixed_combination
+
+    rng = np.random.default_rng(5)
+    along = rng.normal(0.0, 3.0, 400)  # far along the ridge: the split is not fixed
+    across = rng.normal(0.0, 1e-3, 400)  # what the data do fix
+    draws = np.zeros((400, 4))
+    draws[:, 2] = along
+    draws[:, 1] = 0.25 - 2.0 * along + across  # p1 + 2 p2 = 0.25
+    beta, gamma, half = fixed_combination(draws, 1, 2, 1.96)
+    assert beta == pytest.approx(-2.0, abs=1e-3) and gamma == pytest.approx(0.25, abs=3e-4)
+    assert half == pytest.approx(1.96 * 1e-3, rel=0.15)

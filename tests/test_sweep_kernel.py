@@ -10,7 +10,7 @@ from pipeline.model import Robot
 from pipeline.model.drive import DriveTrain
 from pipeline.model.energy import energy
 from pipeline.model.path import follow_path
-from pipeline.model.sweep_kernel import sweep_energy
+from pipeline.model.sweep_kernel import sweep_energy, sweep_feasible
 from pipeline.motion.trajectory import build_trajectory
 
 
@@ -154,3 +154,28 @@ def test_one_path_following_for_many_drive_trains_gives_each_ones_bits():
         for name, values in one.measures.items():
             assert many.measures[name][k].shape == values.shape
             assert many.measures[name][k].tobytes() == values.tobytes(), name
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_feasibility_pass_answers_as_the_energies_do(seed):
+    """sweep_feasible (no dynamics, the first branch that follows the path settles it) says
+    feasible exactly where sweep_energy gives some branch a finite energy: random geometries, both
+    tasks, a grid of architectures with both answers among them, one and two threads."""
+    from conftest import random_robot
+
+    cfg = load_config()
+    rng = np.random.default_rng(seed)
+    robots = [Robot.from_config(cfg["robot"]), random_robot(rng)]
+    a1, a2 = np.meshgrid(np.linspace(-np.pi, np.pi, 13), np.linspace(-np.pi, np.pi, 11), indexing="ij")
+    seen = set()
+    for robot in robots:
+        for name in ("table_i", "pick_and_place"):
+            tr = build_trajectory(name, cfg["trajectories"][name], Robot.from_config(cfg["robot"]), samples=90)
+            batch = robot.with_alpha(a1, a2)
+            full = sweep_energy(batch, tr.t, tr.p, tr.v, tr.a)
+            expected = np.isfinite(full.energy.absolute.sum(-1)).any(-1)
+            np.testing.assert_array_equal(expected, full.feasible.any(-1))
+            for threads in (1, 2):
+                np.testing.assert_array_equal(sweep_feasible(batch, tr.t, tr.p, tr.v, tr.a, threads=threads), expected)
+            seen.update(np.unique(expected).tolist())
+    assert seen == {True, False}

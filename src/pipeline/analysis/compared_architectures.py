@@ -35,8 +35,8 @@ def compare_architectures(
     """(searches with their designs, the symmetries found, the robust optima, the comparison
     table with margins). ``measures``: objective -> ComputedEnergy; ``optima``: each objective's
     domain optimum; ``references``: (name, α1, α2) besides the optima; ``draws``: the paired drive
-    trains of the losses; ``feasibility``: (α1, α2) -> energy, NaN where the path cannot be followed
-    (any measure's: the margins are the path's)."""
+    trains of the losses; ``feasibility``: (α1, α2) -> any number, NaN where the path cannot be followed
+    (the margins are the path's, whatever the measure)."""
     rng = np.random.default_rng(np.random.SeedSequence([int(de_settings["seed"]), 3]))
     searches, symmetries = annotate(searches, measures, bounds, rng)
     robust = robust_optima(measures, searches, optima, bounds, tolerance_deg, band, de_settings, progress)

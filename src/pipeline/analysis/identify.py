@@ -96,7 +96,7 @@ def fixed_combination(draws: np.ndarray, i: int, j: int, t: float) -> tuple[floa
     """What the data fix of two collinear parameters: p_i - beta p_j = gamma +- half, beta the
     slope of p_i on p_j over the bootstrap ``draws`` (the ridge they scatter along)."""
     x, y = draws[:, j], draws[:, i]
-    var = float(np.var(x))
+    var = float(np.var(x, ddof=1))  # the same ddof as np.cov: the slope of the ridge, not 1 - 1/n off it
     beta = float(np.cov(y, x)[0, 1] / var) if var > 0 else 0.0
     combo = y - beta * x
     return beta, float(np.mean(combo)), t * float(np.std(combo, ddof=1))

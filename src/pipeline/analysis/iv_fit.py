@@ -60,10 +60,19 @@ def regressors(tau_rb, qd, qdd, sign, motoring) -> np.ndarray:
 
 def group_sums(index: np.ndarray, groups: int, values: np.ndarray) -> np.ndarray:
     """The sums (groups, ...) of the rows of ``values`` (n, ...) in each group (``index`` (n,), 0 to
-    groups - 1): one matrix product with the membership matrix (``np.add.at`` was a tenth of a
-    session's job)."""
-    members = (index[None, :] == np.arange(groups)[:, None]).astype(values.dtype)
-    return (members @ values.reshape(values.shape[0], -1)).reshape((groups, *values.shape[1:]))
+    groups - 1; an empty group sums to 0): the rows put in group order (a stable sort, skipped when
+    they are in it already, as a session's cycles are) and each run of one group summed by
+    ``np.add.reduceat``, in O(n) (``np.add.at`` and a product with the membership matrix were each
+    a large share of a session's job)."""
+    flat = values.reshape(values.shape[0], int(np.prod(values.shape[1:])))
+    sums = np.zeros((groups, flat.shape[1]), dtype=np.result_type(flat.dtype, float))
+    if index.size:
+        if np.any(index[1:] < index[:-1]):
+            order = np.argsort(index, kind="stable")
+            index, flat = index[order], flat[order]
+        starts = np.flatnonzero(np.diff(index, prepend=index[0] - 1))  # where each group's run begins
+        sums[index[starts]] = np.add.reduceat(flat, starts, axis=0)
+    return sums.reshape((groups, *values.shape[1:]))
 
 
 def coefficients(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -21,7 +21,7 @@ from scipy.optimize import differential_evolution
 
 from ..model import Robot
 from ..model.drive import DriveTrain
-from ..model.sweep_kernel import sweep_energy
+from ..model.sweep_kernel import sweep_energy, sweep_feasible
 from ..motion.trajectory import TaskTrajectory
 
 OBJECTIVES = ("absolute", "signed", "motoring", "mechanical", "drive", "electrical")
@@ -109,6 +109,15 @@ class ComputedEnergy:
         feasible = np.isfinite(best)
         per_axis = np.take_along_axis(res.energy.absolute, branch[..., None, None], -2)[..., 0, :]
         return Evaluation(np.where(feasible, best, np.nan), np.where(feasible, branch, -1), feasible, per_axis)
+
+    def feasible(self, alpha1, alpha2) -> np.ndarray:
+        """Whether each architecture can follow the path on some branch: where ``self(alpha1,
+        alpha2).energy`` is not NaN, without computing it (:func:`~pipeline.model.sweep_kernel.sweep_feasible`)."""
+        a1, a2 = np.broadcast_arrays(np.asarray(alpha1, float), np.asarray(alpha2, float))
+        t = self.traj
+        return sweep_feasible(
+            self.robot.with_alpha(a1, a2), t.t, t.p, t.v, t.a, self.max_step, self.min_condition, threads=self.threads
+        )
 
     def under_drives(self, drives: list[DriveTrain], alpha1, alpha2) -> np.ndarray:
         """The energy (NaN where infeasible) of every architecture through each drive train of

@@ -42,7 +42,7 @@ MEASURES = (
 def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, status):
     n_t = t.shape[0]
     n_d = D.shape[0]  # drive trains (loss draws): each architecture's path is followed once for all
-    n_m = E.shape[3]  # 3: the link's energies only; 7: also through the drive trains D
+    n_m = E.shape[3]  # 3: the link's energies only; 7: also through the drive trains D; 0: feasibility only
     # one thread's scratch, overwritten for every architecture
     CALL = np.empty((n_t, 4, 6))
     T = np.empty(8)
@@ -56,14 +56,19 @@ def _sweep_loop(P, order, t, p, v, a, max_step, min_condition, D, speed, E, stat
     for k in range(order.shape[0]):
         i = order[k]  # a fixed shuffle spreads the feasible (costly) architectures over threads
         solved[0] = 0  # a new architecture: no sample's IK solved yet
+        followed = False
         for b in range(4):
-            st = K.follow_path(P[i], CALL, solved, p, T, t, v, a, b, max_step, min_condition, q, qd, qdd, tau)
+            if n_m == 0 and followed:  # feasibility only: one branch that follows the path settles it
+                status[i, b] = K.STATUS_NOT_FOLLOWED
+                continue
+            st = K.follow_path(P[i], CALL, solved, p, T, t, v, a, b, max_step, min_condition, q, qd, qdd, tau, n_m > 0)
             status[i, b] = st
+            followed = st == K.STATUS_OK
             for d in range(n_d):
                 for m in range(n_m):
                     for j in range(3):
                         E[i, d, b, m, j] = 0.0 if st == K.STATUS_OK else np.nan
-            if st != K.STATUS_OK:
+            if st != K.STATUS_OK or n_m == 0:
                 continue
             if n_m == 3:  # the link's energies only: the lean loop
                 for n in range(1, n_t):
@@ -177,3 +182,29 @@ def sweep_energy(
         status=status.reshape(shape + (4,)),
         measures=measures,
     )
+
+
+def sweep_feasible(
+    robot: Robot,
+    t,
+    p,
+    v,
+    a,
+    max_step: float = DEFAULT_MAX_STEP,
+    min_condition: float = DEFAULT_MIN_CONDITION,
+    threads: int = 1,
+) -> np.ndarray:
+    """Whether each architecture of ``robot`` can follow the path (t (T,), p, v, a (T, 3)) on some
+    IK branch (``robot.shape``): the same answer as ``sweep_energy(...).feasible.any(-1)``, from the
+    same kernel without the dynamics and the energies, stopping at the first branch that follows
+    the path (the margins to infeasibility ask nothing else)."""
+    P = kernel_argument(robot.packed().reshape(-1, robot.packed().shape[-1]))
+    t, p, v, a = (kernel_argument(np.asarray(x, dtype=float)) for x in (t, p, v, a))
+    n = P.shape[0]
+    E = np.empty((n, 1, 4, 0, 3))  # no measure: feasibility only
+    status = np.empty((n, 4), dtype=np.int64)
+    D = np.ascontiguousarray(DriveTrain().packed()[None], dtype=float)
+    speed = np.array([np.broadcast_to(np.asarray(DriveTrain().coulomb_speed, float), (3,))], dtype=float)
+    args = (t, p, v, a, float(max_step), float(min_condition), D, speed, E, status)
+    _run_loop(P, np.random.default_rng(0).permutation(n), *args, threads=threads)
+    return (status == Status.OK).any(axis=-1).reshape(robot.shape)

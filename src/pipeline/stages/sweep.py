@@ -120,6 +120,8 @@ def run(
     import json
     import sys
 
+    import numpy as np
+
     from ..analysis import landscape_file, paper
     from ..analysis.compared_architectures import compare_architectures
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
@@ -154,7 +156,7 @@ def run(
     references = reference_architectures(trajectory, settings["compare"], drives, sessions)
     table, symmetries_found, robust, compared = compare_architectures(
         measures, table, optima, domain_of(part[1]), references, _loss_draws(losses, settings, drive_config),
-        tolerance, ROBUST_BAND, settings["de"], lambda a, b: energy(a, b).energy, progress,
+        tolerance, ROBUST_BAND, settings["de"], lambda a, b: np.where(energy.feasible(a, b), 0.0, np.nan), progress,
     )  # fmt: skip
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
     curve_table = paper.architecture_curves(robot, traj, settings["compare"], *limits, link)

@@ -24,7 +24,15 @@ for the same sweep-kernel speed (``pipeline bench compile``).
 from .frames import frames, frames_cs, inverse_condition, jacobian, solve3
 from .ik import angles_from_cs, inverse_kinematics_cs, quartic_real_roots
 from .rnea import jacobian_dot, motion, rnea, rnea_from
-from .tracking import STATUS_BRANCH_JUMP, STATUS_OK, STATUS_SINGULAR, STATUS_UNREACHABLE, follow_path, track_branch
+from .tracking import (
+    STATUS_BRANCH_JUMP,
+    STATUS_NOT_FOLLOWED,
+    STATUS_OK,
+    STATUS_SINGULAR,
+    STATUS_UNREACHABLE,
+    follow_path,
+    track_branch,
+)
 from .vector import NAN, ZERO3, add, cross, dot, norm, scale, sub
 
 __all__ = [
@@ -49,6 +57,7 @@ __all__ = [
     "inverse_kinematics_cs",
     "quartic_real_roots",
     "STATUS_BRANCH_JUMP",
+    "STATUS_NOT_FOLLOWED",
     "STATUS_OK",
     "STATUS_SINGULAR",
     "STATUS_UNREACHABLE",

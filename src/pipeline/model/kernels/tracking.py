@@ -19,6 +19,7 @@ STATUS_OK = 0
 STATUS_UNREACHABLE = 1
 STATUS_BRANCH_JUMP = 2
 STATUS_SINGULAR = 3
+STATUS_NOT_FOLLOWED = 4  # a feasibility check stopped at an earlier branch that follows the path
 
 
 @njit(cache=True)
@@ -48,7 +49,7 @@ def track_branch(CALL, k, pred, max_chord):
 
 
 @njit(cache=True)
-def follow_path(P, CALL, solved, p, work, t, v, acc, branch, max_step, min_condition, q, qd, qdd, tau):
+def follow_path(P, CALL, solved, p, work, t, v, acc, branch, max_step, min_condition, q, qd, qdd, tau, dynamics=True):
     """Algorithms 1 and 2: track one IK branch along the path; theta', theta'' and the torques.
 
     CALL (T, 4, 6) are the IK solutions (cosines and sines) of the samples p (T, 3), solved as the
@@ -61,8 +62,9 @@ def follow_path(P, CALL, solved, p, work, t, v, acc, branch, max_step, min_condi
     zeros predicts the previous joint vector itself), so that a branch jump is told from fast
     motion whatever the sampling; the angles are unwrapped about the prediction so q is
     continuous; theta' = J^-1 v (Eq. 9), theta'' = J^-1 (a - J' theta') (Eq. 10, sign corrected)
-    and tau by Eq. 13 on the same frames. Returns a status; q, qd, qdd and tau from the failing
-    sample on are NaN.
+    and tau by Eq. 13 on the same frames (``dynamics`` False: the path followed only, tau left as
+    it is: the same status, without the second motion pass and the RNEA). Returns a status; q, qd,
+    qdd and tau from the failing sample on are NaN.
     """
     n = CALL.shape[0]
     max_chord = 2.0 * math.sin(min(max_step, math.pi) / 2.0)
@@ -105,10 +107,12 @@ def follow_path(P, CALL, solved, p, work, t, v, acc, branch, max_step, min_condi
             return status
         W, WD, VO, AO = motion(Z, O, w, ZERO3, 0.0)
         wd, _ = solve3(J, (acc[k, 0] - AO[3][0], acc[k, 1] - AO[3][1], acc[k, 2] - AO[3][2]))
-        W, WD, VO, AO = motion(Z, O, w, wd, P[19])
-        tq = rnea_from(P, X, Z, O, W, WD, AO, wd[0])
         for j in range(3):
             qd[k, j] = w[j]
             qdd[k, j] = wd[j]
-            tau[k, j] = tq[j]
+        if dynamics:
+            W, WD, VO, AO = motion(Z, O, w, wd, P[19])
+            tq = rnea_from(P, X, Z, O, W, WD, AO, wd[0])
+            for j in range(3):
+                tau[k, j] = tq[j]
     return STATUS_OK
