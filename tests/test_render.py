@@ -57,7 +57,7 @@ def test_a_figure_that_fails_fails_the_report(tmp_path, workers):
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_figure_kept_from_the_same_arguments_is_copied_with_the_bytes_drawing_gives(tmp_path, workers):
     # the same kind's folder (reports/figures/{kind}/) in two builds
-    cache, first, again = tmp_path / "cache", tmp_path / "first" / "fig17", tmp_path / "again" / "fig17"
+    cache, first, again = tmp_path / "cache", tmp_path / "first" / "landscape", tmp_path / "again" / "landscape"
     first.mkdir(parents=True)
     again.mkdir(parents=True)
     with FigureWriter(workers, cache) as writer:
@@ -109,8 +109,8 @@ def test_a_landscape_on_a_small_domain_leaves_the_marks_off_it_out(tmp_path):
     de = pd.DataFrame({"start": ["domain"], "alpha1": [0.0005], "alpha2": [0.0005], "design": [1]})
     fig = figures.landscape(land, de, "tiny", marks=[("the orthogonal arm", -1.5707963268, 3.1415926536)])
     assert "the orthogonal arm" not in [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    figures.save(fig, tmp_path / "fig17.png")
-    height, width = mpimg.imread(tmp_path / "fig17.png").shape[:2]
+    figures.save(fig, tmp_path / "landscape.png")
+    height, width = mpimg.imread(tmp_path / "landscape.png").shape[:2]
     assert width < 2000 and height < 2000
 
 
@@ -130,8 +130,8 @@ def test_at_most_a_few_figures_per_worker_wait_to_be_drawn(tmp_path):
 
 
 def test_figures_of_one_name_in_two_kinds_folders_keep_two_slots(tmp_path):
-    """raw/orthogonal.png and fig12/orthogonal.png are two figures: two slots, neither copied for the other."""
+    """raw/orthogonal.png and velocity_fit/orthogonal.png are two figures: two slots, neither copied for the other."""
     from pipeline.report import figure_cache
 
-    assert figure_cache.slot(tmp_path, "x/raw/s.png") != figure_cache.slot(tmp_path, "x/fig12/s.png")
+    assert figure_cache.slot(tmp_path, "x/raw/s.png") != figure_cache.slot(tmp_path, "x/velocity_fit/s.png")
     assert figure_cache.slot(tmp_path, "a/raw/s.png") == figure_cache.slot(tmp_path, "b/raw/s.png")

@@ -34,6 +34,6 @@ def test_the_report_jobs_own_process_loads_no_matplotlib():
         "import pipeline.stages.report, pipeline.report.build, pipeline.report.inputs\n"
         "import pipeline.report.render, pipeline.report.session_tables, pipeline.report.headline\n"
         "from pipeline.report import figure_cache\n"
-        "figure_cache.key('fig12', (1, 'a'))\n"
+        "figure_cache.key('velocity_fit', (1, 'a'))\n"
     )
     assert loaded_modules(code, ("matplotlib",)) == []

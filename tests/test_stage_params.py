@@ -200,7 +200,7 @@ def _jobs(root: Path, out: Path):
             **sweep,
             "truth_cycles": [str(root / layout.TRUTH_CYCLES.format(session="orthogonal"))],
             "html": str(out / "report" / "index.html"),
-            "figures": [str(out / "report" / "figures" / kind) for kind in ("raw", "fig17")],
+            "figures": [str(out / "report" / "figures" / kind) for kind in ("raw", "landscape")],
         },
     )
 

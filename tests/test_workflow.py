@@ -207,7 +207,7 @@ def test_snakemakes_own_report_has_every_figure_in_its_category(small_workflow, 
     # a session's four figures (raw, cycles, Fig. 12, 13), a task's four (Fig. 14-17), each once
     assert pngs.count("orthogonal.png") == 4 and pngs.count("table_i.png") == pngs.count("pick_and_place.png") == 4
     assert "Sessions" in text and "Sweep" in text and "Architectures (Table VI)" in text
-    for kind in ("raw", "fig12", "fig17"):  # each kind's caption, the same file the page's figcaption reads
+    for kind in ("raw", "velocity_fit", "landscape"):  # each kind's caption, the same file the page's figcaption reads
         assert caption(kind)[:30] in text, kind
 
 

@@ -31,16 +31,16 @@ from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
 from ..signals.ingest import CUT_OFF
-from . import formatting as F
+from . import formatting
 from .headline import headline, paper_claims, paper_tables
-from .names import caption_html, figure_file
+from .names import CATEGORIES, SESSION_FIGURES, TABLE_VI_FIGURES, caption_html, figure_file
 from .render import FigureWriter
 from .session_tables import model_misses, pooled_losses, summary_row, table_v, validation_tables, with_drive
 
 #: the config sections the report reads (and shows whole at its end)
 SECTIONS = ("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal")
 #: the figure kinds of the page, each with its caption (report/captions/{kind}.rst)
-FIGURE_KINDS = ("raw", "cycles", "fig12", "fig13", "fig14", "fig15", "fig16", "fig17")
+FIGURE_KINDS = tuple(CATEGORIES)  # a folder each (pipeline.report.names)
 #: Fig. 17's colour bar: the measure of each landscape objective
 LANDSCAPE_MEASURES = {
     "mechanical": "the links' mechanical energy Σ∫|τθ̇|",
@@ -81,7 +81,7 @@ def opening(summary: list[dict], headlines: list[dict], config: Mapping, geometr
 
 def band(low, high) -> str:
     """`` [low – high]`` of an interval (:func:`pipeline.report.formatting.interval`); none: empty."""
-    text = F.interval(low, high)
+    text = formatting.interval(low, high)
     return f" [{text}]" if text else ""
 
 
@@ -113,13 +113,13 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
     period = float(config["trajectories"][meta["trajectory"]]["cycle"])
     run_files = files["runs"]
     runs = sorted(run_files)
-    show = next(  # the first run that logs axis 2's velocity and torque (its schema read, not its table)
+    shown_run = next(  # the first run that logs axis 2's velocity and torque (its schema read, not its table)
         (r for r in runs if {"velocity_2", "torque_2"} <= set(pq.read_schema(run_files[r]["parsed"]).names)),
         runs[0],
     )
-    parsed = pd.read_parquet(run_files[show]["parsed"])
-    table = pd.read_parquet(run_files[show]["cycle_table"])
-    resampling = read_metadata(run_files[show]["resampled"])["params"]
+    parsed = pd.read_parquet(run_files[shown_run]["parsed"])
+    table = pd.read_parquet(run_files[shown_run]["cycle_table"])
+    resampling = read_metadata(run_files[shown_run]["resampled"])["params"]
     offsets = pd.read_parquet(files["offsets"])
     signal_note = {
         "rate_hz": resampling["rate_hz"],
@@ -141,12 +141,16 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
     vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
     en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
     row = {**summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive), "source": source}
-    path = {kind: fig_dir / figure_file(kind, s) for kind in ("raw", "cycles", "fig12", "fig13")}
+    path = {kind: fig_dir / figure_file(kind, s) for kind in SESSION_FIGURES}
     figs = {
-        "raw": draw("raw_run", parsed, table, 2, f"{s}: {show}, raw logged samples, axis 2", path=path["raw"]),
-        "cycles": draw("cycles_overlay", synced, show, 2, f"{s}: {show} on the cycle clock", path=path["cycles"]),
-        "fig12": draw("model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=path["fig12"]),
-        "fig13": draw(
+        "raw": draw("raw_run", parsed, table, 2, f"{s}: {shown_run}, raw logged samples, axis 2", path=path["raw"]),
+        "cycles": draw(
+            "cycles_overlay", synced, shown_run, 2, f"{s}: {shown_run} on the cycle clock", path=path["cycles"]
+        ),
+        "velocity_fit": draw(
+            "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=path["velocity_fit"]
+        ),
+        "axis2_energy": draw(
             "model_vs_experiment_energy",
             model,
             power,
@@ -154,7 +158,7 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
             2,
             f"{s}: Fig. 13",
             with_drive(model, validation_meta.get("drive"), 2),
-            path=path["fig13"],
+            path=path["axis2_energy"],
         ),
     }
     entry = {
@@ -163,7 +167,7 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
         "trajectory": meta["trajectory"],
         "alpha": meta["alpha"],
         "runs": runs,
-        "shown_run": show,
+        "shown_run": shown_run,
         "signal": signal_note,
         "table_v": table_v(energy, period),
         "validation": validation_tables(validation, validation_meta.get("loss_sessions") == [s]),
@@ -196,7 +200,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
     # figure does not (kept while the landscape and the optima stand: report.figure_cache)
     first = de.loc[de.objective == de.objective.iloc[0], ["start", "alpha1", "alpha2", "design", *CELL_BOUNDS]]
     marks = architectures([(r["name"], *r["alpha"]) for r in meta.get("references", [])])  # each place once
-    fig17 = draw(
+    landscape_figure = draw(
         "landscape",
         land,
         first,
@@ -204,7 +208,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
         marks,
         LANDSCAPE_MEASURES.get(config["sweep"]["objective"], config["sweep"]["objective"]),
         read_metadata(files["landscape"])["params"].get("task_path"),
-        path=fig_dir / figure_file("fig17", t),
+        path=fig_dir / figure_file("landscape", t),
     )
     comparison = pd.read_parquet(files["comparison"])
     misses = model_misses({s: v for s, (traj_, v) in validations.items() if traj_ == t})
@@ -217,9 +221,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
         f"α = ({a1:g}, {a2:g})": g.sort_values("phase")
         for (a1, a2), g in curves.groupby(["alpha1", "alpha2"], sort=False)
     }
-    compare_figs = {
-        k: draw("two_architectures", named, k, path=fig_dir / figure_file(k, t)) for k in ("fig14", "fig15", "fig16")
-    }
+    compare_figs = {k: draw("two_architectures", named, k, path=fig_dir / figure_file(k, t)) for k in TABLE_VI_FIGURES}
     primary = de[de.objective == de.objective.iloc[0]]
     best = primary[primary.start == "domain"].iloc[0].to_dict()
     timing = json.loads(Path(files["timing"]).read_text())
@@ -230,7 +232,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
     entry = {
         "name": t,
         "kind": config["trajectories"][t]["kind"],
-        "fig17": fig17,
+        "landscape": landscape_figure,
         "best": best,
         "cells": cells,
         "feasible": float(land.feasible.mean()),
@@ -348,13 +350,13 @@ def page(ctx: dict, template_cache: str | Path | None = None) -> str:
     captions = {k: Markup(caption_html(k)) for k in FIGURE_KINDS}  # the captions Snakemake's report shows too
     return env.get_template("index.html.j2").render(
         **ctx,
-        fmt=F.number,
-        sig=lambda x, n=4: F.number(x, n, keep=True),  # an energy to n significant digits, zeros kept
+        fmt=formatting.number,
+        sig=lambda x, n=4: formatting.number(x, n, keep=True),  # an energy to n significant digits, zeros kept
         band=band,
-        deg=F.deg,
-        interval=F.interval,
-        with_interval=F.with_interval,
-        percent=F.percent,
-        margin=F.margin,
+        deg=formatting.deg,
+        interval=formatting.interval,
+        with_interval=formatting.with_interval,
+        percent=formatting.percent,
+        margin=formatting.margin,
         captions=captions,
     )

@@ -145,7 +145,7 @@ def model_vs_experiment_energy(
 def two_architectures(curves: dict[str, pd.DataFrame], kind: str):
     """Fig. 14 (velocity and torque of axes 2, 3), 15 (axis energies) or 16 (total |E|)."""
     colours = [MODEL, EXPERIMENT]
-    if kind == "fig14":
+    if kind == "table_vi_motion":
         fig, axes = plt.subplots(2, 2, figsize=(8, 5))
         panels = [
             ("qd_2", r"$\dot\theta_2$ [rad/s]"),
@@ -153,7 +153,7 @@ def two_architectures(curves: dict[str, pd.DataFrame], kind: str):
             ("qd_3", r"$\dot\theta_3$ [rad/s]"),
             ("tau_3", r"$\tau_3$ [N m]"),
         ]
-    elif kind == "fig15":
+    elif kind == "table_vi_energy":
         fig, axes = plt.subplots(2, 2, figsize=(8, 5))
         panels = [
             ("energy_2", "energy, axis 2 [J]"),

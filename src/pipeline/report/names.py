@@ -15,12 +15,17 @@ class Figure(NamedTuple):
     kind: str
 
 
-#: each figure kind's category in Snakemake's report: a session's four, a task's Table VI
-#: architectures (Fig. 14-16) and its sweep (Fig. 17)
+#: a session's figure kinds: its raw signals, its cycles, the model against the experiment (the
+#: paper's Fig. 12: joint velocities; Fig. 13: axis 2's energy, with the drive train)
+SESSION_FIGURES = ("raw", "cycles", "velocity_fit", "axis2_energy")
+#: a task's Table VI architectures (the paper's Fig. 14-16: their motion, energies, total)
+TABLE_VI_FIGURES = ("table_vi_motion", "table_vi_energy", "table_vi_total")
+#: each figure kind's category in Snakemake's report (a folder of figures each); a task's
+#: sweep is its energy landscape (the paper's Fig. 17)
 CATEGORIES = {
-    **dict.fromkeys(("raw", "cycles", "fig12", "fig13"), "Sessions"),
-    **dict.fromkeys(("fig14", "fig15", "fig16"), "Architectures (Table VI)"),
-    "fig17": "Sweep",
+    **dict.fromkeys(SESSION_FIGURES, "Sessions"),
+    **dict.fromkeys(TABLE_VI_FIGURES, "Architectures (Table VI)"),
+    "landscape": "Sweep",
 }
 
 
@@ -33,9 +38,9 @@ def figure_file(kind: str, of: str) -> str:
 
 def figures(sessions: list[str], trajectories: list[str]) -> list[Figure]:
     """Every figure the report writes, with its place in the Snakemake report."""
-    kinds = list(CATEGORIES)
-    out = [Figure(figure_file(k, s), CATEGORIES[k], s, k) for s in sessions for k in kinds[:4]]
-    out += [Figure(figure_file(k, t), CATEGORIES[k], t, k) for t in trajectories for k in kinds[4:]]
+    task_figures = [k for k in CATEGORIES if k not in SESSION_FIGURES]
+    out = [Figure(figure_file(k, s), CATEGORIES[k], s, k) for s in sessions for k in SESSION_FIGURES]
+    out += [Figure(figure_file(k, t), CATEGORIES[k], t, k) for t in trajectories for k in task_figures]
     return out
 
 

@@ -25,9 +25,9 @@ IN_FLIGHT = 2
 
 def _draw(name: str, args: tuple, path: str) -> None:
     """Draw figure ``name`` of :mod:`pipeline.report.figures` with ``args`` and write it to ``path``."""
-    from . import figures as F
+    from . import figures as drawing
 
-    F.save(getattr(F, name)(*args), path)
+    drawing.save(getattr(drawing, name)(*args), path)
 
 
 def _started() -> None:

@@ -75,6 +75,6 @@ def _build(config, html, figures, truth_cycles, refused, files: dict, writer, ca
     why = {**refused, **{s: u["reason"] for s, u in unmodelled.items()}}
     for f in figure_files(list(dict.fromkeys(names)), list(sweeps)):  # a refused session's figures say why
         if not (fig_dir / f.name).exists():
-            from ..report import figures as F
+            from ..report import figures as drawing
 
-            F.save(F.refused(f.subcategory, why.get(f.subcategory, "no data")), fig_dir / f.name)
+            drawing.save(drawing.refused(f.subcategory, why.get(f.subcategory, "no data")), fig_dir / f.name)
