@@ -74,6 +74,31 @@ def test_the_file_carries_the_searches_and_table_vi(config, tmp_path):
     assert all(r.seconds == timing["de_seconds"][r.start] for r in results)
 
 
+def test_the_margins_no_loss_decides_are_computed_once_by_the_landscape_and_taken_over(config, tmp_path):
+    """landscape.parquet keeps the margins of the fixed references and of the domain optimum, each
+    what robustness.margins gives on the path; the sweep's comparison shows those same margins
+    for those architectures (taken over, not computed again)."""
+    from pipeline.analysis.compared_architectures import fixed_references
+    from pipeline.analysis.robustness import MARGINS, margins, path_feasibility
+
+    _two_rules(config, tmp_path)
+    kept = landscape_file.margins(tmp_path / "landscape.parquet")
+    _, results, _, _, _ = landscape_file.read(tmp_path / "landscape.parquet", tmp_path / "landscape_timing.json")
+    expected = [(a1, a2) for _, a1, a2 in fixed_references("table_i", config["sweep"]["compare"])]
+    expected.append((results[0].alpha1, results[0].alpha2))
+    assert [(m["alpha1"], m["alpha2"]) for m in kept] == expected
+    robot = Robot.from_config(config["robot"])
+    traj = build_trajectory("table_i", config["trajectories"]["table_i"], robot)
+    path = config["path"]
+    feasible = path_feasibility(ComputedEnergy(robot, traj, "mechanical", path["max_step"], path["min_condition"]))
+    for m in kept[:2]:
+        assert {k: m[k] for k in MARGINS} == margins(feasible, (m["alpha1"], m["alpha2"]))
+    compared = pd.read_parquet(tmp_path / "comparison.parquet").drop_duplicates("architecture")
+    for m in kept:
+        row = compared[(compared.alpha1 == m["alpha1"]) & (compared.alpha2 == m["alpha2"])]
+        assert len(row) == 1 and all(row[k].iloc[0] == m[k] for k in MARGINS)
+
+
 def test_the_landscape_holds_no_time_same_config_same_bytes(config, tmp_path):
     _two_rules(config, tmp_path / "a")
     _two_rules(config, tmp_path / "b")

@@ -86,3 +86,27 @@ def test_a_neighbourhood_that_spends_more_than_the_band_is_not_robust():
     assert itself["searched"] == "none" and itself["checked"] and itself["energy"] == pytest.approx(1.0)
     none = robust_optimum(steep, ((-0.1, 0.1), (-0.1, 0.1)), 5.0, 0.05, DE, np.random.default_rng(0))
     assert np.isnan(none["energy"]) and not none["checked"]
+
+
+def test_known_margins_are_taken_over_and_the_rest_computed():
+    """with_margins takes an architecture's margins from ``known`` (computed before on the same
+    path) and computes only the others."""
+    import pandas as pd
+
+    from pipeline.analysis.robustness import with_margins
+
+    calls = []
+
+    def energy(a, b):
+        calls.append(np.size(a))
+        return np.where(np.hypot(np.asarray(a, float), np.asarray(b, float)) < 1.0, 1.0, np.nan)
+
+    rows = [("known", 0.1, 0.2), ("new", -0.3, 0.0)]
+    known = [{"alpha1": 0.1, "alpha2": 0.2, "margin_alpha1_deg": 1.0, "margin_alpha2_deg": 2.0, "margin_deg": 0.5}]
+    table = with_margins(pd.DataFrame({"architecture": ["known", "new"]}), rows, energy, known)
+    assert table.set_index("architecture").loc["known", "margin_deg"] == 0.5
+    fresh = margins(energy, (-0.3, 0.0))
+    assert table.set_index("architecture").loc["new", "margin_deg"] == fresh["margin_deg"]
+    calls.clear()
+    with_margins(pd.DataFrame({"architecture": ["known"]}), rows[:1], energy, known)
+    assert calls == []  # nothing computed for it

@@ -18,6 +18,21 @@ from .comparison import architectures, comparison_table
 from .designs import annotate
 from .robustness import robust_optima, with_margins
 
+#: the orthogonal architecture (alpha1, alpha2) [rad], the reference the optima are set against
+ORTHOGONAL = (-1.5707963268, 3.1415926536)
+
+
+def fixed_references(trajectory: str, compare) -> list[tuple[str, float, float]]:
+    """The architectures every optimum of ``trajectory`` is set against that no session and no
+    loss decides, (name, α1, α2) each: the orthogonal arm, the paper's optimum of this trajectory
+    (where it gives one) and Table VI's two (``compare``, the config's ``sweep.compare``)."""
+    from . import paper
+
+    out = [("the orthogonal arm", *ORTHOGONAL)]
+    if trajectory in paper.OPTIMA:
+        out.append(("the paper's optimum", paper.OPTIMA[trajectory]["alpha1"], paper.OPTIMA[trajectory]["alpha2"]))
+    return out + [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(compare)]
+
 
 def compare_architectures(
     measures: Mapping[str, object],
@@ -31,12 +46,14 @@ def compare_architectures(
     de_settings: Mapping,
     feasibility: Callable,
     progress: Callable[[str], None] = lambda msg: None,
+    known_margins: Sequence[Mapping] = (),
 ) -> tuple[pd.DataFrame, dict, dict, pd.DataFrame]:
     """(searches with their designs, the symmetries found, the robust optima, the comparison
     table with margins). ``measures``: objective -> ComputedEnergy; ``optima``: each objective's
     domain optimum; ``references``: (name, α1, α2) besides the optima; ``draws``: the paired drive
     trains of the losses; ``feasibility``: (α1, α2) -> any number, NaN where the path cannot be followed
-    (the margins are the path's, whatever the measure)."""
+    (the margins are the path's, whatever the measure); ``known_margins``: margins computed before
+    on the same path (:func:`pipeline.analysis.robustness.with_margins`)."""
     rng = np.random.default_rng(np.random.SeedSequence([int(de_settings["seed"]), 3]))
     searches, symmetries = annotate(searches, measures, bounds, rng)
     robust = robust_optima(measures, searches, optima, bounds, tolerance_deg, band, de_settings, progress)
@@ -44,5 +61,5 @@ def compare_architectures(
         (f"robust optimum of {o}", r["alpha1"], r["alpha2"]) for o, r in robust.items() if np.isfinite(r["energy"])
     ]
     rows = architectures([(f"optimum of {o}", *a) for o, a in optima.items()] + found + list(references))
-    compared = with_margins(comparison_table(measures, rows, optima, draws), rows, feasibility)
+    compared = with_margins(comparison_table(measures, rows, optima, draws), rows, feasibility, known_margins)
     return searches, symmetries, robust, compared

@@ -32,12 +32,16 @@ def write(
     trajectory: str,
     measure: str,
     task_path=None,
+    margins: list[dict] | None = None,
 ) -> None:
     """landscape.parquet: the table ``land``, the ``results`` of its searches (their times apart),
-    Table VI and the task's end-effector path (``task_path``, (T, 3) [m], to the micrometre: Fig.
-    17's left panel); the times (``timing``: the grid's and each search's) to ``timing_path``."""
+    Table VI, the task's end-effector path (``task_path``, (T, 3) [m], to the micrometre: Fig.
+    17's left panel) and the margins to infeasibility of the architectures no loss decides
+    (``margins``: :func:`pipeline.analysis.robustness.margins_of`, which the sweep job takes
+    over); the times (``timing``: the grid's and each search's) to ``timing_path``."""
     searches = [{k: v for k, v in vars(r).items() if k != "seconds"} for r in results]
     meta = {"trajectory": trajectory, "measure": measure, "searches": searches, "compare": compare}
+    meta["margins"] = list(margins or [])
     if task_path is not None:
         meta["task_path"] = np.round(np.asarray(task_path, float), 6).tolist()
     write_parquet(land, path, "landscape", meta, UNITS)
@@ -57,3 +61,9 @@ def read(path: str | Path, timing_path: str | Path) -> tuple:
         for r in meta["searches"]
     ]
     return pd.read_parquet(path), results, meta["compare"], timing, meta["measure"]
+
+
+def margins(path: str | Path) -> list[dict]:
+    """The margins to infeasibility :func:`write` kept (``alpha1``, ``alpha2`` and the margins of
+    each architecture the landscape job could settle), none for a file without them."""
+    return read_metadata(path)["params"].get("margins", [])

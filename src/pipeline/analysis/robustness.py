@@ -16,7 +16,7 @@ spend least stretch furthest: a torsion angle built a few degrees off then canno
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -73,6 +73,19 @@ def _first_failure(energy: Callable, alpha, directions: np.ndarray) -> np.ndarra
     fine = start[:, None] + np.arange(1, int(round(COARSE_DEG / STEP_DEG)) + 1) * STEP_DEG
     found = np.minimum(first_bad(feasible(np.arange(len(directions)), fine), fine), hit)
     return np.where(np.isfinite(found), np.maximum(found - STEP_DEG, 0.0), np.inf)
+
+
+def path_feasibility(energy) -> Callable:
+    """(α1, α2) -> 0 where the path of ``energy`` (a :class:`~pipeline.analysis.sweep.ComputedEnergy`)
+    can be followed, NaN where not: what :func:`margins` asks, without computing an energy
+    (:meth:`~pipeline.analysis.sweep.ComputedEnergy.feasible`)."""
+    return lambda a1, a2: np.where(energy.feasible(a1, a2), 0.0, np.nan)
+
+
+def margins_of(energy: Callable, architectures) -> list[dict]:
+    """:func:`margins` of each (α1, α2) of ``architectures``, with its ``alpha1`` and ``alpha2``
+    (the form :func:`with_margins` takes as ``known``)."""
+    return [{"alpha1": float(a1), "alpha2": float(a2), **margins(energy, (a1, a2))} for a1, a2 in architectures]
 
 
 def margins(energy: Callable, alpha) -> dict[str, float]:
@@ -198,10 +211,13 @@ def robust_optimum(
             "worst_share": worst, "searched": searched}  # fmt: skip
 
 
-def with_margins(table, rows, energy: Callable):
+def with_margins(table, rows, energy: Callable, known: Sequence[Mapping] = ()):
     """A comparison table with each architecture's :func:`margins` (:data:`MARGINS`; ``rows``: its
-    (name, α1, α2), ``energy``: vectorised, NaN where infeasible), computed once per architecture."""
-    found = {name: margins(energy, (a1, a2)) for name, a1, a2 in rows}
+    (name, α1, α2), ``energy``: vectorised, NaN where infeasible), computed once per architecture:
+    those of an architecture in ``known`` (``alpha1``, ``alpha2`` and the margins: computed before
+    on the same path, e.g. by the landscape job) taken from it."""
+    given = {(float(m["alpha1"]), float(m["alpha2"])): {k: float(m[k]) for k in MARGINS} for m in known}
+    found = {name: given.get((float(a1), float(a2))) or margins(energy, (a1, a2)) for name, a1, a2 in rows}
     return table.assign(**{k: table.architecture.map(lambda n, k=k: found[n][k]) for k in MARGINS})
 
 

@@ -65,6 +65,8 @@ def run(
     import sys
 
     from ..analysis import landscape_file
+    from ..analysis.compared_architectures import fixed_references
+    from ..analysis.robustness import margins_of, path_feasibility
     from ..analysis.sweep import ComputedEnergy, primary_sweep
     from ..analysis.sweep_drive import require_copper
     from ._sweep_inputs import read_sweep_drive, robot_and_trajectory
@@ -88,6 +90,10 @@ def run(
     )
     land, results, compare, timing = primary_sweep(energy, settings, lambda msg: print(msg, file=sys.stderr))
     print("Table VI: " + json.dumps(compare), file=sys.stderr)
+    # the margins no loss and no session decides, computed here once: the sweep job takes them over
+    settled = [(a1, a2) for _, a1, a2 in fixed_references(trajectory, settings["compare"])]
+    settled += [(r.alpha1, r.alpha2) for r in results if r.start == "domain" and r.feasible]
+    margins = margins_of(path_feasibility(energy), settled)
     landscape_file.write(
-        landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure, traj.p
+        landscape, landscape_timing, land, results, compare, timing, trajectory, energy.measure, traj.p, margins
     )

@@ -33,9 +33,6 @@ SPEC = Spec(
 )
 
 
-#: the orthogonal architecture (alpha1, alpha2) [rad], the reference the optima are set against
-ORTHOGONAL = (-1.5707963268, 3.1415926536)
-
 #: draws of the losses behind each optimum's energy interval and each saving's
 DRAWS = 200
 #: how far over its own energy a robust optimum's neighbourhood may spend
@@ -47,16 +44,13 @@ SKIPPED_ELECTRICAL = (
 
 
 def reference_architectures(trajectory: str, compare, drives: list[str], sessions: list) -> list[tuple]:
-    """The architectures every optimum is set against on ``trajectory``, (name, α1, α2) each: the
-    orthogonal arm, the paper's optimum of this trajectory (where it gives one), Table VI's two
-    (``compare``) and each analysed session's of this trajectory (a refused one is none)."""
-    from ..analysis import paper
+    """The architectures every optimum is set against on ``trajectory``, (name, α1, α2) each:
+    :func:`~pipeline.analysis.compared_architectures.fixed_references` and each analysed session's
+    of this trajectory (a refused one is none)."""
+    from ..analysis.compared_architectures import fixed_references
     from ..analysis.robots import drive_robots
 
-    out = [("the orthogonal arm", *ORTHOGONAL)]
-    if trajectory in paper.OPTIMA:
-        out.append(("the paper's optimum", paper.OPTIMA[trajectory]["alpha1"], paper.OPTIMA[trajectory]["alpha2"]))
-    out += [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(compare)]
+    out = fixed_references(trajectory, compare)
     analysed = {s for s, r in drive_robots(drives).items() if r is not None}
     for session in sessions:
         if session.trajectory == trajectory and session.name in analysed:
@@ -120,13 +114,11 @@ def run(
     import json
     import sys
 
-    import numpy as np
-
     from ..analysis import landscape_file, paper
     from ..analysis.compared_architectures import compare_architectures
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
     from ..analysis.comparison import energies_of, with_energy_intervals
-    from ..analysis.robustness import MARGINS
+    from ..analysis.robustness import MARGINS, path_feasibility
     from ..analysis.sweep import domain_of, sweep
     from ..analysis.sweep_drive import require_copper
     from ..io.atomic import write_text_atomic
@@ -156,7 +148,7 @@ def run(
     references = reference_architectures(trajectory, settings["compare"], drives, sessions)
     table, symmetries_found, robust, compared = compare_architectures(
         measures, table, optima, domain_of(part[1]), references, _loss_draws(losses, settings, drive_config),
-        tolerance, ROBUST_BAND, settings["de"], lambda a, b: np.where(energy.feasible(a, b), 0.0, np.nan), progress,
+        tolerance, ROBUST_BAND, settings["de"], path_feasibility(energy), progress, landscape_file.margins(landscape),
     )  # fmt: skip
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
     curve_table = paper.architecture_curves(robot, traj, settings["compare"], *limits, link)
