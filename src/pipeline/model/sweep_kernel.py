@@ -123,6 +123,23 @@ def _run_loop(P: np.ndarray, order: np.ndarray, *rest, threads: int = 1) -> None
             f.result()
 
 
+def _run(robot: Robot, t, p, v, a, max_step, min_condition, trains, E: np.ndarray, threads: int) -> np.ndarray:
+    """:func:`_sweep_loop` over every architecture of ``robot`` through the drive ``trains``, its
+    energies into ``E`` (architectures, trains, 4, measures, 3; no measure: feasibility only); the
+    status (architectures, 4)."""
+    # read-only, as the model's public functions pass them: the IK, path and RNEA helpers the
+    # two share compile once (numba specialises on writability)
+    P = kernel_argument(robot.packed().reshape(-1, robot.packed().shape[-1]))
+    t, p, v, a = (kernel_argument(np.asarray(x, dtype=float)) for x in (t, p, v, a))
+    status = np.empty((P.shape[0], 4), dtype=np.int64)
+    D = np.ascontiguousarray(np.stack([d.packed() for d in trains]), dtype=float)  # (drives, 5, 3)
+    # writable (drives, 3) whether a drive gives one speed or three: one specialisation
+    speed = np.array([np.broadcast_to(np.asarray(d.coulomb_speed, float), (3,)) for d in trains], dtype=float)
+    args = (t, p, v, a, float(max_step), float(min_condition), D, speed, E, status)
+    _run_loop(P, np.random.default_rng(0).permutation(P.shape[0]), *args, threads=threads)
+    return status
+
+
 @dataclass(frozen=True)
 class SweepResult:
     """Energies per architecture and start branch (*shape, 4, 3) and the status (*shape, 4);
@@ -159,19 +176,9 @@ def sweep_energy(
     axis of the drive trains (drives, *shape, 4, 3)."""
     trains = drives if drives is not None else [DriveTrain() if drive is None else drive]
     measures_out = MEASURES if drives is not None or drive is not None else MEASURES[:3]
-    # read-only, as the model's public functions pass them: the IK, path and RNEA helpers the
-    # two share compile once (numba specialises on writability)
-    P = kernel_argument(robot.packed().reshape(-1, robot.packed().shape[-1]))
-    t, p, v, a = (kernel_argument(np.asarray(x, dtype=float)) for x in (t, p, v, a))
-    n, n_d = P.shape[0], len(trains)
+    n, n_d = int(np.prod(robot.shape)), len(trains)
     E = np.empty((n, n_d, 4, len(measures_out), 3))
-    status = np.empty((n, 4), dtype=np.int64)
-    order = np.random.default_rng(0).permutation(n)
-    D = np.ascontiguousarray(np.stack([d.packed() for d in trains]), dtype=float)  # (drives, 5, 3)
-    # writable (drives, 3) whether a drive gives one speed or three: one specialisation
-    speed = np.array([np.broadcast_to(np.asarray(d.coulomb_speed, float), (3,)) for d in trains], dtype=float)
-    args = (t, p, v, a, float(max_step), float(min_condition), D, speed, E, status)
-    _run_loop(P, order, *args, threads=threads)
+    status = _run(robot, t, p, v, a, max_step, min_condition, trains, E, threads)
     shape = robot.shape
     E = np.moveaxis(E, 1, 0).reshape((n_d,) + shape + (4, len(measures_out), 3))
     if drives is None:
@@ -198,13 +205,6 @@ def sweep_feasible(
     IK branch (``robot.shape``): the same answer as ``sweep_energy(...).feasible.any(-1)``, from the
     same kernel without the dynamics and the energies, stopping at the first branch that follows
     the path (the margins to infeasibility ask nothing else)."""
-    P = kernel_argument(robot.packed().reshape(-1, robot.packed().shape[-1]))
-    t, p, v, a = (kernel_argument(np.asarray(x, dtype=float)) for x in (t, p, v, a))
-    n = P.shape[0]
-    E = np.empty((n, 1, 4, 0, 3))  # no measure: feasibility only
-    status = np.empty((n, 4), dtype=np.int64)
-    D = np.ascontiguousarray(DriveTrain().packed()[None], dtype=float)
-    speed = np.array([np.broadcast_to(np.asarray(DriveTrain().coulomb_speed, float), (3,))], dtype=float)
-    args = (t, p, v, a, float(max_step), float(min_condition), D, speed, E, status)
-    _run_loop(P, np.random.default_rng(0).permutation(n), *args, threads=threads)
+    E = np.empty((int(np.prod(robot.shape)), 1, 4, 0, 3))  # no measure: feasibility only
+    status = _run(robot, t, p, v, a, max_step, min_condition, [DriveTrain()], E, threads)
     return (status == Status.OK).any(axis=-1).reshape(robot.shape)
