@@ -19,6 +19,7 @@ import yaml
 from conftest import as_measured, copy_workdir, parquet_hashes, snakemake, snakemake_command, user_session
 
 from pipeline.errors import refusal
+from pipeline.io import layout
 from pipeline.io.discover import check_session
 from pipeline.io.guard import load_yaml, session_name_problem
 
@@ -368,9 +369,9 @@ def test_a_session_whose_robot_ran_another_motion_keeps_its_energy_and_nothing_e
     assert "trajectory table_i (its velocities depart " in lines[0] and "kind: joint_file" in lines[0], lines[0]
     processed = workdir / "data" / "processed" / "mine"
     assert len(pd.read_parquet(processed / "energy.parquet")) > 0
-    for table in ("model", "drive", "validation"):
-        assert len(pd.read_parquet(processed / f"{table}.parquet")) == 0
-        assert "ran another motion" in refusal_of(str(processed / f"{table}.parquet"))
+    for path in (processed / "model.parquet", processed / "drive.parquet", layout.VALIDATION.format(session="mine")):
+        assert len(pd.read_parquet(workdir / path)) == 0
+        assert "ran another motion" in refusal_of(str(workdir / path))
     # the report gives its measured |E| beside the others', and why it has no model
     html = (workdir / "reports" / "index.html").read_text()
     assert "<code>mine</code>" not in html and "Session orthogonal" in html  # its energy stands

@@ -54,7 +54,7 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     assert "velocity_2 2.5 ms" in html and "aligned on their shared velocity and position signals" in html
     for path in [
         "data/processed/orthogonal/energy.parquet",
-        "data/processed/orthogonal/validation.parquet",
+        "data/validation/orthogonal/validation.parquet",
         "data/processed/sweep/table_i/de.parquet",
         "data/interim/orthogonal/synced.parquet",
     ]:
@@ -85,7 +85,7 @@ def test_workflow_produces_the_report_and_the_stage_files(small_workflow):
     }
     summary = pd.read_parquet(workdir / "data/processed/orthogonal/energy_summary.parquet")
     assert ((summary.ci_low <= summary["mean"]) & (summary["mean"] <= summary.ci_high)).all()
-    validation = pd.read_parquet(workdir / "data/processed/orthogonal/validation.parquet")
+    validation = pd.read_parquet(workdir / "data/validation/orthogonal/validation.parquet")
     assert set(validation.model) == {"rigid", "drive", "drive_measured"}
     # the error as a share of the axis' |E|: for |E| itself, one minus model over experiment
     v = validation[validation.quantity == "energy_abs"]
@@ -182,7 +182,7 @@ def test_an_edited_config_value_reruns_exactly_the_jobs_that_read_it(small_workf
     # a signal setting: the synchronisation and what depends on it, nothing upstream (the
     # validation predicts with the other sessions' losses: here there is none)
     _edit_config(workdir, lambda cfg: cfg["path"].update(max_step=0.25) or cfg["signal"].update(max_lag_s=0.4))
-    counts, _ = _planned(snakemake(workdir, "-n", "data/processed/orthogonal/validation.parquet"))
+    counts, _ = _planned(snakemake(workdir, "-n", "data/validation"))
     assert counts == {"analyse_session": 1, "total": 2, "validate_sessions": 1}
     _edit_config(workdir, lambda cfg: cfg["signal"].update(max_lag_s=0.5))
     best = pd.read_parquet(workdir / "data/processed/sweep/pick_and_place/de.parquet").iloc[0]
@@ -281,7 +281,7 @@ def test_only_your_logs_runs_the_measured_sessions_alone(small_workflow, tmp_pat
     assert "Session mine" in html and "Session orthogonal" not in html
     assert ">measured</td>" in html and ">simulated</td>" not in html
     assert "Accuracy against the simulated rig" not in html and "5. Versions and configuration" in html
-    validation = read_metadata(workdir / "data" / "processed" / "mine" / "validation.parquet")
+    validation = read_metadata(workdir / "data" / "validation" / "mine" / "validation.parquet")
     assert "orthogonal" not in str(validation["params"].get("drive_from", "")), validation
     # by default both, each marked
     proc = snakemake(workdir)
@@ -300,14 +300,14 @@ def test_losses_pool_over_one_robots_sessions_only(small_workflow, tmp_path):
         user_session(workdir, name)
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    processed = workdir / "data" / "processed"
+    processed, validations = workdir / "data" / "processed", workdir / "data" / "validation"
 
     def params(path):
         return read_metadata(path)["params"]
 
-    mine = params(processed / "mine" / "validation.parquet")
+    mine = params(validations / "mine" / "validation.parquet")
     assert mine["robot_id"] == "lab" and mine["loss_sessions"] == ["mine2"], mine
-    own = params(processed / "orthogonal" / "validation.parquet")
+    own = params(validations / "orthogonal" / "validation.parquet")
     assert own["robot_id"] == "simulated" and own["loss_sessions"] == ["orthogonal"], own
     assert "no other session of robot simulated can predict it" in own["drive_from"]
     de = params(processed / "sweep" / "table_i" / "de.parquet")
@@ -321,9 +321,9 @@ def test_losses_pool_over_one_robots_sessions_only(small_workflow, tmp_path):
     (solo / "session.yaml").write_text(yaml.safe_dump({**spec, "robot_id": "ur5"}, sort_keys=False))
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    lone = params(processed / "solo" / "validation.parquet")
+    lone = params(validations / "solo" / "validation.parquet")
     assert lone["robot_id"] == "ur5" and "no other session of robot ur5 can predict it" in lone["drive_from"]
-    assert params(processed / "mine" / "validation.parquet")["loss_sessions"] == ["mine2"]
+    assert params(validations / "mine" / "validation.parquet")["loss_sessions"] == ["mine2"]
     de = params(processed / "sweep" / "table_i" / "de.parquet")
     assert de["robot_id"] == "simulated" and de["loss_sessions"] == ["orthogonal"], de
 

@@ -2,7 +2,9 @@
 
 
 # every session's validation in one job: each is predicted by the other sessions' losses, so any
-# new or changed session reruns them all anyway
+# new or changed session reruns them all anyway. One folder output (its files the params'
+# validations): Snakemake records each output with every input's checksum, so that a file per
+# session would make that record grow with the square of the sessions
 rule validate_sessions:
     input:
         models=every_session(layout.MODEL),
@@ -10,7 +12,7 @@ rule validate_sessions:
         experiments=every_session(layout.EXPERIMENT),
         drives=every_session(layout.DRIVE),
     output:
-        validations=every_session(layout.VALIDATION),
+        folder=directory(layout.VALIDATIONS),
     log:
         "logs/validate_sessions.log",
     benchmark:
@@ -23,8 +25,9 @@ rule validate_sessions:
         runtime=lambda wildcards: 2 + len(SESSIONS),
     params:
         **stage_params("validate_sessions", sessions=SESSIONS),
+        validations=every_session(layout.VALIDATION),
     shell:
-        command("validate_sessions")
+        command("validate_sessions", from_params=("validations",))
 
 
 # The sweep on sweep.objective (the landscape, the DE from the domain and the cells, Table VI):

@@ -155,6 +155,6 @@ def get_final_output():
     out += every_session(layout.TRUTH, SIMULATED) + every_session(
         layout.TRUTH_CYCLES, SIMULATED
     )
-    out += every_session(layout.ENERGY) + every_session(layout.VALIDATION)
+    out += every_session(layout.ENERGY) + [layout.VALIDATIONS]
     out += every_trajectory(layout.LANDSCAPE) + every_trajectory(layout.DE)
     return out

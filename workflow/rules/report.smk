@@ -6,7 +6,7 @@ rule report:
         energy=every_session(layout.ENERGY),
         power=every_session(layout.POWER),
         model=every_session(layout.MODEL),
-        validation=every_session(layout.VALIDATION),
+        validations=layout.VALIDATIONS,
         synced=every_session(layout.SYNCED),
         offsets=every_session(layout.OFFSETS),
         drive=every_session(layout.DRIVE),
@@ -49,8 +49,12 @@ rule report:
         parsed=every_run(layout.PARSED),
         resampled=every_run(layout.RESAMPLED),
         cycle_tables=every_run(layout.CYCLE_TABLE),
+        # every session's validation, inside the folder input validations
+        validation=every_session(layout.VALIDATION),
     shell:
-        command("report", from_params=("parsed", "resampled", "cycle_tables"))
+        command(
+            "report", from_params=("parsed", "resampled", "cycle_tables", "validation")
+        )
 
 
 # The report job writes reports/.build/index.html; publish copies it over reports/index.html

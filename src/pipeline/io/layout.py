@@ -28,7 +28,12 @@ OFFSETS = "data/interim/{session}/offsets.parquet"
 ENERGY = "data/processed/{session}/energy.parquet"
 POWER = "data/processed/{session}/power.parquet"
 MODEL = "data/processed/{session}/model.parquet"
-VALIDATION = "data/processed/{session}/validation.parquet"
+#: every session's validation, in one folder: the one output of rule validate_sessions, whose job
+#: writes them all (Snakemake records an output with a checksum of each input: one folder, not a
+#: file per session, keeps that record linear in the sessions). Outside data/processed/, where a
+#: session's own folder could take its name.
+VALIDATIONS = "data/validation"
+VALIDATION = "data/validation/{session}/validation.parquet"
 #: what validate compares, per session once (stage validation_basis)
 EXPERIMENT = "data/processed/{session}/experiment.parquet"
 MEASURED_MODEL = "data/processed/{session}/measured_model.parquet"
@@ -55,7 +60,7 @@ def run_of(path: str | Path) -> str:
 
 
 def session_of(path: str | Path) -> str:
-    """The session of a per-session file (``data/{raw,interim,processed}/{session}/x``)."""
+    """The session of a per-session file (``data/{raw,interim,processed,validation}/{session}/x``)."""
     return Path(path).parent.name
 
 

@@ -31,11 +31,11 @@ from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
 from ..signals.ingest import CUT_OFF
-from . import formatting
+from . import figure_inputs, formatting
 from .headline import headline, paper_claims, paper_tables
 from .names import CATEGORIES, SESSION_FIGURES, TABLE_VI_FIGURES, caption_html, figure_file
 from .render import FigureWriter
-from .session_tables import model_misses, pooled_losses, summary_row, table_v, validation_tables, with_drive
+from .session_tables import model_misses, pooled_losses, summary_row, table_v, validation_tables
 
 #: the config sections the report reads (and shows whole at its end)
 SECTIONS = ("simulate", "robot", "trajectories", "path", "sweep", "drive", "rig", "signal")
@@ -99,16 +99,14 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
     line of the summary (``row``), its folded section (``entry``: signal stages, Table V, the
     figures, validation and drive tables), its ``drive`` table and ``robot_id``, its ``trajectory``
     and ``validation``, and whether its session.yaml gives its own geometry (``own_geometry``).
-    ``draw``: the figure writer's; ``source``: simulated or measured."""
+    ``draw``: the figure writer's :meth:`~pipeline.report.render.FigureWriter.draw_files`;
+    ``source``: simulated or measured."""
     energy = pd.read_parquet(files["energy"])
-    power = pd.read_parquet(files["power"])
-    model = pd.read_parquet(files["model"])
     validation = pd.read_parquet(files["validation"])
     summary = pd.read_parquet(files["energy_summary"])
     validation_meta = read_metadata(files["validation"])["params"]  # whose losses, and their values
     drive = pd.read_parquet(files["drive"])
     robot_id = read_metadata(files["drive"])["params"].get("robot_id", "lab")
-    synced = pd.read_parquet(files["synced"])
     meta = read_metadata(files["model"])["params"]
     period = float(config["trajectories"][meta["trajectory"]]["cycle"])
     run_files = files["runs"]
@@ -117,8 +115,6 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
         (r for r in runs if {"velocity_2", "torque_2"} <= set(pq.read_schema(run_files[r]["parsed"]).names)),
         runs[0],
     )
-    parsed = pd.read_parquet(run_files[shown_run]["parsed"])
-    table = pd.read_parquet(run_files[shown_run]["cycle_table"])
     resampling = read_metadata(run_files[shown_run]["resampled"])["params"]
     offsets = pd.read_parquet(files["offsets"])
     signal_note = {
@@ -127,40 +123,48 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
         "max_gap_ms": resampling["max_gap_ms"],
         "delays_ms": resampling["delays_ms"],
         "aligned_on": offsets.aligned_on.iloc[0],
-        "offsets_ms": {r.run: 1000.0 * r.offset_s for r in offsets.itertuples() if np.isfinite(r.offset_s)},
+        "offsets_ms": {
+            run: 1000.0 * offset
+            for run, offset in zip(offsets.run, offsets.offset_s.to_numpy(float), strict=True)
+            if np.isfinite(offset)
+        },
         "left_out": {  # each run without a complete cycle, and why
-            r.run: read_metadata(run_files[r.run]["cycle_table"])["params"].get("left_out", "no complete cycle")
-            for r in offsets.itertuples()
-            if not np.isfinite(r.offset_s) and r.run in run_files
+            run: read_metadata(run_files[run]["cycle_table"])["params"].get("left_out", "no complete cycle")
+            for run, offset in zip(offsets.run, offsets.offset_s.to_numpy(float), strict=True)
+            if not np.isfinite(offset) and run in run_files
         },
         "cut_off": {  # each run whose log was cut off mid-line: its complete records kept
             r: note for r in runs if (note := read_metadata(run_files[r]["parsed"])["params"].get(CUT_OFF))
         },
     }
     rigid = validation[validation.model == "rigid"]
-    vel_mse = {int(r.axis): r.mse for r in rigid[rigid.quantity == "velocity"].itertuples()}
-    en_mse = {r.quantity: r.mse for r in rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")].itertuples()}
+    velocity = rigid[rigid.quantity == "velocity"]
+    vel_mse = dict(zip(velocity.axis.astype(int).tolist(), velocity.mse.astype(float).tolist(), strict=True))
+    axis2 = rigid[(rigid.axis == 2) & (rigid.quantity != "velocity")]
+    en_mse = dict(zip(axis2.quantity.tolist(), axis2.mse.astype(float).tolist(), strict=True))
     row = {**summary_row(s, meta["trajectory"], meta["alpha"], summary, validation, drive), "source": source}
     path = {kind: fig_dir / figure_file(kind, s) for kind in SESSION_FIGURES}
+    shown = run_files[shown_run]
+    # each figure's tables are read only if it is drawn (report.figure_inputs; the cache keys
+    # it on the files' bytes): a report of many sessions reads the large tables of the changed ones
     figs = {
-        "raw": draw("raw_run", parsed, table, 2, f"{s}: {shown_run}, raw logged samples, axis 2", path=path["raw"]),
+        "raw": draw(
+            "raw_run", figure_inputs.raw, (shown["parsed"], shown["cycle_table"]),
+            f"{s}: {shown_run}, raw logged samples, axis 2", path=path["raw"],
+        ),
         "cycles": draw(
-            "cycles_overlay", synced, shown_run, 2, f"{s}: {shown_run} on the cycle clock", path=path["cycles"]
+            "cycles_overlay", figure_inputs.cycles, (files["synced"],), shown_run,
+            f"{s}: {shown_run} on the cycle clock", path=path["cycles"],
         ),
         "velocity_fit": draw(
-            "model_vs_experiment_velocity", model, synced, vel_mse, f"{s}: Fig. 12", path=path["velocity_fit"]
+            "model_vs_experiment_velocity", figure_inputs.velocity_fit, (files["model"], files["synced"]),
+            vel_mse, f"{s}: Fig. 12", path=path["velocity_fit"],
         ),
         "axis2_energy": draw(
-            "model_vs_experiment_energy",
-            model,
-            power,
-            en_mse,
-            2,
-            f"{s}: Fig. 13",
-            with_drive(model, validation_meta.get("drive"), 2),
-            path=path["axis2_energy"],
+            "model_vs_experiment_energy", figure_inputs.axis2_energy, (files["model"], files["power"]),
+            en_mse, f"{s}: Fig. 13", validation_meta.get("drive"), path=path["axis2_energy"],
         ),
-    }
+    }  # fmt: skip
     entry = {
         "name": s,
         "source": source,
@@ -293,7 +297,7 @@ def build_report(
     for s, files in sessions.items():
         try:
             part = session_section(
-                s, files, config, draw, fig_dir, "simulated" if s in (simulated or ()) else "measured"
+                s, files, config, writer.draw_files, fig_dir, "simulated" if s in (simulated or ()) else "measured"
             )
         except Exception as exc:  # a bug in one session's part: that session is listed, the report goes on
             ctx["refused"][s] = unexpected("report", exc, f"session {s}")

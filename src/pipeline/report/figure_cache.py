@@ -8,19 +8,38 @@ path), holding the digest of its drawing function, its arguments, the code that
 draws it and the plotting libraries' versions (:func:`key`), then the PNG. A figure whose key
 matches its slot's is copied from it (the same bytes the drawing gives: figures carry no
 timestamp); any other is drawn and replaces the slot, so the store holds one file per figure name.
+
+A session's figures are keyed on the files they read instead of their arguments
+(:func:`files_key`: the files' bytes, the values besides and the code that reads them,
+:mod:`pipeline.report.figure_inputs`): a figure the slot holds is then copied without its tables
+being read at all.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import os
 import pickle
 from pathlib import Path
 
 from ..io.atomic import atomic_path
 
-#: the code a figure's pixels depend on, besides its arguments
-_CODE = tuple(Path(__file__).with_name(n) for n in ("figures.py", "render.py"))
+_PACKAGE = Path(__file__).parents[1]
+#: the code a figure's pixels depend on, besides its arguments: the drawing, and what builds a
+#: session's figure's arguments from its files (figure_inputs, and the drive curves of Fig. 13)
+_CODE = tuple(
+    _PACKAGE / n
+    for n in (
+        "report/figures.py",
+        "report/render.py",
+        "report/figure_inputs.py",
+        "report/session_tables.py",
+        "analysis/validation.py",
+        "model/drive.py",
+        "model/quadrature.py",
+    )
+)
 
 
 @functools.cache
@@ -42,6 +61,26 @@ def key(name: str, args: tuple) -> str:
     h = hashlib.sha256(_code_digest())
     h.update(pickle.dumps((name, args), protocol=4))
     return h.hexdigest()
+
+
+def file_digest(path: str | Path) -> str:
+    """The SHA-256 of a file's bytes, computed once per version of the file in a process (its
+    size, mtime and inode: :func:`_file_digest`)."""
+    st = os.stat(path)
+    return _file_digest(str(path), st.st_size, st.st_mtime_ns, st.st_ino)
+
+
+@functools.lru_cache(maxsize=4096)
+def _file_digest(path: str, size: int, mtime_ns: int, inode: int) -> str:
+    with open(path, "rb") as f:
+        return hashlib.file_digest(f, "sha256").hexdigest()
+
+
+def files_key(name: str, reader: str, files: tuple, values: tuple) -> str:
+    """The digest of figure ``name`` drawn from the arguments that ``reader`` (a function of
+    :mod:`pipeline.report.figure_inputs`) builds from ``files`` (their bytes, not their paths)
+    and ``values``."""
+    return key(name, (reader, tuple(file_digest(f) for f in files), values))
 
 
 def slot(cache_dir: str | Path, path: str | Path) -> Path:

@@ -70,11 +70,38 @@ class FigureWriter:
             from . import figure_cache
 
             digest = figure_cache.key(name, args)
-            png = figure_cache.load(self._cache, path, digest)
-            if png is not None:
-                Path(path).write_bytes(png)
-                self.copied += 1
+            if self._copied(path, digest):
                 return Image(path)
+        return self._submit(name, args, path, digest)
+
+    def draw_files(self, name: str, reader, files: tuple, *values, path: str | Path) -> Image:
+        """Figure ``name`` drawn from ``reader(*files, *values)`` (a function of
+        :mod:`pipeline.report.figure_inputs`: the figure's arguments read from ``files``), written
+        to ``path``. With a cache, the figure is keyed on the files' bytes and ``values``
+        (:func:`pipeline.report.figure_cache.files_key`), and ``reader`` runs only if the figure
+        must be drawn: a figure that stands costs the files' digests, not their tables."""
+        digest = None
+        if self._cache is not None:
+            from . import figure_cache
+
+            digest = figure_cache.files_key(name, reader.__name__, tuple(map(str, files)), values)
+            if self._copied(path, digest):
+                return Image(path)
+        return self._submit(name, reader(*files, *values), path, digest)
+
+    def _copied(self, path: str | Path, digest: str) -> bool:
+        """Whether the cache held the figure under ``digest`` (then it is written to ``path``)."""
+        from . import figure_cache
+
+        png = figure_cache.load(self._cache, path, digest)
+        if png is None:
+            return False
+        Path(path).write_bytes(png)
+        self.copied += 1
+        return True
+
+    def _submit(self, name: str, args: tuple, path: str | Path, digest: str | None) -> Image:
+        """Draw figure ``name`` of ``args`` to ``path`` (in a worker, if any); kept under ``digest``."""
         self.drawn += 1
         if self._pool is None:
             _draw(name, args, str(path))
