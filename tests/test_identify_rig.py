@@ -56,7 +56,7 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
 def test_the_drive_models_band_spans_the_losses_uncertainty(tmp_path):
     """validation.parquet's model_low/high: the totals over draws of the losses; draws without any
     uncertainty collapse it onto the total, a spread between sessions widens it; rigid: no band."""
-    from pipeline.analysis.pooled_losses import drive_train_draws
+    from pipeline.analysis.pooled_losses import stacked_drive_train_draws
 
     cfg = load_config()
     raw, truth_dir = tmp_path / "raw" / "orthogonal", tmp_path / "truth" / "orthogonal"
@@ -68,7 +68,8 @@ def test_the_drive_models_band_spans_the_losses_uncertainty(tmp_path):
     args = (s["model"], experiment(s["result"]["synced"], s["result"]["power"], s["model"].phase), train, measured)
 
     def band(t):
-        d = validate(*args, drive_train_draws(t, 100, np.random.default_rng(0), speed=cfg["drive"]["coulomb_speed"]))
+        draws = stacked_drive_train_draws(t, 100, np.random.default_rng(0), speed=cfg["drive"]["coulomb_speed"])
+        d = validate(*args, draws)
         assert d[d.model == "rigid"].model_low.isna().all()
         d = d[(d.model == "drive_measured") & (d.quantity == "energy_abs")]
         eps = 1e-12 * d.model_total.abs()  # cumulative and plain trapezoid sums differ in the last bits

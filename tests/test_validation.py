@@ -93,7 +93,54 @@ def test_draws_without_any_spread_collapse_the_band_onto_the_total():
     for i in (1, 2, 3):
         m[f"qdd_{i}"] = 0.0
         m[f"tau_{i}"] = 1.0
-    train = DriveTrain(coulomb=np.full(3, 0.2), efficiency=np.full(3, 0.8))
-    band = model_band(m, [train] * 5)
+    train = DriveTrain(coulomb=np.full((5, 1, 3), 0.2), efficiency=np.full((5, 1, 3), 0.8))
+    band = model_band(m, train)
     assert band["energy_abs"].shape == band["energy"].shape == (2, 3)
     np.testing.assert_array_equal(band["energy"][0], band["energy"][1])
+
+
+def test_the_stacked_draws_are_the_draws_one_at_a_time():
+    """stacked_drive_train_draws: draw i of the stack is drive_train_draws' i-th from the same
+    seed (the same stream, the config's overrides held, the bounds applied), so the band
+    computed at once equals the band of the draws one by one."""
+    from pipeline.analysis.pooled_losses import drive_train_draws, stacked_drive_train_draws
+    from pipeline.analysis.validation import model_band
+    from pipeline.model.drive import ALL_PARAMETERS, PARAMETERS
+
+    rng = np.random.default_rng(5)
+    rows = [
+        {"parameter": p, "axis": a, "value": v, "ci_low": v - w, "ci_high": v + w, "spread": 0.1 * v}
+        for p, scale in zip(PARAMETERS, (1e-3, 0.1, 0.01, 0.9), strict=True)
+        for a in (1, 2, 3)
+        for v, w in [(scale * rng.uniform(0.5, 1.0), scale * rng.uniform(0.01, 0.3))]
+    ]
+    table = pd.DataFrame(rows)
+    for overrides in (None, {"viscous": [0.0, 0.02, 0.01]}):
+        one = drive_train_draws(table, 40, np.random.default_rng(9), overrides, speed=0.02)
+        stack = stacked_drive_train_draws(table, 40, np.random.default_rng(9), overrides, speed=0.02)
+        for name in ALL_PARAMETERS:
+            got = (
+                np.broadcast_to(getattr(stack, name), (40, 1, 3))[:, 0, :]
+                if name in PARAMETERS
+                else getattr(stack, name)
+            )
+            want = np.stack([np.broadcast_to(getattr(d, name), (3,)) for d in one])
+            np.testing.assert_array_equal(np.broadcast_to(got, want.shape), want, err_msg=name)
+        m = _model()
+        for i in (1, 2, 3):  # a load that drives and brakes, so that the efficiency's branch matters
+            m[f"qdd_{i}"] = np.cos(7.0 * PHASE)
+            m[f"tau_{i}"] = np.sin(3.0 * PHASE) + 0.3 * i
+        band = model_band(m, stack)
+        totals = [model_band(m, _stacked_one(d)) for d in one]  # each draw alone: its band is its total
+        for k in band:
+            each = np.stack([t[k][0] for t in totals])
+            np.testing.assert_allclose(band[k], np.percentile(each, [2.5, 97.5], axis=0), rtol=1e-12)
+
+
+def _stacked_one(train):
+    """One drive train as a stack of one draw."""
+    from dataclasses import replace
+
+    from pipeline.model.drive import PARAMETERS
+
+    return replace(train, **{n: np.broadcast_to(getattr(train, n), (1, 1, 3)) for n in PARAMETERS})

@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
@@ -146,6 +148,28 @@ def drive_draws(table: pd.DataFrame, n: int, rng: np.random.Generator) -> list[d
     x = np.where(x < lo, 2 * lo - x, x)  # folded at the bounds: no mass piled on them
     x = np.clip(np.where(x > hi, 2 * hi - x, x), lo, hi)
     return [{name: x[i, j] for j, name in enumerate(PARAMETERS)} for i in range(n)]
+
+
+def stacked_drive_train_draws(
+    table: pd.DataFrame,
+    n: int,
+    rng: np.random.Generator,
+    overrides: dict | None = None,
+    speed: float | np.ndarray = COULOMB_SPEED,
+):
+    """:func:`drive_train_draws` as one :class:`pipeline.model.drive.DriveTrain` whose four drawn
+    parameters are (n, 1, 3), draw by draw against a signal's (T, 3) (the same values, drawn from
+    the same stream: a draw at a time is draw ``i`` of this), the others (3,): a model's totals
+    over every draw are then one array operation."""
+    from ..model.drive import DriveTrain
+
+    values = drive_values(table, overrides)
+    fixed = {k: np.asarray(v, float) for k, v in (overrides or {}).items()}
+    drawn = drive_draws(table, n, rng)
+    stacked = {name: np.stack([d[name] for d in drawn])[:, None, :] for name in PARAMETERS}
+    train = DriveTrain.from_values({**values, **stacked, **fixed}, speed=speed)
+    shape = (n, 1, 3)  # a drawn parameter the config holds: its value in every draw
+    return replace(train, **{name: np.broadcast_to(getattr(train, name), shape) for name in PARAMETERS})
 
 
 def drive_train_draws(

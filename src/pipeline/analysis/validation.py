@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..model.drive import ALL_PARAMETERS, COULOMB_SPEED, PARAMETERS, DriveTrain, logged_abs_power, motor_torque
+from ..model.drive import COULOMB_SPEED, DriveTrain, logged_abs_power, motor_torque
 from ..model.quadrature import cumulative_trapezoid, trapezoid
 from ..signals.energy import mean_half_width
 
@@ -61,29 +61,24 @@ BAND_DRAWS = 200
 
 def band_draws(
     losses: pd.DataFrame, session: str, overrides: dict | None = None, speed: float = COULOMB_SPEED
-) -> list[DriveTrain]:
-    """The :data:`BAND_DRAWS` drive trains behind one session's band: draws of the pooled
-    ``losses`` (:func:`pipeline.analysis.identify.drive_train_draws`, the config's ``overrides``
-    held), seeded by the session's name (same inputs, same bytes)."""
-    from .pooled_losses import drive_train_draws
+) -> DriveTrain:
+    """The :data:`BAND_DRAWS` drive trains behind one session's band, stacked in one
+    (:func:`pipeline.analysis.pooled_losses.stacked_drive_train_draws`: the drawn parameters
+    (n, 1, 3)): draws of the pooled ``losses``, the config's ``overrides`` held, seeded by the
+    session's name (same inputs, same bytes)."""
+    from .pooled_losses import stacked_drive_train_draws
 
     rng = np.random.default_rng(list(session.encode()))
-    return drive_train_draws(losses, BAND_DRAWS, rng, overrides, speed=speed)
+    return stacked_drive_train_draws(losses, BAND_DRAWS, rng, overrides, speed=speed)
 
 
-def model_band(model: pd.DataFrame, draws: list[DriveTrain]) -> dict[str, np.ndarray]:
-    """The 2.5 and 97.5 percentiles over ``draws`` of drive trains
-    (:func:`pipeline.analysis.identify.drive_train_draws`) of the model's cycle totals:
-    ``{"energy": (2, 3), "energy_abs": (2, 3)}`` (rows low, high; columns axes). The draws are
-    evaluated at once: their parameters stacked (n, 1, 3) against the signals (T, 3); one the draws
-    share (the smoothing speed and the dither, which are not drawn) is kept (3,), so that what it
-    alone shapes (the smoothed sign, the dither's |P|) is computed once, not once a draw."""
-    stacked = {}
-    for name in ALL_PARAMETERS:
-        values = np.stack([np.broadcast_to(getattr(d, name), (3,)) for d in draws])
-        shared = name not in PARAMETERS and (values == values[0]).all()  # the drawn ones keep the draws' axis
-        stacked[name] = values[0] if shared else values[:, None, :]
-    _, P, abs_power = drive_power(model, DriveTrain(**stacked))
+def model_band(model: pd.DataFrame, draws: DriveTrain) -> dict[str, np.ndarray]:
+    """The 2.5 and 97.5 percentiles over ``draws`` (:func:`band_draws`: one drive train whose
+    drawn parameters are (n, 1, 3)) of the model's cycle totals: ``{"energy": (2, 3),
+    "energy_abs": (2, 3)}`` (rows low, high; columns axes). Every draw at once against the
+    signals (T, 3); what the draws share (the smoothing speed and the dither, which are not
+    drawn: (3,)) shapes the smoothed sign and the dither's |P| once, not once a draw."""
+    _, P, abs_power = drive_power(model, draws)
     phase = model.phase.to_numpy(float)
     totals = {"energy": trapezoid(P, phase, axis=-2), "energy_abs": trapezoid(abs_power, phase, axis=-2)}
     return {k: np.percentile(v, [2.5, 97.5], axis=0) for k, v in totals.items()}
@@ -130,7 +125,7 @@ def validate(
     measured_experiment: pd.DataFrame,
     drive: DriveTrain | None = None,
     measured: pd.DataFrame | None = None,
-    draws: list[DriveTrain] | None = None,
+    draws: DriveTrain | None = None,
 ) -> pd.DataFrame:
     """The validation table (Sec. 8.2): per axis and model the MSE of theta' and of the signed and
     absolute energy, and the cycle totals, against the session's ``measured_experiment``
@@ -138,7 +133,7 @@ def validate(
     ``drive`` (with the drive-train losses, when ``drive`` is given) and ``drive_measured`` (the
     same on the measured motion, when ``measured`` curves are given: what the dynamics and the
     losses explain once the servo's tracking error is out; energy rows only). With ``draws`` of the
-    losses (:func:`pipeline.analysis.identify.drive_train_draws`) the drive models' totals get their 95 %
+    losses (:func:`band_draws`) the drive models' totals get their 95 %
     band (``model_low``, ``model_high``, :func:`model_band`): where another session's losses may
     put them; NaN otherwise."""
     series = {key: g for key, g in measured_experiment.groupby(["axis", "series"], sort=False)}
@@ -150,7 +145,7 @@ def validate(
     tables = []
     for name, (m, motion) in models.items():
         t = _validate(m, series).assign(model=name, model_low=np.nan, model_high=np.nan)
-        if draws and motion is not None:
+        if draws is not None and motion is not None:
             band = model_band(motion, draws)
             for quantity, (low, high) in band.items():
                 rows = t.quantity == quantity
