@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import copy
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -86,3 +88,35 @@ def test_a_switch_given_on_the_command_line_as_text_is_a_boolean():
     assert command_line_switches({"simulate": "True"})["simulate"] is True
     assert command_line_switches({"simulate": "maybe"})["simulate"] == "maybe"  # the schema refuses it
     assert command_line_switches({}) == {}
+
+
+def test_the_guarded_yaml_loader_reads_what_pyyaml_reads_and_refuses_the_rest(tmp_path):
+    """load_yaml (libyaml's parser, the guards from its event stream) gives what yaml.safe_load
+    gives for every YAML file of the repository, and refuses, with its own line, aliases, a key
+    given twice, and nesting past MAX_YAML_DEPTH however deep (past libyaml's own limit too)."""
+    import yaml
+
+    from pipeline.errors import LogFormatError
+    from pipeline.io.guard import MAX_YAML_DEPTH, load_yaml
+
+    root = Path(__file__).resolve().parents[1]
+    files = [p for d in ("config", ".test", "workflow", "data") for p in (root / d).rglob("*.yaml")]
+    assert len(files) >= 4
+    for path in files:
+        assert load_yaml(path, 1 << 20) == yaml.safe_load(path.read_text(encoding="utf-8")), path
+    cases = {
+        "a: &x [1, 2]\nb: *x\n": "anchors and aliases",
+        "a: &x 1\n": "anchors and aliases",
+        "a: 1\nb: 2\na: 3\n": "key 'a' given twice",
+        "[" * (MAX_YAML_DEPTH + 1) + "]" * (MAX_YAML_DEPTH + 1): f"nested more than {MAX_YAML_DEPTH} levels",
+        "[" * 5000 + "]" * 5000: f"nested more than {MAX_YAML_DEPTH} levels",
+        "a: [1, 2\n": "not valid YAML",
+    }
+    for text, reason in cases.items():
+        path = tmp_path / "x.yaml"
+        path.write_text(text)
+        with pytest.raises(LogFormatError, match=re.escape(reason)):
+            load_yaml(path)
+    deep = "[" * MAX_YAML_DEPTH + "]" * MAX_YAML_DEPTH  # at the limit: read
+    (tmp_path / "x.yaml").write_text(deep)
+    assert load_yaml(tmp_path / "x.yaml") == yaml.safe_load(deep)

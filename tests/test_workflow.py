@@ -126,6 +126,17 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
         b for b in re.split(r"(?m)^(?=(?:local)?rule \w+:|\[)", planned) if b.startswith("rule analyse_session:")
     ]
     assert len(session_jobs) == 1 and "wildcards: session=mine" in session_jobs[0]
+    # the report draws the new session's four figures and at most the tasks' ones: the other
+    # session's figures read only its own files, so the cache gives them without drawing
+    before = {p.parent.name: p.read_bytes() for p in (workdir / "reports" / "figures").glob("*/orthogonal.png")}
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    line = re.search(r"report: (\d+) figures drawn, (\d+) unchanged", (workdir / "logs" / "report.log").read_text())
+    drawn, copied = int(line[1]), int(line[2])
+    tasks = 2 * 4  # two trajectories, four figures each (Table VI's three, the landscape)
+    assert copied >= len(before) == 4 and 4 <= drawn <= 4 + tasks, line[0]
+    after = {p.parent.name: p.read_bytes() for p in (workdir / "reports" / "figures").glob("*/orthogonal.png")}
+    assert after == before
 
 
 def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):

@@ -6,7 +6,10 @@ config with one :class:`ConfigError` line naming the file, the field and what is
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -39,8 +42,8 @@ def _with_defaults(validator_class):
     def set_defaults(validator, properties, instance, schema):
         if isinstance(instance, dict):
             for name, sub in properties.items():
-                if "default" in sub and name not in instance:
-                    instance[name] = sub["default"]
+                if "default" in sub and name not in instance:  # a copy: the schema is read once a process
+                    instance[name] = copy.deepcopy(sub["default"])
         yield from validate_properties(validator, properties, instance, schema)
 
     return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
@@ -52,7 +55,15 @@ SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def load_schema(path: Path = SCHEMA_PATH) -> dict:
-    """The JSON schema (YAML) at ``path``."""
+    """The JSON schema (YAML) at ``path``, read once per version of the file in a process (a job
+    that validates a hundred session.yaml files reads their schema once). The same dict each
+    time: do not modify it."""
+    st = os.stat(path)
+    return _schema(str(path), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=8)
+def _schema(path: str, size: int, mtime_ns: int) -> dict:
     with open(path, encoding="utf-8") as fh:
         return yaml.load(fh, Loader=SAFE_LOADER)  # noqa: S506 (a safe loader)
 

@@ -50,45 +50,56 @@ def session_name_problem(name: str) -> str | None:
     return f"folder name {problem}: rename the folder" if problem else None
 
 
-class _NoAliasLoader(yaml.SafeLoader):
-    """A safe YAML loader that refuses anchors and aliases (a few hundred bytes of nested aliases
-    expand to gigabytes: a session description or a config has no use for them) and a key given
-    twice in one mapping (YAML lets the last silently win), and nesting deeper than
-    :data:`MAX_YAML_DEPTH` (a few kilobytes of brackets would exhaust the parser's recursion)."""
+def _refused(what: str, mark) -> yaml.constructor.ConstructorError:
+    return yaml.constructor.ConstructorError(None, None, what, mark)
 
-    _depth = 0
+
+def _unique_keys(constructor, node, deep=False) -> None:
+    """Refuse a key given twice in one mapping (YAML lets the last silently win)."""
+    seen = set()
+    for key_node, _ in node.value:
+        key = constructor.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise _refused(f"key {shorten(repr(key), 40)} given twice in one mapping", key_node.start_mark)
+        seen.add(key)
+
+
+#: libyaml's parser and composer where PyYAML has them (the wheels do), else PyYAML's own
+_SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _GuardedLoader(_SafeLoader):
+    """A safe YAML loader (libyaml's, where PyYAML has it: about ten times faster than the pure
+    Python one, which matters when a workflow of a hundred sessions parses each session.yaml)
+    that refuses a key given twice in one mapping. Anchors, aliases and deep nesting are refused
+    before it runs, from the parser's events (:func:`_check_events`)."""
 
     def construct_mapping(self, node, deep=False):
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"key {shorten(repr(key), 40)} given twice in one mapping", key_node.start_mark
-                )
-            seen.add(key)
+        _unique_keys(self, node, deep)
         return super().construct_mapping(node, deep=deep)
 
-    def compose_node(self, parent, index):
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
-            raise yaml.constructor.ConstructorError(
-                None, None, "YAML anchors and aliases (&name, *name) are not accepted", event.start_mark
-            )
-        event = self.peek_event()
-        if getattr(event, "anchor", None):
-            raise yaml.constructor.ConstructorError(
-                None, None, "YAML anchors and aliases (&name, *name) are not accepted", event.start_mark
-            )
-        if self._depth >= MAX_YAML_DEPTH:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"nested more than {MAX_YAML_DEPTH} levels deep", event.start_mark
-            )
-        self._depth += 1
-        try:
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
+
+def _check_events(text: str) -> None:
+    """Refuse anchors and aliases (a few hundred bytes of nested aliases expand to gigabytes: a
+    session description or a config has no use for them) and nesting deeper than
+    :data:`MAX_YAML_DEPTH` nodes, the document's top one and a scalar included (a few kilobytes of
+    brackets would exhaust the composer's recursion), from the parser's event stream: it keeps no
+    tree and does not recurse."""
+    depth = 0
+    try:
+        for event in yaml.parse(text, Loader=_SafeLoader):
+            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
+                raise _refused("YAML anchors and aliases (&name, *name) are not accepted", event.start_mark)
+            if isinstance(event, yaml.NodeEvent) and depth + 1 > MAX_YAML_DEPTH:  # every node counts
+                raise _refused(f"nested more than {MAX_YAML_DEPTH} levels deep", event.start_mark)
+            if isinstance(event, yaml.CollectionStartEvent):
+                depth += 1
+            elif isinstance(event, yaml.CollectionEndEvent):
+                depth -= 1
+    except yaml.MarkedYAMLError as exc:  # libyaml's scanner, reading ahead, stops at its own depth
+        if "nesting depth" not in str(exc.problem):
+            raise
+        raise _refused(f"nested more than {MAX_YAML_DEPTH} levels deep", exc.problem_mark) from None
 
 
 def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
@@ -100,7 +111,9 @@ def load_yaml(path: str | Path, max_bytes: int = MAX_SESSION_YAML_BYTES):
         if size > max_bytes:
             raise LogFormatError(path, None, f"{size} bytes, more than the {max_bytes} accepted")
         with open(path, encoding="utf-8-sig") as fh:
-            return yaml.load(fh, Loader=_NoAliasLoader)  # noqa: S506 (a SafeLoader)
+            text = fh.read(max_bytes + 1)
+        _check_events(text)
+        return yaml.load(text, Loader=_GuardedLoader)  # noqa: S506 (a SafeLoader)
     except OSError as exc:
         raise LogFormatError(path, None, f"cannot read: {exc.strerror}") from None
     except UnicodeDecodeError:

@@ -112,7 +112,7 @@ def read_session(path: str | Path) -> Session:
     return _parsed_session(path, st.st_size, st.st_mtime_ns, st.st_ino)
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=4096)  # a workflow's every session, each once (a Session is small)
 def _parsed_session(path: Path, size: int, mtime_ns: int, inode: int) -> Session:
     """:func:`read_session` of one version of the file (a bad one raises, and is not cached)."""
     folder = path.parent
@@ -170,7 +170,7 @@ def declared_trajectory(path: str | Path) -> str | None:
     return _declared_trajectory(str(path), st.st_size, st.st_mtime_ns)
 
 
-@functools.lru_cache(maxsize=256)
+@functools.lru_cache(maxsize=4096)
 def _declared_trajectory(path: str, size: int, mtime_ns: int) -> str | None:
     try:
         raw = load_yaml(path)

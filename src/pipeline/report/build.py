@@ -161,8 +161,9 @@ def session_section(s: str, files: dict, config: Mapping, draw, fig_dir: Path, s
             vel_mse, f"{s}: Fig. 12", path=path["velocity_fit"],
         ),
         "axis2_energy": draw(
-            "model_vs_experiment_energy", figure_inputs.axis2_energy, (files["model"], files["power"]),
-            en_mse, f"{s}: Fig. 13", validation_meta.get("drive"), path=path["axis2_energy"],
+            "model_vs_experiment_energy", figure_inputs.axis2_energy,
+            (files["model"], files["power"], files["drive"]), en_mse, f"{s}: Fig. 13",
+            config["drive"].get("parameters") or {}, config["drive"]["coulomb_speed"], path=path["axis2_energy"],
         ),
     }  # fmt: skip
     entry = {

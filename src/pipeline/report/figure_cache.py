@@ -27,7 +27,7 @@ from ..io.atomic import atomic_path
 
 _PACKAGE = Path(__file__).parents[1]
 #: the code a figure's pixels depend on, besides its arguments: the drawing, and what builds a
-#: session's figure's arguments from its files (figure_inputs, and the drive curves of Fig. 13)
+#: session's figure's arguments from its files (figure_inputs; Fig. 13's drive train and curves)
 _CODE = tuple(
     _PACKAGE / n
     for n in (
@@ -36,6 +36,7 @@ _CODE = tuple(
         "report/figure_inputs.py",
         "report/session_tables.py",
         "analysis/validation.py",
+        "analysis/pooled_losses.py",
         "model/drive.py",
         "model/quadrature.py",
     )

@@ -32,10 +32,17 @@ def velocity_fit(model: str, synced: str, mse: dict, title: str) -> tuple:
     return pd.read_parquet(model), pd.read_parquet(synced), mse, title
 
 
-def axis2_energy(model: str, power: str, mse: dict, title: str, drive: dict | None) -> tuple:
+def axis2_energy(model: str, power: str, drive: str, mse: dict, title: str, overrides: dict, speed: float) -> tuple:
     """Fig. 13's arguments (:func:`pipeline.report.figures.model_vs_experiment_energy`): with the
-    model's curves through the drive train the validation used (its ``drive`` values), if any."""
+    model's curves through the drive train this session identifies (its drive.parquet, as
+    validate takes a lone session's: :func:`pipeline.analysis.pooled_losses.pooled`, the config's
+    ``overrides`` held, ``speed`` the Coulomb smoothing). A fit, not a prediction: the prediction
+    from the other sessions' losses is the validation table's, with its band; a figure of the
+    session's own files is not redrawn when another session joins its robot."""
+    from ..analysis.pooled_losses import drive_values, pooled
+    from ..model.drive import DriveTrain
     from .session_tables import with_drive
 
     planned = pd.read_parquet(model)
-    return planned, pd.read_parquet(power), mse, AXIS, title, with_drive(planned, drive, AXIS)
+    values = DriveTrain.from_values(drive_values(pooled([pd.read_parquet(drive)]), overrides), speed=speed).values()
+    return planned, pd.read_parquet(power), mse, AXIS, title, with_drive(planned, values, AXIS)

@@ -114,14 +114,20 @@ def model_vs_experiment_energy(
     model: pd.DataFrame, power: pd.DataFrame, mse: dict, axis: int, title: str, with_drive: pd.DataFrame | None = None
 ):
     """Fig. 13: energy and absolute energy of one axis over a cycle, analytic (without and, given
-    ``with_drive``, with the drive train the session was validated with) and experimental, each
+    ``with_drive``, with the drive train the session identifies: a fit) and experimental, each
     measured cycle on the model's clock (:func:`on_cycle_clock`)."""
     period = float(model.phase.max())
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3))
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3), gridspec_kw={"wspace": 0.3})
     for ax_, value, col in ((axes[0], "energy", f"energy_{axis}"), (axes[1], "energy_abs", f"energy_abs_{axis}")):
         ax_.plot(model.phase, model[col], color=MODEL, label="analytic, no losses")
         if with_drive is not None:
-            ax_.plot(with_drive.phase, with_drive[col], color=DRIVE, ls="--", label="analytic, with the drive train")
+            ax_.plot(
+                with_drive.phase,
+                with_drive[col],
+                color=DRIVE,
+                ls="--",
+                label="analytic, this session's drive train (a fit)",
+            )
         for k, (_, c) in enumerate(power[power.axis == axis].groupby(["run", "cycle"])):
             phase, curve = on_cycle_clock(c, period, value)
             ax_.plot(
@@ -137,7 +143,8 @@ def model_vs_experiment_energy(
         )
         ax_.set_xlabel("cycle time [s]")
         ax_.set_ylabel("J")
-    axes[0].legend()
+    handles, labels = axes[0].get_legend_handles_labels()  # below the panels: no curve hidden
+    fig.legend(handles, labels, loc="upper center", ncol=len(labels), bbox_to_anchor=(0.5, 0.0), frameon=False)
     fig.suptitle(title, y=1.04)
     return fig
 
