@@ -339,22 +339,25 @@ def test_losses_pool_over_one_robots_sessions_only(small_workflow, tmp_path):
     assert de["robot_id"] == "simulated" and de["loss_sessions"] == ["orthogonal"], de
 
 
-def test_the_report_jobs_outputs_stay_few_as_sessions_are_added(small_workflow, tmp_path):
-    """The report rule's outputs are the page and a folder per figure kind, however many sessions:
-    Snakemake records each output of a job with a checksum of each of its inputs, so outputs that
-    grew with the sessions would make that time grow with their square."""
+def test_the_report_and_validation_outputs_stay_few_as_sessions_are_added(small_workflow, tmp_path):
+    """The report rule's outputs are the page and a folder per figure kind, and validate_sessions'
+    one folder, however many sessions: Snakemake records each output of a job with a checksum of
+    each of its inputs, so outputs that grew with the sessions would make that time grow with
+    their square."""
     from pipeline.report.names import CATEGORIES
 
-    def report_outputs(root: Path) -> list[str]:
-        _, out = _planned(snakemake(root, "-n", "--forcerun", "report"))
+    def outputs(root: Path, rule: str = "report") -> list[str]:
+        _, out = _planned(snakemake(root, "-n", "--forcerun", rule))
         blocks = re.split(r"(?m)^(?=(?:local)?rule \w+:)", out)
-        block = next(b for b in blocks if b.startswith(("rule report:", "localrule report:")))
+        block = next(b for b in blocks if b.startswith((f"rule {rule}:", f"localrule {rule}:")))
         return re.search(r"(?m)^\s+output: (.*)$", block).group(1).split(", ")
 
     workdir = copy_workdir(small_workflow, tmp_path / "w")
-    before = report_outputs(workdir)
+    before = outputs(workdir)
+    assert outputs(workdir, "validate_sessions") == ["data/validation"]  # every session's, one folder
     for name in ("lab_a", "lab_b"):
         user_session(workdir, name)
-    after = report_outputs(workdir)
+    after = outputs(workdir)
     assert len(before) == len(after) == 1 + len(CATEGORIES)
     assert {f"reports/figures/{kind}" for kind in CATEGORIES} < set(after)
+    assert outputs(workdir, "validate_sessions") == ["data/validation"]
