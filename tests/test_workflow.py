@@ -126,17 +126,6 @@ def test_a_new_session_reruns_only_its_jobs_and_the_report(small_workflow, tmp_p
         b for b in re.split(r"(?m)^(?=(?:local)?rule \w+:|\[)", planned) if b.startswith("rule analyse_session:")
     ]
     assert len(session_jobs) == 1 and "wildcards: session=mine" in session_jobs[0]
-    # the report draws the new session's four figures and at most the tasks' ones: the other
-    # session's figures read only its own files, so the cache gives them without drawing
-    before = {p.parent.name: p.read_bytes() for p in (workdir / "reports" / "figures").glob("*/orthogonal.png")}
-    proc = snakemake(workdir)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    line = re.search(r"report: (\d+) figures drawn, (\d+) unchanged", (workdir / "logs" / "report.log").read_text())
-    drawn, copied = int(line[1]), int(line[2])
-    tasks = 2 * 4  # two trajectories, four figures each (Table VI's three, the landscape)
-    assert copied >= len(before) == 4 and 4 <= drawn <= 4 + tasks, line[0]
-    after = {p.parent.name: p.read_bytes() for p in (workdir / "reports" / "figures").glob("*/orthogonal.png")}
-    assert after == before
 
 
 def test_a_removed_run_is_no_longer_read(small_workflow, tmp_path):
@@ -327,11 +316,21 @@ def test_losses_pool_over_one_robots_sessions_only(small_workflow, tmp_path):
     assert "The losses of robot lab pooled over its sessions mine, mine2" in html
     assert "The losses of robot simulated pooled over its sessions orthogonal" in html
     # another robot's lone session
+    figures = workdir / "reports" / "figures"
+    before = {str(p.relative_to(figures)): p.read_bytes() for p in figures.glob("*/*.png")}
     solo = user_session(workdir, "solo")
     spec = yaml.safe_load((solo / "session.yaml").read_text())
     (solo / "session.yaml").write_text(yaml.safe_dump({**spec, "robot_id": "ur5"}, sort_keys=False))
     proc = snakemake(workdir)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    # the report draws the new session's four figures and at most the tasks' ones: the other
+    # sessions' figures read only their own files, so the cache gives them without drawing
+    line = re.search(r"report: (\d+) figures drawn, (\d+) unchanged", (workdir / "logs" / "report.log").read_text())
+    drawn, copied = int(line[1]), int(line[2])
+    tasks = 2 * 4  # two trajectories, four figures each (Table VI's three, the landscape)
+    kept = {k: v for k, v in before.items() if k.split("/")[1] in ("orthogonal.png", "mine.png", "mine2.png")}
+    assert len(kept) == 12 and copied >= 12 and 4 <= drawn <= 4 + tasks, line[0]
+    assert {k: (figures / k).read_bytes() for k in kept} == kept
     lone = params(validations / "solo" / "validation.parquet")
     assert lone["robot_id"] == "ur5" and "no other session of robot ur5 can predict it" in lone["drive_from"]
     assert params(validations / "mine" / "validation.parquet")["loss_sessions"] == ["mine2"]
