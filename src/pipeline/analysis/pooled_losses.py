@@ -128,7 +128,14 @@ def drive_values(table: pd.DataFrame, overrides: dict | None = None) -> dict[str
 
 
 def drive_draws(table: pd.DataFrame, n: int, rng: np.random.Generator) -> list[dict[str, np.ndarray]]:
-    """``n`` draws of the four parameters of a drive or pooled table, each normal about its value
+    """:func:`drawn_parameters` a draw at a time: ``{parameter: (3,)}`` each."""
+    x = drawn_parameters(table, n, rng)
+    return [{name: x[i, j] for j, name in enumerate(PARAMETERS)} for i in range(n)]
+
+
+def drawn_parameters(table: pd.DataFrame, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` draws of the four parameters of a drive or pooled table, (n, parameter, axis) in
+    :data:`PARAMETERS` order, each normal about its value
     with the standard deviation sqrt(se^2 + spread^2), folded back at the physical range's bounds:
     se the larger side of its 95 % interval / 1.96 (one-sided at a bound: its width), spread the
     pooled table's between-session standard deviation (0 for one session's table): the value another
@@ -146,8 +153,7 @@ def drive_draws(table: pd.DataFrame, n: int, rng: np.random.Generator) -> list[d
     x = np.stack([base[name] for name in PARAMETERS]) + sd * rng.standard_normal((n, len(PARAMETERS), 3))
     lo, hi = (np.array([RANGES[name][i] for name in PARAMETERS])[:, None] for i in (0, 1))
     x = np.where(x < lo, 2 * lo - x, x)  # folded at the bounds: no mass piled on them
-    x = np.clip(np.where(x > hi, 2 * hi - x, x), lo, hi)
-    return [{name: x[i, j] for j, name in enumerate(PARAMETERS)} for i in range(n)]
+    return np.clip(np.where(x > hi, 2 * hi - x, x), lo, hi)
 
 
 def stacked_drive_train_draws(
@@ -165,8 +171,8 @@ def stacked_drive_train_draws(
 
     values = drive_values(table, overrides)
     fixed = {k: np.asarray(v, float) for k, v in (overrides or {}).items()}
-    drawn = drive_draws(table, n, rng)
-    stacked = {name: np.stack([d[name] for d in drawn])[:, None, :] for name in PARAMETERS}
+    x = drawn_parameters(table, n, rng)
+    stacked = {name: x[:, j, None, :] for j, name in enumerate(PARAMETERS)}
     train = DriveTrain.from_values({**values, **stacked, **fixed}, speed=speed)
     shape = (n, 1, 3)  # a drawn parameter the config holds: its value in every draw
     return replace(train, **{name: np.broadcast_to(getattr(train, name), shape) for name in PARAMETERS})
