@@ -124,3 +124,63 @@ def test_the_energy_under_many_drive_trains_is_each_ones_energy():
         expected = np.array([ce.with_drive(t)(a1, a2).energy for t in trains])
         assert np.isnan(drawn).any() and np.isfinite(drawn).any()
         np.testing.assert_array_equal(drawn, expected)
+
+
+def test_the_cells_searched_in_lockstep_are_the_cells_searched_one_after_another(setup):
+    """One kernel call per generation for every cell gives each cell's search the values it has
+    alone: the same optima, generations and evaluations, in as many calls as the longest search
+    has generations (and its first population), not the sum over the cells."""
+    import dataclasses
+
+    from pipeline.analysis.sweep import searches_in_lockstep
+
+    cfg, robot, traj = setup
+    energy = _energy(robot, traj)
+    starts = octant_cells((-np.pi, np.pi), (-np.pi, np.pi), n=3)
+    settings = {**cfg["sweep"]["de"], "maxiter": 40}
+
+    def rngs():
+        return [np.random.default_rng(np.random.SeedSequence([5, k])) for k in range(len(starts))]
+
+    alone = [search(energy, (b1, b2), settings, rng, start=n) for (n, b1, b2), rng in zip(starts, rngs(), strict=True)]
+    calls = []
+    counted = ComputedEnergy(robot, traj)
+    counted_swept = counted._swept
+
+    def counting(*args, **kwargs):
+        calls.append(np.size(args[0]))
+        return counted_swept(*args, **kwargs)
+
+    counted._swept = counting
+    together = searches_in_lockstep(counted, starts, settings, rngs())
+    assert [dataclasses.replace(r, seconds=0.0) for r in together] == [
+        dataclasses.replace(r, seconds=0.0) for r in alone
+    ]
+    generations = max(r.generations for r in alone)
+    assert len(calls) == generations + 2  # the first populations, each generation, the optima
+    assert sum(calls) == sum(r.evaluations for r in alone)
+    assert len(calls) < sum(r.generations for r in alone)
+
+
+def test_a_failed_evaluation_in_lockstep_is_raised_and_blocks_no_search():
+    from pipeline.analysis.lockstep import run_in_lockstep
+
+    rounds = []
+
+    def evaluate(x):
+        rounds.append(x.shape[1])
+        if len(rounds) == 3:
+            raise ValueError("kernel failed")
+        return x.sum(axis=0)
+
+    def searching(steps):
+        def run(objective):
+            return [float(objective(np.ones((2, 2))).sum()) for _ in range(steps)]
+
+        return run
+
+    with pytest.raises(ValueError, match="kernel failed"):
+        run_in_lockstep(evaluate, [searching(5), searching(1), searching(9)])
+    assert rounds == [6, 4, 4]  # the one-step search left after the first round
+    results, calls = run_in_lockstep(lambda x: x.sum(axis=0), [searching(2), searching(0), searching(3)])
+    assert results == [[4.0, 4.0], [], [4.0, 4.0, 4.0]] and calls == 3

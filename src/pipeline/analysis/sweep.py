@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -23,6 +24,7 @@ from ..model import Robot
 from ..model.drive import DriveTrain
 from ..model.sweep_kernel import sweep_energy, sweep_feasible
 from ..motion.trajectory import TaskTrajectory
+from .lockstep import run_in_lockstep
 
 OBJECTIVES = ("absolute", "signed", "motoring", "mechanical", "drive", "electrical")
 
@@ -177,23 +179,18 @@ def de_options(settings: Mapping) -> dict:
     }
 
 
-def search(
-    energy: ComputedEnergy,
-    bounds,
-    settings: dict,
-    rng: np.random.Generator,
-    start: str = "domain",
-    progress: Callable[[str], None] | None = None,
-) -> SearchResult:
-    """Differential evolution over ``bounds`` ((lo1, hi1), (lo2, hi2)), vectorised."""
+def _evolve(objective, bounds, settings: Mapping, rng: np.random.Generator, start: str, progress):
+    """One differential evolution over ``bounds`` on the vectorised ``objective`` ((2, S) -> the
+    energies, NaN where infeasible): its optimum, generations, evaluations and seconds."""
     penalty = float(settings.get("penalty", 1e6))
+    evaluated, generation = [0], [0]
 
-    def objective(x):
+    def penalised(x):
         x = np.asarray(x, float)
-        e = energy(x[0], x[1]).energy
+        columns = x.reshape(len(x), -1)  # (2, S); a single vector as one column
+        evaluated[0] += columns.shape[1]
+        e = np.asarray(objective(columns)).reshape(x.shape[1:])
         return np.where(np.isfinite(e), e, penalty)
-
-    generation = [0]
 
     def callback(intermediate_result):
         generation[0] += 1
@@ -203,23 +200,66 @@ def search(
                 f"alpha = ({intermediate_result.x[0]:.5f}, {intermediate_result.x[1]:.5f})"
             )
 
-    n0 = energy.evaluations
     t0 = time.perf_counter()
-    res = differential_evolution(objective, bounds=list(bounds), rng=rng, callback=callback, **de_options(settings))
-    seconds = time.perf_counter() - t0
-    final = energy(res.x[0], res.x[1])
-    return SearchResult(
-        start,
-        float(res.x[0]),
-        float(res.x[1]),
-        float(final.energy),
-        int(final.branch),
-        bool(final.feasible),
-        generation[0],
-        energy.evaluations - n0,
-        seconds,
-        (tuple(bounds[0]), tuple(bounds[1])),
-    )
+    res = differential_evolution(penalised, bounds=list(bounds), rng=rng, callback=callback, **de_options(settings))
+    return res.x, generation[0], evaluated[0], time.perf_counter() - t0
+
+
+def _results(energy: ComputedEnergy, starts, evolved) -> list[SearchResult]:
+    """The search results of ``evolved`` ((x, generations, evaluations, seconds) of each start
+    (name, bounds1, bounds2)), their optima evaluated in one call."""
+    x = np.array([e[0] for e in evolved], float).reshape(-1, 2)
+    final = energy(x[:, 0], x[:, 1])
+    return [
+        SearchResult(
+            name,
+            float(x[k, 0]),
+            float(x[k, 1]),
+            float(final.energy[k]),
+            int(final.branch[k]),
+            bool(final.feasible[k]),
+            generations,
+            evaluations + 1,  # and the optimum's own
+            seconds,
+            (tuple(b1), tuple(b2)),
+        )
+        for k, ((name, b1, b2), (_, generations, evaluations, seconds)) in enumerate(zip(starts, evolved, strict=True))
+    ]
+
+
+def _energies(energy: ComputedEnergy):
+    return lambda x: energy(x[0], x[1]).energy
+
+
+def search(
+    energy: ComputedEnergy,
+    bounds,
+    settings: dict,
+    rng: np.random.Generator,
+    start: str = "domain",
+    progress: Callable[[str], None] | None = None,
+) -> SearchResult:
+    """Differential evolution over ``bounds`` ((lo1, hi1), (lo2, hi2)), vectorised."""
+    evolved = _evolve(_energies(energy), bounds, settings, rng, start, progress)
+    return _results(energy, [(start, *bounds)], [evolved])[0]
+
+
+def searches_in_lockstep(
+    energy: ComputedEnergy,
+    starts: list[tuple[str, tuple[float, float], tuple[float, float]]],
+    settings: Mapping,
+    rngs: list[np.random.Generator],
+    progress: Callable[[str], None] | None = None,
+) -> list[SearchResult]:
+    """:func:`search` from each of ``starts`` (name, bounds1, bounds2), with its own generator,
+    every generation of all of them evaluated in one kernel call (:mod:`pipeline.analysis.lockstep`):
+    the results of the searches run one after another, each one's seconds its own wall time."""
+    tasks = [
+        partial(_evolve, bounds=b, settings=settings, rng=r, start=n, progress=progress)
+        for (n, *b), r in zip(starts, rngs, strict=True)
+    ]
+    evolved, _ = run_in_lockstep(_energies(energy), tasks)
+    return _results(energy, starts, evolved)
 
 
 def domain_of(results: list[SearchResult]) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -257,13 +297,15 @@ def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[
     starts = [("domain", tuple(sw["alpha1"]), tuple(sw["alpha2"]))] + octant_cells(
         sw["alpha1"], sw["alpha2"], int(sw["cells"])
     )
-    results = []
-    for k, (name, b1, b2) in enumerate(starts):
-        rng = np.random.default_rng(rng_root.spawn(len(starts))[k])
-        res = search(energy, (b1, b2), sw["de"], rng, start=name, progress=progress)
-        results.append(res)
+    # the k-th start's generator: the k-th child of the k-th spawn, as the searches always had it
+    rngs = [np.random.default_rng(rng_root.spawn(len(starts))[k]) for k in range(len(starts))]
+    t0 = time.perf_counter()
+    results = [search(energy, starts[0][1:], sw["de"], rngs[0], start="domain", progress=progress)]
+    results += searches_in_lockstep(energy, starts[1:], sw["de"], rngs[1:], progress)  # the cells
+    de_all = time.perf_counter() - t0
+    for res in results:
         progress(
-            f"{name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J, "
+            f"{res.start}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J, "
             f"branch {res.branch}, {res.generations} generations, {res.seconds:.3f} s"
         )
     fixed = [list(sw["compare"][0]), list(sw["compare"][1])]
@@ -275,7 +317,11 @@ def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[
         "energy_b": eb,
         "percent_difference": percentage_difference(ea, eb),
     }
-    timing = {"grid_seconds": grid_s, "de_seconds": {r.start: r.seconds for r in results}}
+    timing = {
+        "grid_seconds": grid_s,
+        "de_seconds": {r.start: r.seconds for r in results},  # each search's wall time; the cells' overlap
+        "de_all_seconds": de_all,
+    }
     return land, results, compare, timing
 
 

@@ -105,7 +105,7 @@ def run(out=sys.stdout) -> dict:
             t = json.loads(timing.read_text())
             de[timing.parent.name] = {
                 "domain_s": t["de_seconds"]["domain"],
-                "all_starts_s": sum(t["de_seconds"].values()),
+                "all_starts_s": t["de_all_seconds"],
                 "landscape_s": t["grid_seconds"],
             }
         _new_session(work, "bench_new")  # after the cold run's benchmark files are read

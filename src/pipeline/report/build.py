@@ -244,7 +244,7 @@ def sweep_section(t: str, files: dict, config: Mapping, draw, fig_dir: Path, val
         "grid": [int(land.alpha1.nunique()), int(land.alpha2.nunique())],  # the landscape's own
         "compare": meta["compare"],
         "grid_seconds": timing["grid_seconds"],
-        "de_seconds": float(sum(timing["de_seconds"].values())),
+        "de_seconds": float(timing["de_all_seconds"]),  # the domain's and the cells' searches, on the wall
         "paper": paper.OPTIMA.get(t),
         "compare_figs": compare_figs,
         "compare_drawn": len(named),
