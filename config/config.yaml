@@ -106,6 +106,28 @@ drive:
   # ratio: the copper loss R i^2 and the electrical objective). No default: none is invented.
   # winding_resistance: [1.2, 1.2, 2.0]
 
+excitation:
+  # An identification program for a session's robot (`pipeline excite --session-yaml FILE --out
+  # FILE.csv`, and the rule excitation for each session listed): one cycle of a windowed finite
+  # Fourier joint program, at rest at both ends, designed so that identify can tell every loss
+  # apart (docs/excitation.md). Run it on the robot, log it, and drop the logs into data/raw/.
+  sessions: []                     # e.g. [cartesian]: data/excitation/cartesian.csv
+  cycle: 12.0                      # [s], both dwells included
+  dwell: 1.0                       # [s] at rest at the start and at the end of the cycle
+  harmonics: 4                     # sine and cosine pairs per joint
+  seed: 1
+  starts: 2                        # random starts of the optimiser; the best within the limits is kept
+  maxiter: 150
+  joint_limits: [[-3.1, 3.1], [-3.1, 3.1], [-3.1, 3.1]]  # [rad] per joint: set your robot's
+  velocity: [2.5, 2.5, 2.5]        # [rad/s] per joint
+  acceleration: [12.0, 12.0, 12.0] # [rad/s^2] per joint
+  rms_share: 0.8                   # motor torque rms <= 0.8 N Kt I_cont (a margin for the unknown losses)
+  peak_ratio: 2.4                  # motor torque peak <= 2.4 N Kt I_cont (3 allowed)
+  servo_period_ms: 2.0             # the encoders are differenced per servo period
+  log_interval_ms: 30.0
+  current_noise: 0.001             # the current reading's sd, share of the continuous current
+  measurement_s: 270.0             # [s] of logs the printed intervals assume (6 runs x 5 cycles x 9 s)
+
 rig:
   # The simulated rig (pipeline simulate): the robot's rigid-body model plus a drive train,
   # servo loops and the ACR-View host logger. Nothing downstream may read its ground truth

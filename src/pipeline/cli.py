@@ -148,6 +148,12 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bd.add_argument(
         "--seeds", type=int, default=0, help="also run every case on this many more rig seeds and summarise them all"
     )
+    be = bench_sub.add_parser(
+        "excite", help="losses identified from a designed identification program against the task's, on the rig"
+    )
+    be.add_argument("--config", default=str(DEFAULT_CONFIG))
+    be.add_argument("--session", action="append", default=None, help="only this rig session (repeatable)")
+    be.add_argument("--losses", action="append", default=None, help="only this loss draw (repeatable; default: all)")
     bc = bench_sub.add_parser(
         "calibration", help="simulation-based calibration of the identified losses' intervals over random sessions"
     )
@@ -156,7 +162,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bc.add_argument("--seed", type=int, default=None, help="the family's seed (default: the bench's own)")
     bc.add_argument("--jobs", type=int, default=2, help="cases run at once (default: %(default)s)")
     bc.add_argument("--rows", metavar="CSV", default=None, help="also write every case's rows (truth, interval) there")
-    for p in (bm, br, bw, bn, bs, bd, bc):
+    for p in (bm, br, bw, bn, bs, bd, bc, be):
         p.add_argument(
             "--markdown",
             metavar="FILE",
@@ -172,6 +178,19 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     co.add_argument("--config", default=str(DEFAULT_CONFIG))
     sub.add_parser("config-doc", help="print config/README.md: every config key, generated from the schema")
     sub.add_parser("rules-doc", help="print docs/rules.md: per rule its files and the config keys that rerun it")
+    ex = sub.add_parser(
+        "excite",
+        help="design an identification program (joint_file CSV) for a session's robot",
+        description="One cycle of a joint program that makes the session robot's drive-train losses "
+        "identifiable, within the config's excitation limits (docs/excitation.md); prints its criterion and "
+        "predicted intervals against the session's task motion.",
+    )
+    ex.add_argument("--session-yaml", required=True, metavar="FILE", help="the robot's session.yaml (or its folder)")
+    ex.add_argument("--out", required=True, metavar="FILE.csv", help="the program: t,q1,q2,q3 over one cycle")
+    ex.add_argument("--cycle", type=float, default=None, metavar="SECONDS", help="the cycle (default: the config's)")
+    ex.add_argument("--seed", type=int, default=None, help="the optimiser's seed (default: the config's)")
+    ex.add_argument("--drive", metavar="FILE", default=None, help="a drive.parquet whose losses to design around")
+    ex.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
     ins.add_argument("logs", nargs="+", help="log files or session folders")
     ins.add_argument(
@@ -211,6 +230,10 @@ def _bench(args: argparse.Namespace, argv: list[str]) -> int:
         seed = calibration.SEED if args.seed is None else args.seed
         figures = calibration.run(args.config, args.cases, seed, args.jobs, args.rows)
         table = calibration.markdown_table
+    elif args.target == "excite":
+        from .bench import excite
+
+        figures, table = excite.run(args.config, sessions=args.session, losses=args.losses), excite.markdown_table
     elif args.target == "drive":
         from .bench import drive
 
@@ -231,6 +254,28 @@ def _bench(args: argparse.Namespace, argv: list[str]) -> int:
     return 0
 
 
+def _excite(args: argparse.Namespace) -> int:
+    """``pipeline excite``: design, print and write a session's identification program."""
+    from .analysis.identification_program import design_for_session, drive_values, printout, write_program
+    from .errors import ConfigError
+    from .io.config import load_config
+    from .io.session import read_session
+
+    if args.cycle is not None and not 2.0 <= args.cycle <= 120.0:
+        raise ConfigError(f"--cycle: {args.cycle:g} s is not within 2 to 120 s")
+    if args.seed is not None and args.seed < 0:
+        raise ConfigError(f"--seed: {args.seed} is below 0")
+    config = load_config(args.config)
+    session = read_session(args.session_yaml)
+    result = design_for_session(
+        config, session, drive_values(args.drive) if args.drive else None, args.cycle, args.seed
+    )
+    print(printout(result, config["excitation"]["measurement_s"]))
+    write_program(result, args.out)
+    print(f"written: {args.out} (a trajectory of kind joint_file, cycle {result.design.program.cycle:g} s)")
+    return 0
+
+
 def _run(args: argparse.Namespace, argv: list[str] = ()) -> int:
     if getattr(args, "stage", None):
         return run_stage(args.stage, args)
@@ -241,6 +286,8 @@ def _run(args: argparse.Namespace, argv: list[str] = ()) -> int:
         from .io.config import load_config
 
         compile_all(load_config(args.config))
+    elif args.command == "excite":
+        return _excite(args)
     elif args.command == "config-doc":
         from .io.config import config_readme
 

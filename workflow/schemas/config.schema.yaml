@@ -349,6 +349,34 @@ properties:
           additionalProperties: false
     required: [seed, axes, controller, variation, noise, logger, signal_sets, sessions]
     additionalProperties: false
+  excitation:
+    type: object
+    description: "an identification program for a session's robot (pipeline excite; rule excitation for the sessions listed): one cycle of a windowed finite Fourier joint program, at rest at both ends, that makes the drive-train losses identifiable within the joint, speed, acceleration and torque limits below (docs/excitation.md)"
+    default: {}
+    additionalProperties: false
+    properties:
+      sessions: {type: array, items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"}, maxItems: 64, uniqueItems: true, default: [], description: "the sessions whose robot gets a program: data/excitation/{session}.csv"}
+      cycle: {type: number, minimum: 2, maximum: 120, default: 12.0, description: "one cycle of the program, its two dwells included [s]"}
+      dwell: {type: number, minimum: 0.2, maximum: 10, default: 1.0, description: "at rest at the start and at the end of the cycle [s] (the segmentation finds the cycle's edges there)"}
+      harmonics: {type: integer, minimum: 1, maximum: 8, default: 4, description: "sine and cosine pairs per joint"}
+      seed: {type: integer, minimum: 0, default: 1, description: "seed of the optimiser's random starts"}
+      starts: {type: integer, minimum: 1, maximum: 8, default: 2, description: "random starts of the optimiser (SLSQP); the best that keeps every limit is written"}
+      maxiter: {type: integer, minimum: 1, maximum: 1000, default: 150, description: "the optimiser's iterations per start"}
+      joint_limits:
+        description: "each joint's range [rad], lower and upper"
+        type: array
+        items: {type: array, items: {type: number, minimum: -6.3, maximum: 6.3}, minItems: 2, maxItems: 2}
+        minItems: 3
+        maxItems: 3
+        default: [[-3.1, 3.1], [-3.1, 3.1], [-3.1, 3.1]]
+      velocity: {$ref: "#/definitions/vec3pos", default: [2.5, 2.5, 2.5], description: "each joint's peak speed [rad/s]"}
+      acceleration: {$ref: "#/definitions/vec3pos", default: [12.0, 12.0, 12.0], description: "each joint's peak acceleration [rad/s^2]"}
+      rms_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.8, description: "the motor torque's rms over the cycle at most this share of each axis' continuous torque N Kt I_cont (below 1: a margin for losses above the prior's)"}
+      peak_ratio: {type: number, exclusiveMinimum: 0, maximum: 3, default: 2.4, description: "the motor torque's peak at most this many times the continuous torque (at most 3)"}
+      servo_period_ms: {type: number, minimum: 0.1, maximum: 20, default: 2.0, description: "the servo period the encoders are differenced over [ms]: the velocity reading's step"}
+      log_interval_ms: {type: number, minimum: 1, maximum: 1000, default: 30.0, description: "the logger's interval [ms]"}
+      current_noise: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.001, description: "the current reading's standard deviation, in shares of the continuous current"}
+      measurement_s: {type: number, exclusiveMinimum: 0, maximum: 36000, default: 270.0, description: "the logs [s] the printed intervals assume, for the program and for the task alike"}
   signal:
     type: object
     description: the signal stages (ingest -> resample -> segment -> synchronise -> energy)

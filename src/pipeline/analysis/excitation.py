@@ -1,0 +1,423 @@
+"""An identification program: the joint motion whose logs identify a robot's drive-train losses.
+
+A task motion is rarely a good experiment for the drive train: a base axis moved slowly against no
+gravity cannot tell rotor inertia from efficiency, an axis at one speed cannot tell Coulomb from
+viscous friction. This module designs one cycle of a joint program for a session's robot (its
+geometry, masses, axes and sensors) that makes the losses :mod:`pipeline.analysis.identify` fits
+identifiable, in the spirit of periodic finite-Fourier excitation (Swevers et al. 1997) and
+regularised D-optimality (FloBaRoID):
+
+* **Shape** (:class:`FourierProgram`): per joint q(t) = q0 + w(x) sum_k c_k g_k(x) over the moving
+  part of the cycle, x = pi (t - dwell) / (cycle - 2 dwell), the window w = sin^4 x and g_k the
+  constant and the first ``harmonics`` sine and cosine pairs of 2 x: a finite Fourier series that
+  starts and ends at rest at q0 (position, velocity, acceleration and jerk zero), with a dwell at
+  rest on either side for the segmentation to find the cycle's edges.
+* **Criterion** (:func:`information`, :func:`criterion`): per axis, the information matrix of the
+  four joint-side parameters (N^2 Jm, N Tc, N^2 B, eta) on the regressors identify uses
+  (:func:`pipeline.analysis.iv_fit.regressors`, the fast samples, the power's direction), with the
+  velocity as the session's encoders read it (counts per revolution at the motor, differenced per
+  servo period) and the torque reading's noise; plus the Coulomb smoothing speed's information on
+  the slow samples whose speed the reading resolves. The criterion is the regularised
+  D-optimality sum over axes of -log det(S F S + I) (S: the prior values, so that S F S is the
+  relative precision and I a prior of 100 %).
+* **Limits** (:class:`Limits`): joint positions, speeds and accelerations of the config's
+  ``excitation`` section, and each axis' motor torque (with the prior losses) at most
+  ``rms_share`` of its continuous torque N Kt I_cont in rms over the cycle and ``peak_ratio`` times
+  it at peak.
+* **Optimiser** (:func:`design`): :func:`scipy.optimize.minimize` (SLSQP) from seeded random
+  starts, the best feasible kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..model import Robot
+from ..model.drive import COULOMB_SPEED, PARAMETERS, DriveTrain, motor_torque, smooth_sign
+from ..model.dynamics import inverse_dynamics
+from .iv_fit import MIN_SPEED_SHARE, coefficients, regressors
+
+#: the torque model's parameters and the Coulomb smoothing speed, in the order of the printout
+ASSESSED = (*PARAMETERS, "coulomb_speed")
+#: the prior losses at the motor when no drive is given (a servo of the SM23 class), and the
+#: efficiency: joint side they are N^2 Jm, N Tc, N^2 B
+MOTOR_PRIOR = {"rotor_inertia": 5e-6, "coulomb": 5e-3, "viscous": 2.5e-5, "efficiency": 0.9}
+#: the t quantile of a 95 % interval
+Z95 = 1.959964
+
+
+@dataclass(frozen=True)
+class FourierProgram:
+    """One cycle of a windowed finite Fourier joint program (see the module's docstring)."""
+
+    cycle: float
+    dwell: float
+    rest: np.ndarray  # (3,) the pose at rest [rad]
+    coefficients: np.ndarray  # (3, 1 + 2 harmonics)
+
+    @property
+    def harmonics(self) -> int:
+        return (self.coefficients.shape[1] - 1) // 2
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q', q'' (n, 3) at times ``t`` (n,)."""
+        phi = fourier_basis(np.asarray(t, float), self.cycle, self.dwell, self.harmonics)
+        q, qd, qdd = (b @ self.coefficients.T for b in phi)
+        return q + self.rest, qd, qdd
+
+    def table(self, step: float = 0.01):
+        """The program in the ``joint_file`` format: t, q1, q2, q3, t from 0 to the cycle, both ends."""
+        import pandas as pd
+
+        t = np.linspace(0.0, self.cycle, int(round(self.cycle / step)) + 1)
+        q = self.evaluate(t)[0]
+        return pd.DataFrame({"t": t, **{f"q{j + 1}": q[:, j] for j in range(3)}})
+
+
+def fourier_basis(t: np.ndarray, cycle: float, dwell: float, harmonics: int):
+    """The basis (phi, phi', phi'') (n, 1 + 2 harmonics) of the windowed series at ``t``: w g_k with
+    w = sin^4 x and g = 1, sin 2x, cos 2x, ..., sin 2Lx, cos 2Lx; zero in the dwells."""
+    moving = cycle - 2.0 * dwell
+    if moving <= 0:
+        raise ValueError(f"the cycle ({cycle} s) must be longer than its two dwells ({dwell} s each)")
+    rate = np.pi / moving  # dx/dt
+    inside = (t > dwell) & (t < cycle - dwell)
+    x = np.clip((t - dwell) * rate, 0.0, np.pi)[:, None]
+    s, c = np.sin(x), np.cos(x)
+    w, dw, ddw = s**4, 4 * s**3 * c, 12 * s**2 * c**2 - 4 * s**4
+    k = np.arange(1, harmonics + 1)[None, :]
+    g = np.concatenate([np.ones_like(x), np.sin(2 * k * x), np.cos(2 * k * x)], axis=1)
+    dg = np.concatenate([np.zeros_like(x), 2 * k * np.cos(2 * k * x), -2 * k * np.sin(2 * k * x)], axis=1)
+    ddg = np.concatenate([np.zeros_like(x), -4 * k**2 * np.sin(2 * k * x), -4 * k**2 * np.cos(2 * k * x)], axis=1)
+    phi = w * g
+    dphi = (dw * g + w * dg) * rate
+    ddphi = (ddw * g + 2 * dw * dg + w * ddg) * rate**2
+    return tuple(np.where(inside[:, None], b, 0.0) for b in (phi, dphi, ddphi))
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What the program may ask of each joint (3,): positions (3, 2) [rad], speeds [rad/s],
+    accelerations [rad/s^2], and the motor torque, joint side: ``rms_share`` of the continuous
+    torque N Kt I_cont [N m] in rms over the cycle, ``peak_ratio`` times it at peak."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    continuous_torque: np.ndarray
+    rms_share: float = 1.0
+    peak_ratio: float = 3.0
+
+
+@dataclass(frozen=True)
+class Reading:
+    """How the session's sensors read an axis (3,): the velocity's step (one encoder count per
+    servo period, joint side) [rad/s], the torque reading's standard deviation [N m], the servo
+    period and the logger's interval [s]."""
+
+    velocity_step: np.ndarray
+    torque_sd: np.ndarray
+    servo_period: float
+    log_interval: float
+
+    @classmethod
+    def of_axes(cls, axes: Sequence, servo_period: float, log_interval: float, current_noise: float) -> Reading:
+        """From a session's axes (gear ratio, encoder counts, torque constant, continuous current):
+        ``current_noise`` the current reading's standard deviation in shares of the continuous current."""
+        n = np.array([a.gear_ratio for a in axes], float)
+        counts = np.array([a.encoder_counts_per_rev for a in axes], float)
+        return cls(
+            2 * np.pi / (n * counts * servo_period),
+            current_noise * continuous_torque(axes),
+            float(servo_period),
+            float(log_interval),
+        )
+
+    def joint_counts(self) -> np.ndarray:
+        """Encoder counts per joint revolution."""
+        return 2 * np.pi / (self.velocity_step * self.servo_period)
+
+
+def continuous_torque(axes: Sequence) -> np.ndarray:
+    """Each axis' continuous torque, joint side: N Kt I_cont [N m]."""
+    return np.array([a.gear_ratio * a.torque_constant * a.continuous_current for a in axes], float)
+
+
+def prior_drive(axes: Sequence, values: Mapping | None = None, speed: float = COULOMB_SPEED) -> DriveTrain:
+    """The losses the design is made around: ``values`` ({parameter: (3,) joint side}, e.g. an
+    identified drive.parquet's) where given, else :data:`MOTOR_PRIOR` seen through each gear."""
+    n = np.array([a.gear_ratio for a in axes], float)
+    scale = {"rotor_inertia": n**2, "coulomb": n, "viscous": n**2, "efficiency": np.ones(3)}
+    given = dict(values or {})
+    out = {}
+    for k in PARAMETERS:
+        default = MOTOR_PRIOR[k] * scale[k]
+        v = np.asarray(given.get(k, default), float)
+        ok = np.isfinite(v) & (v > 0)
+        out[k] = np.where(ok, v, default)
+    return DriveTrain(**out, coulomb_speed=speed)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A joint motion sampled every servo period: t (n,), q, q', q'' (n, 3)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+def servo_motion(evaluate, cycle: float, servo_period: float) -> Motion:
+    """``evaluate(t)`` -> (q, q', q'') every servo period over one cycle, both ends included."""
+    t = np.linspace(0.0, cycle, int(round(cycle / servo_period)) + 1)
+    return Motion(t, *evaluate(t))
+
+
+def read_velocity(motion: Motion, reading: Reading) -> np.ndarray:
+    """The velocity as the encoders read it: the position floored to whole counts, differenced
+    over one servo period (the first sample's difference taken at rest)."""
+    counts = reading.joint_counts()
+    steps = np.floor(motion.q * counts / (2 * np.pi))
+    diff = np.diff(steps, axis=0, prepend=steps[:1])
+    return diff * (2 * np.pi / counts) / reading.servo_period
+
+
+def _logged(motion: Motion, reading: Reading) -> np.ndarray:
+    """The servo ticks the logger records: one per log interval."""
+    every = max(1, int(round(reading.log_interval / reading.servo_period)))
+    return np.arange(0, motion.t.size, every)
+
+
+def logged_motion(evaluate, cycle: float, reading: Reading) -> Motion:
+    """``evaluate(t)`` -> (q, q', q'') at the logger's times over one cycle (the true velocity)."""
+    t = np.arange(0.0, cycle, reading.log_interval)
+    return Motion(t, *evaluate(t))
+
+
+def _soft_step(x: np.ndarray, width: float) -> np.ndarray:
+    return 0.5 * (1.0 + np.tanh(x / width))
+
+
+def _derivatives(drive: DriveTrain) -> np.ndarray:
+    """d coefficients / d p of each axis (3, 6, 4) (:func:`pipeline.analysis.iv_fit.coefficients`)."""
+    return np.stack([coefficients(np.array([getattr(drive, n)[j] for n in PARAMETERS]))[1] for j in range(3)])
+
+
+def information(
+    robot: Robot,
+    motion: Motion,
+    drive: DriveTrain,
+    reading: Reading,
+    smooth: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per axis the information of one cycle: of the four parameters (..., 3, 4, 4) on the fast
+    samples and of the Coulomb smoothing speed (..., 3) on the slow ones the reading resolves,
+    each sample of weight 1 / torque_sd^2. The regressors are identify's
+    (:func:`pipeline.analysis.iv_fit.regressors`: tau_rb and theta'' split by the power's
+    direction, the Coulomb sign, theta'), on the velocity as read (:func:`read_velocity`,
+    ``motion`` every servo period). ``smooth``: the true velocity and smooth masks instead, for the
+    optimiser (``motion`` (..., n, 3) at the logger's times: :func:`logged_motion`)."""
+    if smooth:
+        q, qd, qdd = motion.q, motion.qd, motion.qdd
+        qd_true = qd
+    else:
+        idx = _logged(motion, reading)
+        q, qd_true, qdd = motion.q[idx], motion.qd[idx], motion.qdd[idx]
+        qd = read_velocity(motion, reading)[idx]
+    tau_rb = inverse_dynamics(robot, q, qd_true, qdd)  # (..., n, 3)
+    speed = np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,))
+    peak = np.maximum(np.abs(qd).max(axis=-2, keepdims=True), 1e-12)
+    load = tau_rb + drive.rotor_inertia * qdd
+    power = load * qd
+    if smooth:
+        fast = _soft_step(np.abs(qd) / peak - MIN_SPEED_SHARE, 0.02)
+        motoring = _soft_step(power / np.maximum(np.abs(power).max(axis=-2, keepdims=True), 1e-12), 0.02)
+        resolved = _soft_step(np.abs(qd) - reading.velocity_step, 0.2 * reading.velocity_step)
+    else:
+        fast = (np.abs(qd) >= MIN_SPEED_SHARE * peak).astype(float)
+        motoring = (power >= 0.0).astype(float)
+        resolved = (np.abs(qd) >= reading.velocity_step).astype(float)
+    sign = smooth_sign(qd, speed)
+    # identify's six columns, the power's direction a weight (0 or 1 as read)
+    X = np.stack([tau_rb * motoring, qdd * motoring, tau_rb * (1 - motoring), qdd * (1 - motoring), sign, qd], -1)
+    jac = (X[..., None, :] @ _derivatives(drive))[..., 0, :]  # d tau / d p (..., n, 3, 4)
+    w = fast / reading.torque_sd**2
+    weighted = np.moveaxis(jac * w[..., None], -3, -2)  # (..., 3, n, 4)
+    F = np.swapaxes(weighted, -1, -2) @ np.moveaxis(jac, -3, -2)
+    u = qd / speed
+    dcs = -drive.coulomb * u / speed * (1.0 - np.tanh(u) ** 2)  # d tau / d speed of N Tc tanh(theta'/speed)
+    Fcs = np.sum((1.0 - fast) * resolved * dcs**2, axis=-2) / reading.torque_sd**2
+    return F, Fcs
+
+
+def _scales(drive: DriveTrain) -> tuple[np.ndarray, np.ndarray]:
+    p = np.stack([getattr(drive, name) for name in PARAMETERS], 1)  # (3, 4)
+    return p, np.broadcast_to(np.asarray(drive.coulomb_speed, float), (3,))
+
+
+def criterion(F: np.ndarray, Fcs: np.ndarray, drive: DriveTrain, cycles: float = 1.0):
+    """The regularised D-optimality -sum_axes log det(S F S + I), the Coulomb speed's term with
+    it, of ``cycles`` cycles' information (lower is better; one per leading index of F)."""
+    p, speed = _scales(drive)
+    scaled = cycles * F * p[:, :, None] * p[:, None, :] + np.eye(4)
+    logdet = np.linalg.slogdet(scaled)[1]  # (..., 3)
+    value = -np.sum(logdet, axis=-1) - np.sum(np.log1p(cycles * Fcs * speed**2), axis=-1)
+    return float(value) if np.ndim(value) == 0 else value
+
+
+def half_widths(F: np.ndarray, Fcs: np.ndarray, cycles: float) -> np.ndarray:
+    """The predicted 95 % half-widths (3, 5) of the parameters of :data:`ASSESSED` after ``cycles``
+    cycles, from the inverse of the information (inf where the motion does not excite one)."""
+    out = np.full((3, len(ASSESSED)), np.inf)
+    for j in range(3):
+        norms = np.sqrt(np.clip(np.diag(F[j]), 0, None))
+        ok = norms > 1e-12 * max(norms.max(), 1e-300)
+        if ok.any():
+            sub = F[j][np.ix_(ok, ok)] / np.outer(norms[ok], norms[ok])
+            if np.linalg.cond(sub) < 1e12:
+                cov = np.linalg.inv(sub) / np.outer(norms[ok], norms[ok]) / cycles
+                out[j, :4][ok] = Z95 * np.sqrt(np.clip(np.diag(cov), 0, None))
+        if Fcs[j] > 0:
+            out[j, 4] = Z95 / np.sqrt(cycles * Fcs[j])
+    return out
+
+
+def _limit_margins(robot: Robot, motion: Motion, drive: DriveTrain, limits: Limits) -> np.ndarray:
+    """Every limit as a relative margin per sample (..., n, 3, 5): >= 0 where it holds (position
+    below and above, speed, acceleration, motor torque at peak), and the torque's rms margin (..., 3)."""
+    lo, hi = limits.position[:, 0], limits.position[:, 1]
+    span = hi - lo
+    tau = motor_torque(drive, inverse_dynamics(robot, motion.q, motion.qd, motion.qdd), motion.qd, motion.qdd)
+    peak = limits.peak_ratio * limits.continuous_torque
+    rms = np.sqrt(np.mean(tau**2, axis=-2))
+    each = np.stack(
+        [
+            (motion.q - lo) / span,
+            (hi - motion.q) / span,
+            1.0 - (motion.qd / limits.velocity) ** 2,
+            1.0 - (motion.qdd / limits.acceleration) ** 2,
+            1.0 - (tau / peak) ** 2,
+        ],
+        axis=-1,
+    )
+    return each, 1.0 - (rms / (limits.rms_share * limits.continuous_torque)) ** 2
+
+
+def limit_margin(robot: Robot, motion: Motion, drive: DriveTrain, limits: Limits) -> float:
+    """The smallest relative margin of any limit over the motion (>= 0: every limit holds)."""
+    each, rms = _limit_margins(robot, motion, drive, limits)
+    return float(min(each.min(), rms.min()))
+
+
+def _soft_margins(robot: Robot, motion: Motion, drive: DriveTrain, limits: Limits, width: float = 0.01):
+    """Per joint and limit the soft minimum over the samples (-width log sum exp(-m / width)):
+    18 smooth constraints for the optimiser instead of one per sample."""
+    each, rms = _limit_margins(robot, motion, drive, limits)
+    low = each.min(axis=-3)
+    soft = low - width * np.log(np.sum(np.exp(-(each - low[..., None, :, :]) / width), axis=-3))
+    return np.concatenate([soft.reshape(*soft.shape[:-2], -1), rms], axis=-1)
+
+
+@dataclass(frozen=True)
+class Design:
+    """A designed program, its criterion (one cycle's information, as read) and whether every
+    limit holds."""
+
+    program: FourierProgram
+    criterion: float
+    feasible: bool
+    starts: int
+
+
+def design(
+    robot: Robot,
+    limits: Limits,
+    reading: Reading,
+    drive: DriveTrain,
+    cycle: float,
+    dwell: float,
+    harmonics: int,
+    seed: int,
+    starts: int = 4,
+    maxiter: int = 150,
+) -> Design:
+    """The program of lowest :func:`criterion` within ``limits``: SLSQP from ``starts`` seeded
+    random starts (the rest pose and the coefficients free), the best that keeps every limit."""
+    rng = np.random.default_rng(seed)
+    k = 1 + 2 * harmonics
+    logged_t = np.arange(0.0, cycle, reading.log_interval)
+    check_t = np.linspace(0.0, cycle, int(round(cycle / 0.02)) + 1)  # the limits every 20 ms
+    bases = {n: fourier_basis(t, cycle, dwell, harmonics) for n, t in (("log", logged_t), ("check", check_t))}
+    centre = limits.position.mean(axis=1)
+    half_span = 0.5 * np.diff(limits.position, axis=1)[:, 0]
+
+    def program_of(z):
+        return FourierProgram(cycle, dwell, z[:3], z[3:].reshape(3, k))
+
+    def motion_of(z, grid):  # the programs z (..., 3 + 3k) on a grid, its basis computed once
+        c = z[..., 3:].reshape(*z.shape[:-1], 3, k)
+        phi, dphi, ddphi = bases[grid]
+        t = logged_t if grid == "log" else check_t
+        ct = np.swapaxes(c, -1, -2)
+        on = lambda b: b @ ct  # noqa: E731
+        return Motion(t, on(phi) + z[..., None, :3], on(dphi), on(ddphi))
+
+    def perturbed(z):  # z and z + h e_i: a forward difference of every variable in one call
+        h = 1e-6 * np.maximum(1.0, np.abs(z))
+        return np.vstack([z, z + np.diag(h)]), h
+
+    def objective(z):
+        return criterion(*information(robot, motion_of(z, "log"), drive, reading, smooth=True), drive)
+
+    def objective_gradient(z):
+        zs, h = perturbed(z)
+        values = objective(zs)
+        return (values[1:] - values[0]) / h
+
+    def margins(z):
+        return _soft_margins(robot, motion_of(z, "check"), drive, limits)
+
+    def margins_jacobian(z):
+        zs, h = perturbed(z)
+        values = margins(zs)
+        return ((values[1:] - values[0]) / h[:, None]).T
+
+    def margin(z):
+        return limit_margin(robot, motion_of(z, "check"), drive, limits)
+
+    best = None
+    for _ in range(starts):
+        z0 = np.concatenate(
+            [centre + 0.3 * half_span * rng.uniform(-1, 1, 3), rng.normal(0.0, 0.2, 3 * k) * half_span.repeat(k)]
+        )
+        for _ in range(40):  # shrink the start until it keeps the limits
+            if margin(z0) >= 0:
+                break
+            z0[3:] *= 0.7
+        res = minimize(
+            objective,
+            z0,
+            jac=objective_gradient,
+            method="SLSQP",
+            constraints=[{"type": "ineq", "fun": margins, "jac": margins_jacobian}],
+            options={"maxiter": maxiter, "ftol": 1e-6},
+        )
+        z = res.x if margin(res.x) >= 0 or margin(z0) < 0 else z0  # never a program past a limit
+        motion = servo_motion(program_of(z).evaluate, cycle, reading.servo_period)
+        ok = limit_margin(robot, motion, drive, limits) >= 0  # every servo period
+        value = criterion(*information(robot, motion, drive, reading), drive)
+        if best is None or (ok, -value) > (best.feasible, -best.criterion):
+            best = Design(program_of(z), value, ok, starts)
+    return best
+
+
+def assess(robot: Robot, motion: Motion, drive: DriveTrain, reading: Reading, seconds: float, cycle: float):
+    """(criterion, predicted half-widths (3, 5)) of ``seconds`` of logs of the motion's cycles."""
+    F, Fcs = information(robot, motion, drive, reading)
+    cycles = seconds / cycle
+    return criterion(F, Fcs, drive, cycles), half_widths(F, Fcs, cycles)

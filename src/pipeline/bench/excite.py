@@ -1,0 +1,168 @@
+"""``pipeline bench excite``: the losses identified from a designed identification program
+against those from the task's own motion, on the rig behind the sensors labs have.
+
+Per case (a rig session's architecture and task, and a draw of the rig's losses: factors on the
+config's ``rig.axes``), behind :data:`pipeline.bench.drive.LAB_SENSORS` (8000-count encoders read
+per 2 ms, 0.1 % current noise):
+
+1. the rig runs the task (``rig.sessions``) and the session is identified
+   (:func:`pipeline.bench.drive.session_result`);
+2. ``pipeline excite``'s design (:func:`pipeline.analysis.identification_program.design_for_session`,
+   around the prior losses, not the rig's) is written as a ``joint_file`` trajectory of the task's
+   cycle, so that the same runs and cycles give the same measurement time;
+3. the rig runs that program on the same robot with the same losses, and it is identified the same way.
+
+Compared with the truth (:func:`pipeline.bench.drive.true_values`): how many of the four torque
+parameters per axis each motion identifies, how many intervals hold the truth, and the ratio of
+the program's interval width to the task's where both identify it.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+from ..analysis.identification_program import design_for_session
+from ..io.config import load_config
+from ..io.session import read_session
+from ..model.drive import PARAMETERS
+from ..rig.simulate import simulate_session
+from .drive import LAB_SENSORS, case_config, session_result, true_values
+
+#: the rig's losses of the bench's cases: factors on the config's ``rig.axes`` (as bench drive's)
+LOSSES = {
+    "config": {},
+    "changed": {"rotor_inertia": 2.0, "coulomb_friction": 1.6, "viscous_friction": 0.5, "gear_efficiency": 0.85},
+    "light": {"rotor_inertia": 0.5, "coulomb_friction": 0.6, "viscous_friction": 2.0, "gear_efficiency": 0.95},
+}
+#: the target: every torque loss identified, intervals holding the truth, a third of the width
+TARGET_COVERAGE = 0.9
+TARGET_RATIO = 1.0 / 3.0
+
+
+def _rows(motion: str, drive: pd.DataFrame, truth: dict) -> list[dict]:
+    rows = []
+    for r in drive[drive.parameter.isin(PARAMETERS)].itertuples():
+        t = float(truth[r.parameter][r.axis - 1])
+        rows.append(
+            {
+                "motion": motion,
+                "axis": r.axis,
+                "parameter": r.parameter,
+                "true": t,
+                "value": r.value,
+                "ci_low": r.ci_low,
+                "ci_high": r.ci_high,
+                "width": r.ci_high - r.ci_low,
+                "identifiable": bool(r.identifiable),
+                "inside": bool(r.ci_low <= t <= r.ci_high) if r.identifiable else None,
+            }
+        )
+    return rows
+
+
+def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | None = None) -> pd.DataFrame:
+    """The identified rows (motion task or program) of one rig session and loss draw."""
+    cfg = case_config(config, {**losses, "rig": LAB_SENSORS})
+    simulate_session(cfg, session, root / "raw" / session, root / "truth" / session)
+    task = session_result(cfg, root / "raw" / session, root / "truth" / session)
+    spec = cfg["rig"]["sessions"][session]
+    task_cycle = float(cfg["trajectories"][spec["trajectory"]]["cycle"])
+    made = design_for_session(cfg, read_session(root / "raw" / session), cycle=task_cycle, seed=seed)
+    program_file = root / f"{session}_program.csv"
+    program_file.write_text(made.design.program.table().to_csv(index=False, float_format="%.9f"))
+    name = f"{session}_excitation"
+    cfg["trajectories"][name] = {
+        "kind": "joint_file",
+        "file": str(program_file),
+        "cycle": task_cycle,
+        "reference_alpha": list(spec["alpha"]),
+        "samples": 300,
+    }
+    cfg["rig"]["sessions"][name] = {"alpha": list(spec["alpha"]), "trajectory": name}
+    simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)
+    program = session_result(cfg, root / "raw" / name, root / "truth" / name)
+    rows = _rows("task", task["drive"], true_values(cfg["rig"]["axes"], task["scale"]))
+    rows += _rows("program", program["drive"], true_values(cfg["rig"]["axes"], program["scale"]))
+    return pd.DataFrame(rows).assign(feasible=made.design.feasible)
+
+
+def summary(rows: pd.DataFrame) -> dict:
+    """Per motion: identified of all, intervals holding the truth of those identified, and the
+    program's width over the task's where both identify a parameter (median, and how many at most
+    :data:`TARGET_RATIO`)."""
+    out = {}
+    for motion, g in rows.groupby("motion"):
+        ident = g[g.identifiable]
+        out[motion] = {
+            "values": len(g),
+            "identified": len(ident),
+            "hold": int(ident.inside.astype(bool).sum()),
+            "zero_width": int((ident.width <= 0).sum()),
+        }
+    key = ["case", "axis", "parameter"]
+    both = rows[rows.motion == "task"].merge(rows[rows.motion == "program"], on=key, suffixes=("_task", "_program"))
+    both = both[both.identifiable_task & both.identifiable_program & (both.width_task > 0)]
+    ratio = both.width_program / both.width_task
+    out["ratio"] = {
+        "pairs": len(ratio),
+        "median": float(ratio.median()) if len(ratio) else float("nan"),
+        "within_target": int((ratio <= TARGET_RATIO).sum()),
+        "per_parameter": {p: float(r.median()) for p, r in ratio.groupby(both.parameter)},
+    }
+    return out
+
+
+def run(config_path: str, out=sys.stdout, sessions: list[str] | None = None, losses: list[str] | None = None) -> dict:
+    """Every rig session (or ``sessions``) under every loss draw of :data:`LOSSES` (or ``losses``):
+    the rows, printed per case, and :func:`summary`."""
+    config = load_config(config_path)
+    sessions = list(config["rig"]["sessions"]) if sessions is None else sessions
+    w = out.write
+    frames = []
+    with tempfile.TemporaryDirectory(prefix="r3energy-bench-excite-") as tmp:
+        for loss in losses or list(LOSSES):
+            for session in sessions:
+                case = f"{session} / {loss}"
+                rows = run_case(config, session, LOSSES[loss], Path(tmp) / f"{session}-{loss}").assign(case=case)
+                frames.append(rows)
+                for motion, g in rows.groupby("motion", sort=False):
+                    ident = g[g.identifiable]
+                    w(
+                        f"{case}: {motion}: {len(ident)} of {len(g)} identified, "
+                        f"{int(ident.inside.astype(bool).sum())} hold the truth\n"
+                    )
+    rows = pd.concat(frames, ignore_index=True)
+    return {"rows": rows, "summary": summary(rows)}
+
+
+def markdown_table(results: dict) -> str:
+    """:func:`run`'s results as Markdown: per motion what is identified and held, and the width ratio."""
+    from .markdown import table
+
+    s = results["summary"]
+    lines = []
+    for motion in ("task", "program"):
+        m = s[motion]
+        hold = 100 * m["hold"] / max(m["identified"], 1)
+        lines.append(
+            [
+                motion,
+                f"{m['identified']} of {m['values']}",
+                f"{m['hold']} of {m['identified']} ({hold:.0f} %)",
+                str(m["zero_width"]),
+            ]
+        )
+    head = ["motion", "torque losses identified", "intervals holding the truth", "zero-width intervals"]
+    r = s["ratio"]
+    per = ", ".join(f"{p} {v:.2f}" for p, v in r["per_parameter"].items())
+    return (
+        table(head, lines)
+        + f"\n\nWidth of the program's interval over the task's, where both identify the loss: median "
+        f"{r['median']:.2f} over {r['pairs']} ({per}); at most 1/3 in {r['within_target']} of {r['pairs']} "
+        f"(target: all, and every loss identified with >= {100 * TARGET_COVERAGE:.0f} % holding the truth)."
+    )
+
