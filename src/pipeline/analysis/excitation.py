@@ -243,8 +243,7 @@ def information(
         motoring = (power >= 0.0).astype(float)
         resolved = (np.abs(qd) >= reading.velocity_step).astype(float)
     sign = smooth_sign(qd, speed)
-    # identify's six columns, the power's direction a weight (0 or 1 as read)
-    X = np.stack([tau_rb * motoring, qdd * motoring, tau_rb * (1 - motoring), qdd * (1 - motoring), sign, qd], -1)
+    X = regressors(tau_rb, qd, qdd, sign, motoring)  # identify's six columns (..., n, 3, 6)
     jac = (X[..., None, :] @ _derivatives(drive))[..., 0, :]  # d tau / d p (..., n, 3, 4)
     w = fast / reading.torque_sd**2
     weighted = np.moveaxis(jac * w[..., None], -3, -2)  # (..., 3, n, 4)

@@ -50,12 +50,12 @@ BLOCK_S = 0.5
 
 
 def regressors(tau_rb, qd, qdd, sign, motoring) -> np.ndarray:
-    """The model's six columns (n, 6): tau_rb and theta'' split by the power's direction (the ratio
-    k is 1/eta motoring, eta generating), the Coulomb sign and theta'; the torque is
-    ``regressors @ coefficients(p)``."""
-    m = motoring.astype(float)
+    """The model's six columns (..., 6): tau_rb and theta'' split by the power's direction (the
+    ratio k is 1/eta motoring, eta generating; ``motoring`` a boolean, or a weight in [0, 1]), the
+    Coulomb sign and theta'; the torque is ``regressors @ coefficients(p)``."""
+    m = np.asarray(motoring).astype(float)
     g = 1.0 - m
-    return np.stack([tau_rb * m, qdd * m, tau_rb * g, qdd * g, sign, qd], 1)
+    return np.stack([tau_rb * m, qdd * m, tau_rb * g, qdd * g, sign, qd], -1)
 
 
 def group_sums(index: np.ndarray, groups: int, values: np.ndarray) -> np.ndarray:

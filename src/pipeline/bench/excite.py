@@ -165,4 +165,3 @@ def markdown_table(results: dict) -> str:
         f"{r['median']:.2f} over {r['pairs']} ({per}); at most 1/3 in {r['within_target']} of {r['pairs']} "
         f"(target: all, and every loss identified with >= {100 * TARGET_COVERAGE:.0f} % holding the truth)."
     )
-
