@@ -114,6 +114,8 @@ excitation:
   sessions: []                     # e.g. [cartesian]: data/excitation/cartesian.csv
   cycle: 12.0                      # [s], both dwells included
   dwell: 1.0                       # [s] at rest at the start and at the end of the cycle
+  ramp: 0.5                        # [s] the motion's window opens and closes over this long
+  onset: 0.1                       # [rad] each joint this far from rest once the window is open
   harmonics: 4                     # sine and cosine pairs per joint
   seed: 1
   starts: 2                        # random starts of the optimiser; the best within the limits is kept

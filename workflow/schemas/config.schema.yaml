@@ -358,6 +358,8 @@ properties:
       sessions: {type: array, items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"}, maxItems: 64, uniqueItems: true, default: [], description: "the sessions whose robot gets a program: data/excitation/{session}.csv"}
       cycle: {type: number, minimum: 2, maximum: 120, default: 12.0, description: "one cycle of the program, its two dwells included [s]"}
       dwell: {type: number, minimum: 0.2, maximum: 10, default: 1.0, description: "at rest at the start and at the end of the cycle [s] (the segmentation finds the cycle's edges there)"}
+      ramp: {type: number, minimum: 0.05, maximum: 5, default: 0.5, description: "the motion's window opens and closes over this long [s] (position, velocity, acceleration and jerk continuous)"}
+      onset: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "every joint at least this far from rest [rad] once the window has opened and until it closes: a log of one joint alone shows where the motion starts and ends"}
       harmonics: {type: integer, minimum: 1, maximum: 8, default: 4, description: "sine and cosine pairs per joint"}
       seed: {type: integer, minimum: 0, default: 1, description: "seed of the optimiser's random starts"}
       starts: {type: integer, minimum: 1, maximum: 8, default: 2, description: "random starts of the optimiser (SLSQP); the best that keeps every limit is written"}

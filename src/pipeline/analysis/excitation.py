@@ -7,11 +7,13 @@ geometry, masses, axes and sensors) that makes the losses :mod:`pipeline.analysi
 identifiable, in the spirit of periodic finite-Fourier excitation (Swevers et al. 1997) and
 regularised D-optimality (FloBaRoID):
 
-* **Shape** (:class:`FourierProgram`): per joint q(t) = q0 + w(x) sum_k c_k g_k(x) over the moving
-  part of the cycle, x = pi (t - dwell) / (cycle - 2 dwell), the window w = sin^4 x and g_k the
-  constant and the first ``harmonics`` sine and cosine pairs of 2 x: a finite Fourier series that
-  starts and ends at rest at q0 (position, velocity, acceleration and jerk zero), with a dwell at
-  rest on either side for the segmentation to find the cycle's edges.
+* **Shape** (:class:`FourierProgram`): per joint q(t) = q0 + w(t) sum_k c_k g_k(x) over the moving
+  part of the cycle, x = pi (t - dwell) / (cycle - 2 dwell), g_k the constant and the first
+  ``harmonics`` sine and cosine pairs of 2 x, and w a window that rises from 0 to 1 over ``ramp``
+  seconds at either end (the septic smoothstep: position, velocity, acceleration and jerk
+  continuous). The program starts and ends at rest at q0, with a dwell at rest on either side for
+  the segmentation to find the cycle's edges, and every joint has moved by at least ``onset`` once
+  the window is open (:func:`design`): a log of one joint alone shows where its motion starts.
 * **Criterion** (:func:`information`, :func:`criterion`): per axis, the information matrix of the
   four joint-side parameters (N^2 Jm, N Tc, N^2 B, eta) on the regressors identify uses
   (:func:`pipeline.analysis.iv_fit.regressors`, the fast samples, the power's direction), with the
@@ -31,7 +33,7 @@ regularised D-optimality (FloBaRoID):
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import minimize
@@ -58,6 +60,7 @@ class FourierProgram:
     dwell: float
     rest: np.ndarray  # (3,) the pose at rest [rad]
     coefficients: np.ndarray  # (3, 1 + 2 harmonics)
+    ramp: float = 0.5  # [s] the window's rise and fall
 
     @property
     def harmonics(self) -> int:
@@ -65,7 +68,7 @@ class FourierProgram:
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q, q', q'' (n, 3) at times ``t`` (n,)."""
-        phi = fourier_basis(np.asarray(t, float), self.cycle, self.dwell, self.harmonics)
+        phi = fourier_basis(np.asarray(t, float), self.cycle, self.dwell, self.harmonics, self.ramp)
         q, qd, qdd = (b @ self.coefficients.T for b in phi)
         return q + self.rest, qd, qdd
 
@@ -78,25 +81,41 @@ class FourierProgram:
         return pd.DataFrame({"t": t, **{f"q{j + 1}": q[:, j] for j in range(3)}})
 
 
-def fourier_basis(t: np.ndarray, cycle: float, dwell: float, harmonics: int):
-    """The basis (phi, phi', phi'') (n, 1 + 2 harmonics) of the windowed series at ``t``: w g_k with
-    w = sin^4 x and g = 1, sin 2x, cos 2x, ..., sin 2Lx, cos 2Lx; zero in the dwells."""
+def _smoothstep(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The septic smoothstep S(u) on [0, 1] (0 to 1, its first three derivatives zero at both
+    ends) and S', S''; 1 beyond u = 1."""
+    u = np.clip(u, 0.0, 1.0)
+    s = u**4 * (35 - 84 * u + 70 * u**2 - 20 * u**3)
+    ds = 140 * u**3 * (1 - u) ** 3
+    dds = 420 * u**2 * (1 - u) ** 2 * (1 - 2 * u)
+    return s, ds, dds
+
+
+def fourier_basis(t: np.ndarray, cycle: float, dwell: float, harmonics: int, ramp: float = 0.5):
+    """The basis (phi, phi', phi'') (n, 1 + 2 harmonics) of the windowed series at ``t``: w g_k,
+    g = 1, sin 2x, cos 2x, ..., sin 2Lx, cos 2Lx, w the window opening and closing over ``ramp``;
+    zero in the dwells."""
     moving = cycle - 2.0 * dwell
-    if moving <= 0:
-        raise ValueError(f"the cycle ({cycle} s) must be longer than its two dwells ({dwell} s each)")
+    if moving < 2.0 * ramp or ramp <= 0:
+        raise ValueError(f"the cycle ({cycle} s) must hold its two dwells ({dwell} s) and two ramps ({ramp} s)")
     rate = np.pi / moving  # dx/dt
-    inside = (t > dwell) & (t < cycle - dwell)
-    x = np.clip((t - dwell) * rate, 0.0, np.pi)[:, None]
-    s, c = np.sin(x), np.cos(x)
-    w, dw, ddw = s**4, 4 * s**3 * c, 12 * s**2 * c**2 - 4 * s**4
+    tau = t - dwell
+    inside = (tau > 0) & (tau < moving)
+    a, da, dda = _smoothstep(tau / ramp)  # the opening
+    b, db, ddb = _smoothstep((moving - tau) / ramp)  # the closing
+    w = (a * b)[:, None]
+    dw = ((da * b - a * db) / ramp)[:, None]
+    ddw = ((dda * b - 2 * da * db + a * ddb) / ramp**2)[:, None]
+    x = np.clip(tau * rate, 0.0, np.pi)[:, None]
     k = np.arange(1, harmonics + 1)[None, :]
     g = np.concatenate([np.ones_like(x), np.sin(2 * k * x), np.cos(2 * k * x)], axis=1)
-    dg = np.concatenate([np.zeros_like(x), 2 * k * np.cos(2 * k * x), -2 * k * np.sin(2 * k * x)], axis=1)
-    ddg = np.concatenate([np.zeros_like(x), -4 * k**2 * np.sin(2 * k * x), -4 * k**2 * np.cos(2 * k * x)], axis=1)
-    phi = w * g
-    dphi = (dw * g + w * dg) * rate
-    ddphi = (ddw * g + 2 * dw * dg + w * ddg) * rate**2
-    return tuple(np.where(inside[:, None], b, 0.0) for b in (phi, dphi, ddphi))
+    dg = np.concatenate([np.zeros_like(x), 2 * k * np.cos(2 * k * x), -2 * k * np.sin(2 * k * x)], axis=1) * rate
+    ddg = (
+        np.concatenate([np.zeros_like(x), -4 * k**2 * np.sin(2 * k * x), -4 * k**2 * np.cos(2 * k * x)], axis=1)
+        * rate**2
+    )
+    phi, dphi, ddphi = w * g, dw * g + w * dg, ddw * g + 2 * dw * dg + w * ddg
+    return tuple(np.where(inside[:, None], f, 0.0) for f in (phi, dphi, ddphi))
 
 
 @dataclass(frozen=True)
@@ -344,24 +363,36 @@ def design(
     seed: int,
     starts: int = 4,
     maxiter: int = 150,
+    ramp: float = 0.5,
+    onset: float = 0.1,
 ) -> Design:
-    """The program of lowest :func:`criterion` within ``limits``: SLSQP from ``starts`` seeded
+    """The program of lowest :func:`criterion` within ``limits``, each joint at least ``onset``
+    [rad] from rest once the window has opened and until it closes: SLSQP from ``starts`` seeded
     random starts (the rest pose and the coefficients free), the best that keeps every limit."""
     rng = np.random.default_rng(seed)
     k = 1 + 2 * harmonics
     logged_t = np.arange(0.0, cycle, reading.log_interval)
-    check_t = np.linspace(0.0, cycle, int(round(cycle / 0.02)) + 1)  # the limits every 20 ms
-    bases = {n: fourier_basis(t, cycle, dwell, harmonics) for n, t in (("log", logged_t), ("check", check_t))}
+    check_t = np.linspace(0.0, cycle, int(round(cycle / 0.01)) + 1)  # the limits every 10 ms
+    # the optimiser's limits 1 % inside the given ones: a peak between two 10 ms samples keeps them
+    inner = replace(
+        limits,
+        velocity=0.99 * limits.velocity,
+        acceleration=0.99 * limits.acceleration,
+        continuous_torque=0.99 * limits.continuous_torque,
+    )
+    open_t = np.array([dwell + ramp, cycle - dwell - ramp])  # the window just open, about to close
+    grids = (("log", logged_t), ("check", check_t), ("open", open_t))
+    bases = {n: fourier_basis(t, cycle, dwell, harmonics, ramp) for n, t in grids}
     centre = limits.position.mean(axis=1)
     half_span = 0.5 * np.diff(limits.position, axis=1)[:, 0]
 
     def program_of(z):
-        return FourierProgram(cycle, dwell, z[:3], z[3:].reshape(3, k))
+        return FourierProgram(cycle, dwell, z[:3], z[3:].reshape(3, k), ramp)
 
     def motion_of(z, grid):  # the programs z (..., 3 + 3k) on a grid, its basis computed once
         c = z[..., 3:].reshape(*z.shape[:-1], 3, k)
         phi, dphi, ddphi = bases[grid]
-        t = logged_t if grid == "log" else check_t
+        t = dict(grids)[grid]
         ct = np.swapaxes(c, -1, -2)
         on = lambda b: b @ ct  # noqa: E731
         return Motion(t, on(phi) + z[..., None, :3], on(dphi), on(ddphi))
@@ -378,8 +409,12 @@ def design(
         values = objective(zs)
         return (values[1:] - values[0]) / h
 
+    def onset_margins(z):  # (displacement / onset)^2 - 1 of each joint at both times (..., 6)
+        moved = motion_of(z, "open").q - z[..., None, :3]
+        return ((moved / onset) ** 2 - 1.0).reshape(*z.shape[:-1], 6) if onset > 0 else np.zeros((*z.shape[:-1], 0))
+
     def margins(z):
-        return _soft_margins(robot, motion_of(z, "check"), drive, limits)
+        return np.concatenate([_soft_margins(robot, motion_of(z, "check"), drive, inner), onset_margins(z)], -1)
 
     def margins_jacobian(z):
         zs, h = perturbed(z)
@@ -388,6 +423,10 @@ def design(
 
     def margin(z):
         return limit_margin(robot, motion_of(z, "check"), drive, limits)
+
+    def holds(z, motion):  # every limit on ``motion`` and the onsets
+        shape = onset_margins(z)
+        return limit_margin(robot, motion, drive, limits) >= 0 and (shape.size == 0 or shape.min() >= -1e-6)
 
     best = None
     for _ in range(starts):
@@ -406,9 +445,12 @@ def design(
             constraints=[{"type": "ineq", "fun": margins, "jac": margins_jacobian}],
             options={"maxiter": maxiter, "ftol": 1e-6},
         )
-        z = res.x if margin(res.x) >= 0 or margin(z0) < 0 else z0  # never a program past a limit
-        motion = servo_motion(program_of(z).evaluate, cycle, reading.servo_period)
-        ok = limit_margin(robot, motion, drive, limits) >= 0  # every servo period
+        for scale in np.linspace(1.0, 0.8, 21):  # an optimum just past a limit: its motion scaled back
+            z = np.concatenate([res.x[:3], scale * res.x[3:]])
+            motion = servo_motion(program_of(z).evaluate, cycle, reading.servo_period)
+            ok = holds(z, motion)  # every servo period
+            if ok:
+                break
         value = criterion(*information(robot, motion, drive, reading), drive)
         if best is None or (ok, -value) > (best.feasible, -best.criterion):
             best = Design(program_of(z), value, ok, starts)

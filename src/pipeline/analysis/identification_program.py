@@ -117,6 +117,8 @@ def design_for_session(
         int(settings["seed"]),
         int(settings["starts"]),
         int(settings["maxiter"]),
+        float(settings["ramp"]),
+        float(settings["onset"]),
     )
     seconds = float(settings["measurement_s"])
     program = ex.servo_motion(made.program.evaluate, made.program.cycle, reading.servo_period)
