@@ -233,3 +233,36 @@ def test_pipeline_excite_writes_the_program_and_refuses_a_bad_cycle(tmp_path, ca
     assert list(table.columns) == ["t", "q1", "q2", "q3"] and table.t.iloc[-1] == pytest.approx(9.0)
     assert main(["excite", "--session-yaml", str(folder), "--out", str(tmp_path / "x.csv"), "--cycle", "1000"]) == 2
     assert "--cycle" in capsys.readouterr().err and not (tmp_path / "x.csv").exists()
+
+
+def test_the_report_advises_a_program_where_the_losses_leave_something_open():
+    from pipeline.analysis.excitation_advice import advice, command
+
+    def drive(ok: bool):
+        rows = [
+            {"axis": a, "parameter": p, "identifiable": ok or not (a == 1 and p == "rotor_inertia")}
+            for a in (1, 2, 3)
+            for p in (*PARAMETERS, "coulomb_speed")
+        ]
+        return pd.DataFrame(rows).assign(identifiable=lambda d: d.identifiable & (d.parameter != "coulomb_speed"))
+
+    settled = pd.DataFrame(
+        {
+            "architecture": ["optimum of drive", "the orthogonal arm", "the paper's optimum", "the orthogonal arm"],
+            "measure": ["drive", "drive", "drive", "mechanical"],
+            "saving": [0.0, 0.4, 3.0, 0.4],
+            "saving_low": [0.0, -0.1, 2.0, -0.1],
+            "saving_high": [0.0, 0.9, 4.0, 0.9],
+        }
+    )
+    # robot lab: axis 1's rotor inertia identified by no session; robot rig: by one of two
+    out = advice({"lab": {"a": drive(False)}, "rig": {"b": drive(False), "c": drive(True)}}, {"table_i": settled})
+    assert out["needed"]
+    lab, rig = out["robots"]
+    assert lab["missing"] == [(1, "rotor_inertia")] and rig["missing"] == []  # the Coulomb speed is no torque loss
+    expected = "pipeline excite --session-yaml data/raw/a/session.yaml --out data/excitation/a.csv"
+    assert lab["command"] == command("a") == expected
+    # the orthogonal arm's drive saving reaches zero: undecided; under the link's measure no loss decides
+    assert [(u["architecture"], u["measure"]) for u in out["undecided"]] == [("the orthogonal arm", "drive")]
+    calm = advice({"rig": {"c": drive(True)}}, {"table_i": settled[settled.architecture != "the orthogonal arm"]})
+    assert not calm["needed"] and calm["undecided"] == []

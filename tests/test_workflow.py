@@ -360,3 +360,31 @@ def test_the_report_and_validation_outputs_stay_few_as_sessions_are_added(small_
     assert len(before) == len(after) == 1 + len(CATEGORIES)
     assert {f"reports/figures/{kind}" for kind in CATEGORIES} < set(after)
     assert outputs(workdir, "validate_sessions") == ["data/validation"]
+
+
+def test_the_excitation_rule_writes_a_listed_sessions_program_and_reruns_nothing_else(small_workflow, tmp_path):
+    """excitation.sessions lists a session: its identification program is one more job (the others'
+    config is unchanged), a program the joint_file reader takes; an unknown name stops the workflow
+    in one line before any job."""
+    from pipeline.motion.joint_file import read_joint_file
+
+    workdir = copy_workdir(small_workflow, tmp_path / "w")
+    listed = tmp_path / "excitation.yaml"
+    quick = {"sessions": ["orthogonal"], "harmonics": 1, "starts": 1, "maxiter": 10, "cycle": 9.0}
+    listed.write_text(yaml.safe_dump({"excitation": quick}))
+    counts, _ = _planned(snakemake(workdir, "-n", "--configfile", str(listed)))
+    assert counts == {"all": 1, "excitation": 1, "total": 2}, counts
+    proc = snakemake(workdir, "--configfile", str(listed))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    t, q = read_joint_file(workdir / "data/excitation/orthogonal/program.csv", 9.0)
+    assert t[0] == 0.0 and np.allclose(q[0], q[-1])
+    table = pd.read_parquet(workdir / "data/excitation/orthogonal/assessment.parquet")
+    assert (
+        len(table) == 15
+        and read_metadata(workdir / "data/excitation/orthogonal/assessment.parquet")["params"]["feasible"]
+    )
+    assert "predicted 95 % half-widths" in (workdir / "logs/excitation/orthogonal.log").read_text()
+    listed.write_text(yaml.safe_dump({"excitation": {"sessions": ["nosuch"]}}))
+    proc = snakemake(workdir, "-n", "--configfile", str(listed))
+    assert proc.returncode != 0
+    assert "excitation.sessions: 'nosuch' is not a session" in proc.stdout + proc.stderr

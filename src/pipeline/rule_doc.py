@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 #: the workflow's rules, in the order data flows through them (each runs the stage of its name)
-RULES = ("simulate", "analyse_session", "validate_sessions", "landscape", "sweep", "report", "publish")
+RULES = ("simulate", "analyse_session", "validate_sessions", "landscape", "sweep", "excitation", "report", "publish")
 
 
 def _files(files) -> str:

@@ -91,3 +91,31 @@ rule sweep:
         **stage_params("sweep"),
     shell:
         command("sweep")
+
+
+# The identification program of each session of excitation.sessions (pipeline excite's design,
+# around the losses the session's logs gave): run it on the robot, log it, drop the logs in data/raw.
+rule excitation:
+    input:
+        session_yaml=layout.SESSION_YAML,
+        programs=program_files,
+        drive=layout.DRIVE,
+    output:
+        program=layout.EXCITATION_PROGRAM,
+        assessment=layout.EXCITATION_ASSESSMENT,
+    log:
+        "logs/excitation/{session}.log",
+    benchmark:
+        "benchmarks/excitation/{session}.tsv"
+    wildcard_constraints:
+        session="|".join(EXCITED) if EXCITED else "(?!)",
+    conda:
+        "../envs/r3energy.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        **stage_params("excitation"),
+    shell:
+        command("excitation")

@@ -39,7 +39,9 @@ CODE = stage_hashes(cache=IMPORTS_CACHE)
 RUNS = [f"run{r:02d}" for r in range(1, len(config["rig"]["signal_sets"]) + 1)]
 # simulate: false runs the measured sessions only (the rig's folders under data/raw are left alone)
 SIMULATED = sorted(config["rig"]["sessions"]) if config["simulate"] else []
-TRAJECTORIES = list(config["trajectories"])
+# the tasks the sweep designs for (a trajectory with sweep: false, an identification program, is
+# only run by sessions)
+TRAJECTORIES = [t for t, spec in config["trajectories"].items() if spec.get("sweep", True)]
 # the landscape's objective has losses: it pools every session's (else it reads none)
 landscape_reads_sessions = reads_sessions(config)
 
@@ -118,6 +120,15 @@ if not SESSIONS:
     )
 
 
+unknown = sorted(set(config.get("excitation", {}).get("sessions", [])) - set(SESSIONS))
+if unknown:
+    stop(
+        f"r3energy: config excitation.sessions: {unknown[0]!r} is not a session "
+        f"(the sessions: {', '.join(SESSIONS)})"
+    )
+EXCITED = list(config.get("excitation", {}).get("sessions", []))
+
+
 def run_names(session):
     """The runs of a session: simulated ones from the config, a user's from its logs."""
     if session in SIMULATED:
@@ -157,4 +168,5 @@ def get_final_output():
     )
     out += every_session(layout.ENERGY) + [layout.VALIDATIONS]
     out += every_trajectory(layout.LANDSCAPE) + every_trajectory(layout.DE)
+    out += every_session(layout.EXCITATION_PROGRAM, EXCITED)
     return out

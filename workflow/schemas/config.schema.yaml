@@ -54,6 +54,7 @@ definitions:
         enum: [joint_scurve, cartesian_scurve, joint_file]
       cycle: {$ref: "#/definitions/positive", description: "cycle time [s]"}
       samples: {type: integer, minimum: 2, default: 300, description: "samples of one cycle for the sweep's model"}
+      sweep: {type: boolean, default: true, description: "false: a motion sessions run that is no task to design for (an identification program): the sweep and its report section leave it out"}
       limits: {$ref: "#/definitions/limits", description: "S-curve limits of every move (joint_scurve, cartesian_scurve)"}
       file: {type: string, minLength: 1, description: "(joint_file) CSV or Parquet of t, q1, q2, q3 [s, rad] over one cycle, t from 0 to cycle; a path relative to the working directory"}
       reference_alpha:

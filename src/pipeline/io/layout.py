@@ -34,6 +34,10 @@ MODEL = "data/processed/{session}/model.parquet"
 #: session's own folder could take its name.
 VALIDATIONS = "data/validation"
 VALIDATION = "data/validation/{session}/validation.parquet"
+#: the identification program of a session's robot (rule excitation, config excitation.sessions)
+#: and its predicted intervals against the task's; outside data/processed/ for the same reason
+EXCITATION_PROGRAM = "data/excitation/{session}/program.csv"
+EXCITATION_ASSESSMENT = "data/excitation/{session}/assessment.parquet"
 #: what validate compares, per session once (stage validation_basis)
 EXPERIMENT = "data/processed/{session}/experiment.parquet"
 MEASURED_MODEL = "data/processed/{session}/measured_model.parquet"

@@ -27,6 +27,7 @@ from markupsafe import Markup
 
 from ..analysis import paper
 from ..analysis.comparison import architectures
+from ..analysis.excitation_advice import advice
 from ..errors import unexpected
 from ..io.atomic import write_text_atomic
 from ..io.parquet import read_metadata
@@ -75,7 +76,7 @@ def opening(summary: list[dict], headlines: list[dict], config: Mapping, geometr
         "all_simulated": bool(sources) and all(x == "simulated" for x in sources),
         "losses": losses,
         "own_geometry": own,
-        "tasks": list(config.get("trajectories", {})),
+        "tasks": [t for t, spec in config.get("trajectories", {}).items() if spec.get("sweep", True)],
     }
 
 
@@ -328,6 +329,7 @@ def build_report(
         ctx["headline"].append(part["headline"])
         ctx["trajectories"].append(part["entry"])
         comparisons[t] = part["comparison"]
+    ctx["excitation"] = advice(drives, comparisons)  # when the losses call for an identification program
     ctx["paper_tables"] = paper_tables(comparisons)
     ctx["paper_claims"] = paper_claims(comparisons)
     ctx["opening"] = opening(ctx["summary"], ctx["headline"], config, geometry)

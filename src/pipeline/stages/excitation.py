@@ -38,12 +38,13 @@ def run(config, *, session: Session, programs: list[str], drive: str, program: s
 
     result = design_for_session(config, session, drive_values(drive))
     print(printout(result, config["excitation"]["measurement_s"]), file=sys.stderr)
-    write_program(result, program)
     meta = {
         "session": session.name,
-        "criterion_program": result.criterion_program,
-        "criterion_task": result.criterion_task,
-        "feasible": result.design.feasible,
+        "criterion_program": float(result.criterion_program),
+        "criterion_task": None if result.criterion_task is None else float(result.criterion_task),
+        "feasible": bool(result.design.feasible),
         "task_note": result.task_note,
+        "measurement_s": float(config["excitation"]["measurement_s"]),
     }
-    write_parquet(result.table, assessment, "excitation", meta, {})
+    write_parquet(result.table, assessment, "excitation", meta, {"prior": "see parameter", "ratio": "1"})
+    write_program(result, program)
