@@ -57,10 +57,13 @@ def symmetries(energy: Callable, domain, rng: np.random.Generator, probes: int =
     feasible (else nothing shows the candidate)."""
     (lo1, hi1), (lo2, hi2) = domain
     a1, a2 = rng.uniform(lo1, hi1, probes), rng.uniform(lo2, hi2, probes)
-    base = np.asarray(energy(a1, a2), float)
+    mapped = [np.broadcast_arrays(*apply(a1, a2)) for _, apply in CANDIDATES]
+    every1 = np.concatenate([a1, *(m[0] for m in mapped)])  # the probes and every image: one call
+    every2 = np.concatenate([a2, *(m[1] for m in mapped)])
+    values = np.asarray(energy(every1, every2), float).reshape(len(CANDIDATES) + 1, probes)
+    base = values[0]
     found = {}
-    for name, apply in CANDIDATES:
-        other = np.asarray(energy(*apply(a1, a2)), float)
+    for (name, apply), other in zip(CANDIDATES, values[1:], strict=True):
         both = np.isfinite(base) & np.isfinite(other)
         if both.sum() < probes // 4 or not np.array_equal(np.isfinite(base), np.isfinite(other)):
             continue
