@@ -112,8 +112,8 @@ excitation:
   # Fourier joint program, at rest at both ends, designed so that identify can tell every loss
   # apart (docs/excitation.md). Run it on the robot, log it, and drop the logs into data/raw/.
   sessions: []                     # e.g. [cartesian]: data/excitation/cartesian.csv
-  cycle: 12.0                      # [s], both dwells included
-  dwell: 1.0                       # [s] at rest at the start and at the end of the cycle
+  cycle: 9.0                       # [s], both dwells included
+  dwell: 0.5                       # [s] at rest at the start and at the end of the cycle
   ramp: 0.5                        # [s] the motion's window opens and closes over this long
   onset: 0.1                       # [rad] each joint this far from rest once the window is open
   harmonics: 4                     # sine and cosine pairs per joint
@@ -121,8 +121,8 @@ excitation:
   starts: 2                        # random starts of the optimiser; the best within the limits is kept
   maxiter: 150
   joint_limits: [[-3.1, 3.1], [-3.1, 3.1], [-3.1, 3.1]]  # [rad] per joint: set your robot's
-  velocity: [2.5, 2.5, 2.5]        # [rad/s] per joint
-  acceleration: [12.0, 12.0, 12.0] # [rad/s^2] per joint
+  velocity: [4.0, 4.0, 4.0]        # [rad/s] per joint
+  acceleration: [25.0, 25.0, 25.0] # [rad/s^2] per joint (the torque limits bind first)
   rms_share: 0.8                   # motor torque rms <= 0.8 N Kt I_cont (a margin for the unknown losses)
   peak_ratio: 2.4                  # motor torque peak <= 2.4 N Kt I_cont (3 allowed)
   servo_period_ms: 2.0             # the encoders are differenced per servo period

@@ -357,8 +357,8 @@ properties:
     additionalProperties: false
     properties:
       sessions: {type: array, items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"}, maxItems: 64, uniqueItems: true, default: [], description: "the sessions whose robot gets a program: data/excitation/{session}.csv"}
-      cycle: {type: number, minimum: 2, maximum: 120, default: 12.0, description: "one cycle of the program, its two dwells included [s]"}
-      dwell: {type: number, minimum: 0.2, maximum: 10, default: 1.0, description: "at rest at the start and at the end of the cycle [s] (the segmentation finds the cycle's edges there)"}
+      cycle: {type: number, minimum: 2, maximum: 120, default: 9.0, description: "one cycle of the program, its two dwells included [s]"}
+      dwell: {type: number, minimum: 0.2, maximum: 10, default: 0.5, description: "at rest at the start and at the end of the cycle [s] (the segmentation finds the cycle's edges there)"}
       ramp: {type: number, minimum: 0.05, maximum: 5, default: 0.5, description: "the motion's window opens and closes over this long [s] (position, velocity, acceleration and jerk continuous)"}
       onset: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "every joint at least this far from rest [rad] once the window has opened and until it closes: a log of one joint alone shows where the motion starts and ends"}
       harmonics: {type: integer, minimum: 1, maximum: 8, default: 4, description: "sine and cosine pairs per joint"}
@@ -372,8 +372,8 @@ properties:
         minItems: 3
         maxItems: 3
         default: [[-3.1, 3.1], [-3.1, 3.1], [-3.1, 3.1]]
-      velocity: {$ref: "#/definitions/vec3pos", default: [2.5, 2.5, 2.5], description: "each joint's peak speed [rad/s]"}
-      acceleration: {$ref: "#/definitions/vec3pos", default: [12.0, 12.0, 12.0], description: "each joint's peak acceleration [rad/s^2]"}
+      velocity: {$ref: "#/definitions/vec3pos", default: [4.0, 4.0, 4.0], description: "each joint's peak speed [rad/s]"}
+      acceleration: {$ref: "#/definitions/vec3pos", default: [25.0, 25.0, 25.0], description: "each joint's peak acceleration [rad/s^2]"}
       rms_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.8, description: "the motor torque's rms over the cycle at most this share of each axis' continuous torque N Kt I_cont (below 1: a margin for losses above the prior's)"}
       peak_ratio: {type: number, exclusiveMinimum: 0, maximum: 3, default: 2.4, description: "the motor torque's peak at most this many times the continuous torque (at most 3)"}
       servo_period_ms: {type: number, minimum: 0.1, maximum: 20, default: 2.0, description: "the servo period the encoders are differenced over [ms]: the velocity reading's step"}

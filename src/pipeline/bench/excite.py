@@ -8,8 +8,9 @@ per 2 ms, 0.1 % current noise):
 1. the rig runs the task (``rig.sessions``) and the session is identified
    (:func:`pipeline.bench.drive.session_result`);
 2. ``pipeline excite``'s design (:func:`pipeline.analysis.identification_program.design_for_session`,
-   around the prior losses, not the rig's) is written as a ``joint_file`` trajectory of the task's
-   cycle, so that the same runs and cycles give the same measurement time;
+   around the prior losses, not the rig's, on the config's ``excitation`` section) is written as
+   a ``joint_file`` trajectory; its runs hold as many of its cycles as fit in the task's runs, so
+   that both have the same measurement time;
 3. the rig runs that program on the same robot with the same losses, and it is identified the same way.
 
 Compared with the truth (:func:`pipeline.bench.drive.true_values`): how many of the four torque
@@ -71,18 +72,22 @@ def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | N
     task = session_result(cfg, root / "raw" / session, root / "truth" / session)
     spec = cfg["rig"]["sessions"][session]
     task_cycle = float(cfg["trajectories"][spec["trajectory"]]["cycle"])
-    made = design_for_session(cfg, read_session(root / "raw" / session), cycle=task_cycle, seed=seed)
+    made = design_for_session(cfg, read_session(root / "raw" / session), seed=seed)
+    cycle = made.design.program.cycle
     program_file = root / f"{session}_program.csv"
     program_file.write_text(made.design.program.table().to_csv(index=False, float_format="%.9f"))
     name = f"{session}_excitation"
     cfg["trajectories"][name] = {
         "kind": "joint_file",
         "file": str(program_file),
-        "cycle": task_cycle,
+        "cycle": cycle,
         "reference_alpha": list(spec["alpha"]),
         "samples": 300,
     }
     cfg["rig"]["sessions"][name] = {"alpha": list(spec["alpha"]), "trajectory": name}
+    # the same measurement time: as many of the program's cycles as fit in the task's
+    task_cycles = int(cfg["rig"]["cycles_per_run"])
+    cfg["rig"]["cycles_per_run"] = max(1, int(round(task_cycles * task_cycle / cycle)))
     simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)
     program = session_result(cfg, root / "raw" / name, root / "truth" / name)
     rows = _rows("task", task["drive"], true_values(cfg["rig"]["axes"], task["scale"]))
