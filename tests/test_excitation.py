@@ -266,3 +266,14 @@ def test_the_report_advises_a_program_where_the_losses_leave_something_open():
     assert [(u["architecture"], u["measure"]) for u in out["undecided"]] == [("the orthogonal arm", "drive")]
     calm = advice({"rig": {"c": drive(True)}}, {"table_i": settled[settled.architecture != "the orthogonal arm"]})
     assert not calm["needed"] and calm["undecided"] == []
+    # the page says it: the losses, the undecided saving and the command; or that none is needed
+    from jinja2 import Environment, PackageLoader
+
+    from pipeline.report import formatting
+
+    template = Environment(loader=PackageLoader("pipeline.report", "templates"), autoescape=True)
+    text = template.get_template("excitation.html.j2").render(excitation=out, fmt=formatting.number)
+    assert "no session identifies axis 1 rotor_inertia" in text and f"<code>{expected}</code>" in text
+    assert "On table_i, under drive, the orthogonal arm saves 0.4 % (-0.1 – 0.9 %)" in text.replace("−", "-")
+    calm_text = template.get_template("excitation.html.j2").render(excitation=calm, fmt=formatting.number)
+    assert "no identification program is needed" in calm_text and "leave losses open" not in calm_text
