@@ -14,6 +14,7 @@ import pytest
 
 from pipeline.analysis import excitation as ex
 from pipeline.analysis.identification_program import design_for_session, write_program
+from pipeline.analysis.iv_fit import coefficients
 from pipeline.io.config import load_config
 from pipeline.io.session import AxisSpec, Session
 from pipeline.model import Robot
@@ -277,3 +278,45 @@ def test_the_report_advises_a_program_where_the_losses_leave_something_open():
     assert "On table_i, under drive, the orthogonal arm saves 0.4 % (-0.1 – 0.9 %)" in text.replace("−", "-")
     calm_text = template.get_template("excitation.html.j2").render(excitation=calm, fmt=formatting.number)
     assert "no identification program is needed" in calm_text and "leave losses open" not in calm_text
+
+
+def test_the_drift_and_timing_terms_are_the_generalised_least_squares_information(config):
+    """With a friction level common to a cycle's samples (sd ``drift``) and a timing misfit, the
+    information is J' V^-1 J for V = diag(sigma^2 + (timing tau')^2) + drift^2 f f' on the fast
+    samples, inverted here directly; both terms only take information away."""
+    robot = Robot.from_config(_session(config).robot_config(config["robot"]))
+    reading = ex.Reading.of_axes(AXES, 0.002, 0.03, 0.001)
+    program = ex.FourierProgram(9.0, 0.5, np.array([0.2, -0.5, 1.0]), np.random.default_rng(4).normal(0, 0.4, (3, 5)))
+    motion = ex.logged_motion(program.evaluate, 9.0, reading)
+    drive = ex.prior_drive(AXES)
+    plain, _ = ex.information(robot, motion, drive, reading, smooth=True)
+    F, _ = ex.information(robot, motion, drive, reading, True, timing=1e-3, drift=0.05)
+    fast = ex._soft_step(np.abs(motion.qd) / np.abs(motion.qd).max(axis=0) - 0.15, 0.02)
+    tau_rb = inverse_dynamics(robot, motion.q, motion.qd, motion.qdd)
+    friction = drive.coulomb * np.tanh(motion.qd / drive.coulomb_speed) + drive.viscous * motion.qd
+    for j in range(3):
+        m = _motoring(drive, tau_rb, motion)[:, j]  # the smooth split of the power's direction
+        X = np.stack(
+            [
+                tau_rb[:, j] * m,
+                motion.qdd[:, j] * m,
+                tau_rb[:, j] * (1 - m),
+                motion.qdd[:, j] * (1 - m),
+                np.tanh(motion.qd[:, j] / drive.coulomb_speed),
+                motion.qd[:, j],
+            ],
+            1,
+        )
+        c, dc = coefficients(np.array([getattr(drive, n)[j] for n in PARAMETERS]))
+        tau = X @ c  # the prior's motor torque, the split blended as the optimiser's
+        keep = fast[:, j] > 1e-9  # the weights' support: a weight w is a variance sigma^2 / w
+        var = (reading.torque_sd[j] ** 2 + (1e-3 * np.gradient(tau, motion.t)) ** 2)[keep] / fast[keep, j]
+        V = np.diag(var) + 0.05**2 * np.outer(friction[keep, j], friction[keep, j])
+        J = X[keep] @ dc
+        np.testing.assert_allclose(F[j], J.T @ np.linalg.solve(V, J), rtol=1e-6)
+        assert np.all(np.linalg.eigvalsh(plain[j] - F[j]) >= -1e-9 * np.abs(plain[j]).max())
+
+
+def _motoring(drive, tau_rb, motion):
+    power = (tau_rb + drive.rotor_inertia * motion.qdd) * motion.qd
+    return ex._soft_step(power / np.abs(power).max(axis=0), 0.02)

@@ -50,6 +50,12 @@ ASSESSED = (*PARAMETERS, "coulomb_speed")
 MOTOR_PRIOR = {"rotor_inertia": 5e-6, "coulomb": 5e-3, "viscous": 2.5e-5, "efficiency": 0.9}
 #: the t quantile of a 95 % interval
 Z95 = 1.959964
+#: what the criterion counts besides the torque reading's noise (:func:`information`): a torque
+#: placed this far off its motion [s] (a misfit that grows with how fast the torque changes: the
+#: readings' lags, a servo's tracking), and a friction level that drifts by this share from cycle
+#: to cycle (common to a cycle's samples: no number of them averages it away)
+TIMING_S = 0.5e-3
+DRIFT = 0.05
 
 
 @dataclass(frozen=True)
@@ -233,6 +239,8 @@ def information(
     drive: DriveTrain,
     reading: Reading,
     smooth: bool = False,
+    timing: float = 0.0,
+    drift: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per axis the information of one cycle: of the four parameters (..., 3, 4, 4) on the fast
     samples and of the Coulomb smoothing speed (..., 3) on the slow ones the reading resolves,
@@ -240,7 +248,12 @@ def information(
     (:func:`pipeline.analysis.iv_fit.regressors`: tau_rb and theta'' split by the power's
     direction, the Coulomb sign, theta'), on the velocity as read (:func:`read_velocity`,
     ``motion`` every servo period). ``smooth``: the true velocity and smooth masks instead, for the
-    optimiser (``motion`` (..., n, 3) at the logger's times: :func:`logged_motion`)."""
+    optimiser (``motion`` (..., n, 3) at the logger's times: :func:`logged_motion`).
+
+    ``timing``: each sample's variance also holds (timing x d tau/dt)^2, the misfit of a torque
+    placed that far off its motion; ``drift``: the friction torque N Tc s + N^2 B theta' of a
+    cycle scales by a common factor of that standard deviation, the information of the generalised
+    least squares under that covariance (by Woodbury's identity: F - d^2 (J'Wf)(f'WJ) / (1 + d^2 f'Wf))."""
     if smooth:
         q, qd, qdd = motion.q, motion.qd, motion.qdd
         qd_true = qd
@@ -264,9 +277,20 @@ def information(
     sign = smooth_sign(qd, speed)
     X = regressors(tau_rb, qd, qdd, sign, motoring)  # identify's six columns (..., n, 3, 6)
     jac = (X[..., None, :] @ _derivatives(drive))[..., 0, :]  # d tau / d p (..., n, 3, 4)
-    w = fast / reading.torque_sd**2
+    variance = np.broadcast_to(reading.torque_sd**2, qd.shape)
+    if timing > 0:
+        c = np.stack([coefficients(np.array([getattr(drive, n)[j] for n in PARAMETERS]))[0] for j in range(3)])
+        tau = np.sum(X * c, axis=-1)  # the motor torque the prior predicts (..., n, 3)
+        t = motion.t if smooth else motion.t[_logged(motion, reading)]
+        variance = variance + (timing * np.gradient(tau, t, axis=-2)) ** 2
+    w = fast / variance
     weighted = np.moveaxis(jac * w[..., None], -3, -2)  # (..., 3, n, 4)
     F = np.swapaxes(weighted, -1, -2) @ np.moveaxis(jac, -3, -2)
+    if drift > 0:
+        friction = drive.coulomb * sign + drive.viscous * qd  # (..., n, 3)
+        jwf = np.sum(jac * (w * friction)[..., None], axis=-3)  # (..., 3, 4)
+        fwf = np.sum(w * friction**2, axis=-2)  # (..., 3)
+        F = F - (drift**2 / (1.0 + drift**2 * fwf))[..., None, None] * jwf[..., :, None] * jwf[..., None, :]
     u = qd / speed
     dcs = -drive.coulomb * u / speed * (1.0 - np.tanh(u) ** 2)  # d tau / d speed of N Tc tanh(theta'/speed)
     Fcs = np.sum((1.0 - fast) * resolved * dcs**2, axis=-2) / reading.torque_sd**2
@@ -402,7 +426,7 @@ def design(
         return np.vstack([z, z + np.diag(h)]), h
 
     def objective(z):
-        return criterion(*information(robot, motion_of(z, "log"), drive, reading, smooth=True), drive)
+        return criterion(*information(robot, motion_of(z, "log"), drive, reading, True, TIMING_S, DRIFT), drive)
 
     def objective_gradient(z):
         zs, h = perturbed(z)
@@ -451,7 +475,7 @@ def design(
             ok = holds(z, motion)  # every servo period
             if ok:
                 break
-        value = criterion(*information(robot, motion, drive, reading), drive)
+        value = criterion(*information(robot, motion, drive, reading, False, TIMING_S, DRIFT), drive)
         if best is None or (ok, -value) > (best.feasible, -best.criterion):
             best = Design(program_of(z), value, ok, starts)
     return best
@@ -459,6 +483,6 @@ def design(
 
 def assess(robot: Robot, motion: Motion, drive: DriveTrain, reading: Reading, seconds: float, cycle: float):
     """(criterion, predicted half-widths (3, 5)) of ``seconds`` of logs of the motion's cycles."""
-    F, Fcs = information(robot, motion, drive, reading)
+    F, Fcs = information(robot, motion, drive, reading, False, TIMING_S, DRIFT)
     cycles = seconds / cycle
     return criterion(F, Fcs, drive, cycles), half_widths(F, Fcs, cycles)
