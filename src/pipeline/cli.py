@@ -89,20 +89,8 @@ def run_stage(name: str, args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser(only: str | None = None) -> argparse.ArgumentParser:
-    """The argument parser of ``pipeline``; with ``only`` a stage's name, that stage's command alone
-    (a workflow job parses its own command line, not every stage's)."""
-    from .stages import stages
-
-    parser = argparse.ArgumentParser(prog="pipeline", description="r3energy: energy of an adaptive 3R robot")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    for name in stages():
-        if only is None or name == only:
-            _add_stage(sub, name)
-    if only is not None:
-        return parser
-
+def _add_bench(sub) -> None:
+    """``pipeline bench TARGET``'s parsers."""
     bench = sub.add_parser("bench", help="speed, memory and accuracy benchmarks")
     bench_sub = bench.add_subparsers(dest="target", required=True)
     bm = bench_sub.add_parser("model", help="sweep kernel against roboticstoolbox baselines")
@@ -174,10 +162,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     bt.add_argument("data", help="a data folder (e.g. data)")
     bt.add_argument("against", nargs="?", default=None, help="another data folder to compare with")
 
-    co = sub.add_parser("compile", help="compile and cache the numba kernels now (else the first run does in its jobs)")
-    co.add_argument("--config", default=str(DEFAULT_CONFIG))
-    sub.add_parser("config-doc", help="print config/README.md: every config key, generated from the schema")
-    sub.add_parser("rules-doc", help="print docs/rules.md: per rule its files and the config keys that rerun it")
+
+def _add_excite(sub) -> None:
+    """``pipeline excite``'s parser."""
     ex = sub.add_parser(
         "excite",
         help="design an identification program (joint_file CSV) for a session's robot",
@@ -191,6 +178,28 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     ex.add_argument("--seed", type=int, default=None, help="the optimiser's seed (default: the config's)")
     ex.add_argument("--drive", metavar="FILE", default=None, help="a drive.parquet whose losses to design around")
     ex.add_argument("--config", default=str(DEFAULT_CONFIG), help="config file (default: %(default)s)")
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``pipeline``; with ``only`` a stage's name, that stage's command alone
+    (a workflow job parses its own command line, not every stage's)."""
+    from .stages import stages
+
+    parser = argparse.ArgumentParser(prog="pipeline", description="r3energy: energy of an adaptive 3R robot")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name in stages():
+        if only is None or name == only:
+            _add_stage(sub, name)
+    if only is not None:
+        return parser
+
+    _add_bench(sub)
+    co = sub.add_parser("compile", help="compile and cache the numba kernels now (else the first run does in its jobs)")
+    co.add_argument("--config", default=str(DEFAULT_CONFIG))
+    sub.add_parser("config-doc", help="print config/README.md: every config key, generated from the schema")
+    sub.add_parser("rules-doc", help="print docs/rules.md: per rule its files and the config keys that rerun it")
+    _add_excite(sub)
     ins = sub.add_parser("inspect", help="check ACR-View logs and print what they hold")
     ins.add_argument("logs", nargs="+", help="log files or session folders")
     ins.add_argument(

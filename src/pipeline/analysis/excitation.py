@@ -18,28 +18,24 @@ regularised D-optimality (FloBaRoID):
   four joint-side parameters (N^2 Jm, N Tc, N^2 B, eta) on the regressors identify uses
   (:func:`pipeline.analysis.iv_fit.regressors`, the fast samples, the power's direction), with the
   velocity as the session's encoders read it (counts per revolution at the motor, differenced per
-  servo period) and the torque reading's noise; plus the Coulomb smoothing speed's information on
+  servo period), the torque reading's noise, a timing misfit and a friction level common to a
+  cycle's samples (:data:`TIMING_S`, :data:`DRIFT`); plus the Coulomb smoothing speed's information on
   the slow samples whose speed the reading resolves. The criterion is the regularised
   D-optimality sum over axes of -log det(S F S + I) (S: the prior values, so that S F S is the
   relative precision and I a prior of 100 %).
-* **Limits** (:class:`Limits`): joint positions, speeds and accelerations of the config's
-  ``excitation`` section, and each axis' motor torque (with the prior losses) at most
-  ``rms_share`` of its continuous torque N Kt I_cont in rms over the cycle and ``peak_ratio`` times
-  it at peak.
-* **Optimiser** (:func:`design`): :func:`scipy.optimize.minimize` (SLSQP) from seeded random
-  starts, the best feasible kept.
+
+The limits and the optimiser are :mod:`pipeline.analysis.excitation_design`'s.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..model import Robot
-from ..model.drive import COULOMB_SPEED, PARAMETERS, DriveTrain, motor_torque, smooth_sign
+from ..model.drive import COULOMB_SPEED, PARAMETERS, DriveTrain, smooth_sign
 from ..model.dynamics import inverse_dynamics
 from .iv_fit import MIN_SPEED_SHARE, coefficients, regressors
 
@@ -122,20 +118,6 @@ def fourier_basis(t: np.ndarray, cycle: float, dwell: float, harmonics: int, ram
     )
     phi, dphi, ddphi = w * g, dw * g + w * dg, ddw * g + 2 * dw * dg + w * ddg
     return tuple(np.where(inside[:, None], f, 0.0) for f in (phi, dphi, ddphi))
-
-
-@dataclass(frozen=True)
-class Limits:
-    """What the program may ask of each joint (3,): positions (3, 2) [rad], speeds [rad/s],
-    accelerations [rad/s^2], and the motor torque, joint side: ``rms_share`` of the continuous
-    torque N Kt I_cont [N m] in rms over the cycle, ``peak_ratio`` times it at peak."""
-
-    position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    continuous_torque: np.ndarray
-    rms_share: float = 1.0
-    peak_ratio: float = 3.0
 
 
 @dataclass(frozen=True)
@@ -327,158 +309,6 @@ def half_widths(F: np.ndarray, Fcs: np.ndarray, cycles: float) -> np.ndarray:
         if Fcs[j] > 0:
             out[j, 4] = Z95 / np.sqrt(cycles * Fcs[j])
     return out
-
-
-def _limit_margins(robot: Robot, motion: Motion, drive: DriveTrain, limits: Limits) -> np.ndarray:
-    """Every limit as a relative margin per sample (..., n, 3, 5): >= 0 where it holds (position
-    below and above, speed, acceleration, motor torque at peak), and the torque's rms margin (..., 3)."""
-    lo, hi = limits.position[:, 0], limits.position[:, 1]
-    span = hi - lo
-    tau = motor_torque(drive, inverse_dynamics(robot, motion.q, motion.qd, motion.qdd), motion.qd, motion.qdd)
-    peak = limits.peak_ratio * limits.continuous_torque
-    rms = np.sqrt(np.mean(tau**2, axis=-2))
-    each = np.stack(
-        [
-            (motion.q - lo) / span,
-            (hi - motion.q) / span,
-            1.0 - (motion.qd / limits.velocity) ** 2,
-            1.0 - (motion.qdd / limits.acceleration) ** 2,
-            1.0 - (tau / peak) ** 2,
-        ],
-        axis=-1,
-    )
-    return each, 1.0 - (rms / (limits.rms_share * limits.continuous_torque)) ** 2
-
-
-def limit_margin(robot: Robot, motion: Motion, drive: DriveTrain, limits: Limits) -> float:
-    """The smallest relative margin of any limit over the motion (>= 0: every limit holds)."""
-    each, rms = _limit_margins(robot, motion, drive, limits)
-    return float(min(each.min(), rms.min()))
-
-
-def _soft_margins(robot: Robot, motion: Motion, drive: DriveTrain, limits: Limits, width: float = 0.01):
-    """Per joint and limit the soft minimum over the samples (-width log sum exp(-m / width)):
-    18 smooth constraints for the optimiser instead of one per sample."""
-    each, rms = _limit_margins(robot, motion, drive, limits)
-    low = each.min(axis=-3)
-    soft = low - width * np.log(np.sum(np.exp(-(each - low[..., None, :, :]) / width), axis=-3))
-    return np.concatenate([soft.reshape(*soft.shape[:-2], -1), rms], axis=-1)
-
-
-@dataclass(frozen=True)
-class Design:
-    """A designed program, its criterion (one cycle's information, as read) and whether every
-    limit holds."""
-
-    program: FourierProgram
-    criterion: float
-    feasible: bool
-    starts: int
-
-
-def design(
-    robot: Robot,
-    limits: Limits,
-    reading: Reading,
-    drive: DriveTrain,
-    cycle: float,
-    dwell: float,
-    harmonics: int,
-    seed: int,
-    starts: int = 4,
-    maxiter: int = 150,
-    ramp: float = 0.5,
-    onset: float = 0.1,
-) -> Design:
-    """The program of lowest :func:`criterion` within ``limits``, each joint at least ``onset``
-    [rad] from rest once the window has opened and until it closes: SLSQP from ``starts`` seeded
-    random starts (the rest pose and the coefficients free), the best that keeps every limit."""
-    rng = np.random.default_rng(seed)
-    k = 1 + 2 * harmonics
-    logged_t = np.arange(0.0, cycle, reading.log_interval)
-    check_t = np.linspace(0.0, cycle, int(round(cycle / 0.01)) + 1)  # the limits every 10 ms
-    # the optimiser's limits 1 % inside the given ones: a peak between two 10 ms samples keeps them
-    inner = replace(
-        limits,
-        velocity=0.99 * limits.velocity,
-        acceleration=0.99 * limits.acceleration,
-        continuous_torque=0.99 * limits.continuous_torque,
-    )
-    open_t = np.array([dwell + ramp, cycle - dwell - ramp])  # the window just open, about to close
-    grids = (("log", logged_t), ("check", check_t), ("open", open_t))
-    bases = {n: fourier_basis(t, cycle, dwell, harmonics, ramp) for n, t in grids}
-    centre = limits.position.mean(axis=1)
-    half_span = 0.5 * np.diff(limits.position, axis=1)[:, 0]
-
-    def program_of(z):
-        return FourierProgram(cycle, dwell, z[:3], z[3:].reshape(3, k), ramp)
-
-    def motion_of(z, grid):  # the programs z (..., 3 + 3k) on a grid, its basis computed once
-        c = z[..., 3:].reshape(*z.shape[:-1], 3, k)
-        phi, dphi, ddphi = bases[grid]
-        t = dict(grids)[grid]
-        ct = np.swapaxes(c, -1, -2)
-        on = lambda b: b @ ct  # noqa: E731
-        return Motion(t, on(phi) + z[..., None, :3], on(dphi), on(ddphi))
-
-    def perturbed(z):  # z and z + h e_i: a forward difference of every variable in one call
-        h = 1e-6 * np.maximum(1.0, np.abs(z))
-        return np.vstack([z, z + np.diag(h)]), h
-
-    def objective(z):
-        return criterion(*information(robot, motion_of(z, "log"), drive, reading, True, TIMING_S, DRIFT), drive)
-
-    def objective_gradient(z):
-        zs, h = perturbed(z)
-        values = objective(zs)
-        return (values[1:] - values[0]) / h
-
-    def onset_margins(z):  # (displacement / onset)^2 - 1 of each joint at both times (..., 6)
-        moved = motion_of(z, "open").q - z[..., None, :3]
-        return ((moved / onset) ** 2 - 1.0).reshape(*z.shape[:-1], 6) if onset > 0 else np.zeros((*z.shape[:-1], 0))
-
-    def margins(z):
-        return np.concatenate([_soft_margins(robot, motion_of(z, "check"), drive, inner), onset_margins(z)], -1)
-
-    def margins_jacobian(z):
-        zs, h = perturbed(z)
-        values = margins(zs)
-        return ((values[1:] - values[0]) / h[:, None]).T
-
-    def margin(z):
-        return limit_margin(robot, motion_of(z, "check"), drive, limits)
-
-    def holds(z, motion):  # every limit on ``motion`` and the onsets
-        shape = onset_margins(z)
-        return limit_margin(robot, motion, drive, limits) >= 0 and (shape.size == 0 or shape.min() >= -1e-6)
-
-    best = None
-    for _ in range(starts):
-        z0 = np.concatenate(
-            [centre + 0.3 * half_span * rng.uniform(-1, 1, 3), rng.normal(0.0, 0.2, 3 * k) * half_span.repeat(k)]
-        )
-        for _ in range(40):  # shrink the start until it keeps the limits
-            if margin(z0) >= 0:
-                break
-            z0[3:] *= 0.7
-        res = minimize(
-            objective,
-            z0,
-            jac=objective_gradient,
-            method="SLSQP",
-            constraints=[{"type": "ineq", "fun": margins, "jac": margins_jacobian}],
-            options={"maxiter": maxiter, "ftol": 1e-6},
-        )
-        for scale in np.linspace(1.0, 0.8, 21):  # an optimum just past a limit: its motion scaled back
-            z = np.concatenate([res.x[:3], scale * res.x[3:]])
-            motion = servo_motion(program_of(z).evaluate, cycle, reading.servo_period)
-            ok = holds(z, motion)  # every servo period
-            if ok:
-                break
-        value = criterion(*information(robot, motion, drive, reading, False, TIMING_S, DRIFT), drive)
-        if best is None or (ok, -value) > (best.feasible, -best.criterion):
-            best = Design(program_of(z), value, ok, starts)
-    return best
 
 
 def assess(robot: Robot, motion: Motion, drive: DriveTrain, reading: Reading, seconds: float, cycle: float):

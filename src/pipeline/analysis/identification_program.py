@@ -2,9 +2,10 @@
 ``excitation`` section and the session.yaml, the design (:mod:`pipeline.analysis.excitation`),
 and what it promises against the session's own task motion, in the same measurement time.
 
-The printout's intervals are predicted from the torque reading's noise alone: a floor that
-identify's intervals (which also carry the cycles' scatter and the model's misfit) stand above.
-Both motions are predicted the same way, so their ratio is the figure to read.
+The printout's intervals are predicted from the torque reading's noise, a timing misfit and a
+friction level that drifts between cycles (:data:`pipeline.analysis.excitation.TIMING_S`,
+:data:`~pipeline.analysis.excitation.DRIFT`): a model of what identify's intervals carry, not
+those intervals. Both motions are predicted the same way, so their ratio is the figure to read.
 """
 
 from __future__ import annotations
@@ -19,22 +20,23 @@ from ..errors import InfeasibleError
 from ..model import Robot
 from ..model.drive import COULOMB_SPEED
 from . import excitation as ex
+from . import excitation_design as ed
 
 
 @dataclass(frozen=True)
 class ProgramResult:
     """The designed program, its criterion and the comparison table (:func:`comparison`)."""
 
-    design: ex.Design
+    design: ed.Design
     table: pd.DataFrame
     criterion_program: float
     criterion_task: float | None
     task_note: str
 
 
-def limits_of(settings: Mapping, axes) -> ex.Limits:
+def limits_of(settings: Mapping, axes) -> ed.Limits:
     """The ``excitation`` section's limits with each axis' continuous torque N Kt I_cont."""
-    return ex.Limits(
+    return ed.Limits(
         np.asarray(settings["joint_limits"], float),
         np.asarray(settings["velocity"], float),
         np.asarray(settings["acceleration"], float),
@@ -106,7 +108,7 @@ def design_for_session(
     speed = float(config.get("drive", {}).get("coulomb_speed", COULOMB_SPEED))
     drive = ex.prior_drive(axes, drive_values, speed)
     limits, reading = limits_of(settings, axes), reading_of(settings, axes)
-    made = ex.design(
+    made = ed.design(
         robot,
         limits,
         reading,
@@ -141,8 +143,8 @@ def printout(result: ProgramResult, seconds: float) -> str:
     if result.task_note:
         lines.append(result.task_note)
     lines.append(
-        "predicted 95 % half-widths from the torque reading's noise alone (identify's also carry the "
-        "cycles' scatter and the model's misfit: read the ratio)"
+        "predicted 95 % half-widths (the torque reading's noise, a 0.5 ms timing misfit, a 5 % friction drift "
+        "between cycles: a model of identify's intervals, read the ratio)"
     )
     lines.append(
         result.table.to_string(
