@@ -41,7 +41,9 @@ RUNS = [f"run{r:02d}" for r in range(1, len(config["rig"]["signal_sets"]) + 1)]
 SIMULATED = sorted(config["rig"]["sessions"]) if config["simulate"] else []
 # the tasks the sweep designs for (a trajectory with sweep: false, an identification program, is
 # only run by sessions)
-TRAJECTORIES = [t for t, spec in config["trajectories"].items() if spec.get("sweep", True)]
+TRAJECTORIES = [
+    t for t, spec in config["trajectories"].items() if spec.get("sweep", True)
+]
 # the landscape's objective has losses: it pools every session's (else it reads none)
 landscape_reads_sessions = reads_sessions(config)
 
