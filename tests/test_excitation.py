@@ -324,3 +324,24 @@ def test_the_drift_and_timing_terms_are_the_generalised_least_squares_informatio
 def _motoring(drive, tau_rb, motion):
     power = (tau_rb + drive.rotor_inertia * motion.qdd) * motion.qd
     return ex._soft_step(power / np.abs(power).max(axis=0), 0.02)
+
+
+def test_a_bad_drive_file_is_refused_in_one_line(tmp_path, capsys):
+    from pipeline.cli import main
+    from pipeline.io.session import write_session
+
+    folder = tmp_path / "lab"
+    axes = [{k: v for k, v in vars(a).items() if v is not None} for a in AXES]
+    write_session(folder, {"trajectory": "pick_and_place", "alpha": [-1.428, 2.126], "robot": {}, "axes": axes})
+    bad = tmp_path / "drive.parquet"
+    bad.write_text("not parquet")
+    args = ["excite", "--session-yaml", str(folder), "--out", str(tmp_path / "p.csv"), "--drive", str(bad)]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "drive.parquet" in err[0] and "not a drive.parquet" in err[0], err
+    assert not (tmp_path / "p.csv").exists()
+    from pipeline.analysis.identification_program import drive_values
+    from pipeline.errors import LogFormatError
+
+    with pytest.raises(LogFormatError, match="not a drive.parquet"):
+        drive_values(bad)

@@ -155,8 +155,17 @@ def printout(result: ProgramResult, seconds: float) -> str:
 
 
 def drive_values(path) -> dict[str, np.ndarray]:
-    """The four losses per axis (3,) of a drive.parquet (NaN where not fitted: the prior's then)."""
-    table = pd.read_parquet(path)
+    """The four losses per axis (3,) of a drive.parquet (NaN where not fitted: the prior's then);
+    :class:`~pipeline.errors.LogFormatError` naming the file if it is no such table."""
+    from ..errors import LogFormatError
+
+    try:
+        table = pd.read_parquet(path, columns=["axis", "parameter", "value"])
+    except FileNotFoundError:
+        raise LogFormatError(path, None, "no such drive.parquet") from None
+    except (OSError, ValueError, KeyError) as exc:
+        why = str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__
+        raise LogFormatError(path, None, f"not a drive.parquet with axis, parameter, value ({why})") from None
     out = {}
     for name in ex.ASSESSED[:4]:
         rows = table[table.parameter == name].sort_values("axis")
