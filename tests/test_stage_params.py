@@ -166,6 +166,17 @@ def _jobs(root: Path, out: Path):
             "validations": [str(out / "validations" / "orthogonal.parquet")],
         },
     )
+    yield (
+        "excitation",
+        {"session": "orthogonal"},
+        {
+            "session_yaml": src["session_yaml"],
+            "programs": [],
+            "drive": src["drive"],
+            "program": str(out / "excitation" / "program.csv"),
+            "assessment": str(out / "excitation" / "assessment.parquet"),
+        },
+    )
     for t in trajectories:
         part = {"landscape": str(out / f"{t}.landscape"), "landscape_timing": str(out / f"{t}.landscape_timing")}
         yield "landscape", {"trajectory": t}, {"programs": [], "drives": [], "session_yamls": [], **part}
@@ -289,7 +300,16 @@ def test_every_rule_runs_its_stage_as_the_generated_shell_command():
     repo = Path(__file__).resolve().parents[1]
     assert not (repo / "workflow" / "scripts").exists()
     rules = _rules()
-    assert {"simulate", "analyse_session", "validate_sessions", "landscape", "sweep", "report", "publish"} == set(rules)
+    assert {
+        "simulate",
+        "analyse_session",
+        "validate_sessions",
+        "landscape",
+        "sweep",
+        "excitation",
+        "report",
+        "publish",
+    } == set(rules)
     for name, block in rules.items():
         assert "    run:" not in block and "script:" not in block, name
         assert re.search(rf'    shell:\n        command\(\s*"{name}"(,\s*from_params=\([^)]*\))?,?\s*\)\n', block), name

@@ -89,4 +89,6 @@ rig:
     orthogonal:
       alpha: [-1.5707963268, 3.1415926536]
       trajectory: table_i
+# a quick identification program (rule excitation, for the sessions a test lists)
+excitation: {harmonics: 1, starts: 1, maxiter: 10}
 signal: {resample_hz: 200.0, interpolation: cubic, max_gap_ms: 100.0, min_quality: 0.8, max_lag_s: 0.5}
