@@ -46,6 +46,29 @@ def test_the_drive_bench_counts_held_excluded_and_not_identifiable_values_apart(
     assert coverage(p) == {"values": 4, "hold": 2, "exclude": 1, "not identifiable": 1}
 
 
+def test_each_identified_value_is_set_beside_its_truth_and_held_only_by_an_identified_interval():
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.bench.drive import against_truth, coverage
+
+    drive = pd.DataFrame(
+        {
+            "axis": [1, 2, 3, 1],
+            "parameter": ["coulomb", "coulomb", "viscous", "dither_speed"],
+            "value": [0.1, 0.3, 0.02, 1e-4],
+            "ci_low": [0.09, 0.25, 0.0, 0.0],
+            "ci_high": [0.11, 0.28, 0.05, 1e-3],
+            "identifiable": [True, True, False, True],
+        }
+    )
+    truth = {"coulomb": np.array([0.105, 0.29, 0.0]), "viscous": np.array([0.0, 0.0, 0.01])}
+    rows = against_truth(drive, truth)
+    assert [r["true"] for r in rows[:3]] == [0.105, 0.29, 0.01] and np.isnan(rows[3]["true"])
+    assert [r["inside"] for r in rows] == [True, False, None, None]  # 0.29 lies above [0.25, 0.28]
+    assert coverage(pd.DataFrame(rows)) == {"values": 3, "hold": 1, "exclude": 1, "not identifiable": 1}
+
+
 def test_a_bench_block_replaces_only_itself_and_is_appended_where_missing(tmp_path):
     import datetime
 

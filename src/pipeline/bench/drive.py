@@ -147,6 +147,29 @@ def session_result(config: dict, raw: Path, truth: Path) -> dict:
     return {"result": result, "model": model, "drive": drive, "scale": scale, "robot": robot}
 
 
+def against_truth(drive: pd.DataFrame, truth: dict) -> list[dict]:
+    """Each row of a drive table (axis, parameter, value, interval, identifiable) beside its true
+    value (``truth``: :func:`true_values`; NaN for the dither, which has none) and whether its
+    interval holds it (None where it is not identifiable or has no truth)."""
+    rows = []
+    for r in drive.itertuples():
+        t = float(truth[r.parameter][r.axis - 1]) if r.parameter in truth else np.nan
+        identifiable = bool(r.identifiable)
+        rows.append(
+            {
+                "axis": r.axis,
+                "parameter": r.parameter,
+                "true": t,
+                "value": r.value,
+                "ci_low": r.ci_low,
+                "ci_high": r.ci_high,
+                "identifiable": identifiable,
+                "inside": bool(r.ci_low <= t <= r.ci_high) if identifiable and np.isfinite(t) else None,
+            }
+        )
+    return rows
+
+
 def run_case(config: dict, case: dict, root: Path) -> dict:
     """Identification and leave-one-session-out validation of every rig session for one case."""
     cfg = case_config(config, case)
@@ -156,23 +179,7 @@ def run_case(config: dict, case: dict, root: Path) -> dict:
         sessions[name] = session_result(cfg, root / "raw" / name, root / "truth" / name)
     rows, checks = [], []
     for name, s in sessions.items():
-        truth = true_values(cfg["rig"]["axes"], s["scale"])
-        for r in s["drive"].itertuples():
-            t = float(truth[r.parameter][r.axis - 1]) if r.parameter in truth else np.nan  # dither: no truth
-            inside = bool(r.ci_low <= t <= r.ci_high) if r.identifiable and np.isfinite(t) else None
-            rows.append(
-                {
-                    "session": name,
-                    "axis": r.axis,
-                    "parameter": r.parameter,
-                    "true": t,
-                    "value": r.value,
-                    "ci_low": r.ci_low,
-                    "ci_high": r.ci_high,
-                    "identifiable": r.identifiable,
-                    "inside": inside,
-                }
-            )
+        rows += [{"session": name, **r} for r in against_truth(s["drive"], true_values(cfg["rig"]["axes"], s["scale"]))]
         speed = cfg["drive"]["coulomb_speed"]
         others = pooled([o["drive"] for other, o in sessions.items() if other != name])
         train = DriveTrain.from_values(drive_values(others), speed=speed)

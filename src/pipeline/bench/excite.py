@@ -15,7 +15,10 @@ per 2 ms, 0.1 % current noise):
 
 Compared with the truth (:func:`pipeline.bench.drive.true_values`): how many of the four torque
 parameters per axis each motion identifies, how many intervals hold the truth, and the ratio of
-the program's interval width to the task's where both identify it.
+the program's interval width to the task's where both identify it; and what each motion's losses
+make of the drive measure's optimum on the task (:mod:`pipeline.bench.excite_saving`): its saving
+against the session's architecture, the interval of that saving, and whether it holds the saving
+the rig's true losses give the same two architectures.
 """
 
 from __future__ import annotations
@@ -31,7 +34,8 @@ from ..io.config import load_config
 from ..io.session import read_session
 from ..model.drive import PARAMETERS
 from ..rig.simulate import simulate_session
-from .drive import LAB_SENSORS, case_config, session_result, true_values
+from .drive import LAB_SENSORS, against_truth, case_config, session_result, true_train, true_values
+from .excite_saving import optimum_saving, saving_summary
 
 #: the rig's losses of the bench's cases: factors on the config's ``rig.axes`` (as bench drive's)
 LOSSES = {
@@ -45,28 +49,16 @@ TARGET_RATIO = 1.0 / 3.0
 
 
 def _rows(motion: str, drive: pd.DataFrame, truth: dict) -> list[dict]:
-    rows = []
-    for r in drive[drive.parameter.isin(PARAMETERS)].itertuples():
-        t = float(truth[r.parameter][r.axis - 1])
-        rows.append(
-            {
-                "motion": motion,
-                "axis": r.axis,
-                "parameter": r.parameter,
-                "true": t,
-                "value": r.value,
-                "ci_low": r.ci_low,
-                "ci_high": r.ci_high,
-                "width": r.ci_high - r.ci_low,
-                "identifiable": bool(r.identifiable),
-                "inside": bool(r.ci_low <= t <= r.ci_high) if r.identifiable else None,
-            }
-        )
-    return rows
+    """The four torque losses of a drive table against the truth (:func:`pipeline.bench.drive.
+    against_truth`), each with its interval's width."""
+    torque = drive[drive.parameter.isin(PARAMETERS)]
+    return [{"motion": motion, **r, "width": r["ci_high"] - r["ci_low"]} for r in against_truth(torque, truth)]
 
 
-def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | None = None) -> pd.DataFrame:
-    """The identified rows (motion task or program) of one rig session and loss draw."""
+def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | None = None) -> dict:
+    """One rig session under one loss draw: ``rows``, the identified losses of each motion (task,
+    program) against the truth, and ``savings``, each motion's drive optimum on the task
+    (:func:`pipeline.bench.excite_saving.optimum_saving`)."""
     cfg = case_config(config, {**losses, "rig": LAB_SENSORS})
     simulate_session(cfg, session, root / "raw" / session, root / "truth" / session)
     task = session_result(cfg, root / "raw" / session, root / "truth" / session)
@@ -90,9 +82,14 @@ def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | N
     cfg["rig"]["cycles_per_run"] = max(1, int(round(task_cycles * task_cycle / cycle)))
     simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)
     program = session_result(cfg, root / "raw" / name, root / "truth" / name)
-    rows = _rows("task", task["drive"], true_values(cfg["rig"]["axes"], task["scale"]))
-    rows += _rows("program", program["drive"], true_values(cfg["rig"]["axes"], program["scale"]))
-    return pd.DataFrame(rows).assign(feasible=made.design.feasible)
+    rows, savings = [], []
+    speed, de_seed = cfg["drive"]["coulomb_speed"], int(cfg["sweep"]["de"]["seed"])
+    for motion, result in (("task", task), ("program", program)):
+        rows += _rows(motion, result["drive"], true_values(cfg["rig"]["axes"], result["scale"]))
+        truth = true_train(cfg["rig"]["axes"], result["scale"], result["drive"], speed)
+        saving = optimum_saving(cfg, spec["trajectory"], result["drive"], spec["alpha"], truth, de_seed)
+        savings.append({"motion": motion, **saving})
+    return {"rows": pd.DataFrame(rows).assign(feasible=made.design.feasible), "savings": pd.DataFrame(savings)}
 
 
 def summary(rows: pd.DataFrame) -> dict:
@@ -127,21 +124,25 @@ def run(config_path: str, out=sys.stdout, sessions: list[str] | None = None, los
     config = load_config(config_path)
     sessions = list(config["rig"]["sessions"]) if sessions is None else sessions
     w = out.write
-    frames = []
+    frames, saving_frames = [], []
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-excite-") as tmp:
         for loss in losses or list(LOSSES):
             for session in sessions:
                 case = f"{session} / {loss}"
-                rows = run_case(config, session, LOSSES[loss], Path(tmp) / f"{session}-{loss}").assign(case=case)
+                made = run_case(config, session, LOSSES[loss], Path(tmp) / f"{session}-{loss}")
+                rows, savings = made["rows"].assign(case=case), made["savings"].assign(case=case)
                 frames.append(rows)
-                for motion, g in rows.groupby("motion", sort=False):
+                saving_frames.append(savings)
+                for (motion, g), s in zip(rows.groupby("motion", sort=False), savings.itertuples(), strict=True):
                     ident = g[g.identifiable]
                     w(
                         f"{case}: {motion}: {len(ident)} of {len(g)} identified, "
-                        f"{int(ident.inside.astype(bool).sum())} hold the truth\n"
+                        f"{int(ident.inside.astype(bool).sum())} hold the truth; drive optimum "
+                        f"({s.alpha1:.3f}, {s.alpha2:.3f}) saves {s.saving:.2f} % [{s.saving_low:.2f}, "
+                        f"{s.saving_high:.2f}], truly {s.true_saving:.2f} %\n"
                     )
-    rows = pd.concat(frames, ignore_index=True)
-    return {"rows": rows, "summary": summary(rows)}
+    rows, savings = pd.concat(frames, ignore_index=True), pd.concat(saving_frames, ignore_index=True)
+    return {"rows": rows, "savings": savings, "summary": {**summary(rows), "saving": saving_summary(savings)}}
 
 
 def markdown_table(results: dict) -> str:
@@ -164,9 +165,24 @@ def markdown_table(results: dict) -> str:
     head = ["motion", "torque losses identified", "intervals holding the truth", "zero-width intervals"]
     r = s["ratio"]
     per = ", ".join(f"{p} {v:.2f}" for p, v in r["per_parameter"].items())
+    saving = s["saving"]
+    saving_lines = [
+        [
+            motion,
+            f"{saving[motion]['hold']} of {saving[motion]['cases']}",
+            f"{saving[motion]['median_width']:.2f}",
+        ]
+        for motion in ("task", "program")
+    ]
+    saving_head = ["motion", "saving intervals holding the true saving", "median width [points of %]"]
     return (
         table(head, lines)
         + f"\n\nWidth of the program's interval over the task's, where both identify the loss: median "
         f"{r['median']:.2f} over {r['pairs']} ({per}); at most 1/3 in {r['within_target']} of {r['pairs']} "
         f"(target: all, and every loss identified with >= {100 * TARGET_COVERAGE:.0f} % holding the truth)."
+        + "\n\nThe drive measure's optimum on the task with each motion's losses: its saving against the "
+        "session's architecture, its 95 % interval, and the saving the rig's true losses give the same two:\n\n"
+        + table(saving_head, saving_lines)
+        + f"\n\nThe program's saving interval over the task's: median {saving['ratio']['median']:.2f} "
+        f"over {saving['ratio']['cases']} cases."
     )

@@ -1,0 +1,92 @@
+"""What the identified losses make of the drive measure's optimum: its saving against the
+session's own architecture, with the interval the losses' uncertainty gives it, and the saving
+the rig's true losses give that same optimum (``pipeline bench excite``).
+
+The saving is the sweep's (:func:`pipeline.analysis.comparison.comparison_table`): the drive
+measure's optimum over the config's ``sweep`` domain (:func:`pipeline.analysis.sweep.search`),
+with one session's losses pooled alone (as validate treats a lone session), set against the
+session's architecture in % of its energy, its interval the 2.5 and 97.5 percentiles over paired
+draws of those losses (:func:`pipeline.analysis.pooled_losses.drive_train_draws`). A narrower
+interval that still holds the true saving is what better-identified losses buy the designer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from ..analysis.comparison import comparison_table
+from ..analysis.pooled_losses import drive_train_draws, drive_values, pooled
+from ..analysis.sweep import ComputedEnergy, search
+from ..model import Robot
+from ..model.drive import DriveTrain
+from ..motion.trajectory import build_trajectory
+
+#: paired draws of the losses behind a saving's interval (as the sweep's)
+DRAWS = 200
+
+
+def drive_energy(config: dict, trajectory: str, train: DriveTrain, threads: int = 2) -> ComputedEnergy:
+    """The drive measure (``drive``, regenerative as ``drive.regenerative``) on ``trajectory`` of
+    the config's robot through ``train``."""
+    robot = Robot.from_config(config["robot"])
+    traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
+    limits = (config["path"]["max_step"], config["path"]["min_condition"])
+    regenerative = bool(config["drive"]["regenerative"])
+    return ComputedEnergy(robot, traj, "drive", *limits, train, regenerative, threads=threads)
+
+
+def optimum_saving(
+    config: dict,
+    trajectory: str,
+    drive: pd.DataFrame,
+    alpha: Sequence[float],
+    truth: DriveTrain,
+    seed: int,
+) -> dict:
+    """The drive optimum of one session's identified losses (``drive``: its drive.parquet table)
+    over the sweep's domain, and its saving against the architecture ``alpha``: the value and
+    interval those losses give it, and the value the rig's ``truth`` gives the same two
+    architectures. ``seed`` seeds the search and the draws."""
+    table = pooled([drive])
+    speed = config["drive"]["coulomb_speed"]
+    train = DriveTrain.from_values(drive_values(table), speed=speed)
+    energy = drive_energy(config, trajectory, train)
+    sweep = config["sweep"]
+    domain = (tuple(sweep["alpha1"]), tuple(sweep["alpha2"]))
+    search_rng, draw_rng = np.random.default_rng(np.random.SeedSequence([seed, 0])).spawn(2)
+    best = search(energy, domain, sweep["de"], search_rng)
+    rows = [("optimum", best.alpha1, best.alpha2), ("session", float(alpha[0]), float(alpha[1]))]
+    draws = drive_train_draws(table, DRAWS, draw_rng, None, None, train.coulomb_speed)
+    compared = comparison_table({"drive": energy}, rows, {"drive": (best.alpha1, best.alpha2)}, draws)
+    own = compared[compared.architecture == "session"].iloc[0]
+    true_energy = energy.with_drive(truth)([r[1] for r in rows], [r[2] for r in rows]).energy
+    return {
+        "alpha1": best.alpha1,
+        "alpha2": best.alpha2,
+        "saving": float(own.saving),
+        "saving_low": float(own.saving_low),
+        "saving_high": float(own.saving_high),
+        "true_saving": float(100.0 * (true_energy[1] - true_energy[0]) / true_energy[1]),
+    }
+
+
+def saving_summary(savings: pd.DataFrame) -> dict:
+    """Per motion (``savings``: a row per case and motion of :func:`optimum_saving`): how many
+    intervals hold the true saving and their median width [percentage points]; and the program's
+    width over the task's, per case (median)."""
+    s = savings.assign(
+        width=savings.saving_high - savings.saving_low,
+        holds=(savings.saving_low <= savings.true_saving) & (savings.true_saving <= savings.saving_high),
+    )
+    out = {
+        motion: {"cases": len(g), "hold": int(g.holds.sum()), "median_width": float(g.width.median())}
+        for motion, g in s.groupby("motion")
+    }
+    wide = s.pivot(index="case", columns="motion", values="width")
+    if {"task", "program"} <= set(wide.columns):
+        ratio = (wide.program / wide.task).replace([np.inf, -np.inf], np.nan).dropna()
+        out["ratio"] = {"cases": len(ratio), "median": float(ratio.median()) if len(ratio) else float("nan")}
+    return out

@@ -1,0 +1,85 @@
+"""The bench's drive optimum of identified losses (pipeline.bench.excite_saving): its saving
+against the session's architecture, the interval the losses give it, the truth's saving."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipeline.analysis.pooled_losses import Z95, drive_values
+from pipeline.bench.excite_saving import optimum_saving, saving_summary
+from pipeline.model.drive import DriveTrain
+
+VALUES = {
+    "rotor_inertia": [2.3e-3, 2.2e-3, 1.0e-3],
+    "coulomb": [0.10, 0.10, 0.05],
+    "viscous": [0.009, 0.010, 0.004],
+    "efficiency": [0.92, 0.90, 0.90],
+    "coulomb_speed": [0.025, 0.025, 0.025],
+    "dither_speed": [3e-4, 3e-4, 3e-4],
+}
+ALPHA = (-1.428, 2.126)  # the cartesian session's
+
+
+def drive_table(relative_sd: float) -> pd.DataFrame:
+    """A session's drive.parquet with every parameter identified, each with the same relative sd."""
+    rows = []
+    for name, values in VALUES.items():
+        for axis, v in enumerate(values, start=1):
+            sd = relative_sd * v
+            rows.append(
+                {
+                    "axis": axis,
+                    "parameter": name,
+                    "value": v,
+                    "ci_low": v - Z95 * sd,
+                    "ci_high": v + Z95 * sd,
+                    "identifiable": True,
+                    "estimate": v,
+                    "sd": sd,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+@pytest.fixture(scope="module")
+def quick(config):
+    cfg = copy.deepcopy(config)
+    cfg["sweep"]["de"].update(popsize=8, maxiter=40)
+    return cfg
+
+
+def test_the_truth_at_the_identified_values_saves_what_they_say_and_a_narrower_fit_a_narrower_interval(quick):
+    narrow, wide = drive_table(0.02), drive_table(0.10)
+    truth = DriveTrain.from_values(drive_values(narrow), speed=quick["drive"]["coulomb_speed"])
+    a = optimum_saving(quick, "pick_and_place", narrow, ALPHA, truth, seed=3)
+    b = optimum_saving(quick, "pick_and_place", wide, ALPHA, truth, seed=3)
+    # the same losses, the same search: the same optimum, and its true saving is the point saving
+    assert (a["alpha1"], a["alpha2"]) == (b["alpha1"], b["alpha2"])
+    assert a["true_saving"] == pytest.approx(a["saving"], rel=1e-9, abs=1e-9)
+    # an optimum of the drive measure spends no more than the session's architecture under it
+    assert a["saving"] >= 0.0
+    assert a["saving_low"] <= a["saving"] <= a["saving_high"]
+    width = {k: r["saving_high"] - r["saving_low"] for k, r in (("narrow", a), ("wide", b))}
+    assert 0.0 < width["narrow"] < width["wide"]
+
+
+def test_the_summary_counts_what_holds_and_the_width_ratio():
+    savings = pd.DataFrame(
+        {
+            "case": ["a", "a", "b", "b"],
+            "motion": ["task", "program", "task", "program"],
+            "saving": [5.0, 5.0, 3.0, 3.0],
+            "saving_low": [2.0, 4.0, 1.0, 2.5],
+            "saving_high": [8.0, 6.0, 5.0, 3.5],
+            "true_saving": [5.5, 5.5, 4.0, 4.0],
+        }
+    )
+    s = saving_summary(savings)
+    assert s["task"] == {"cases": 2, "hold": 2, "median_width": 5.0}
+    assert s["program"]["hold"] == 1 and s["program"]["median_width"] == pytest.approx(1.5)
+    assert s["ratio"]["cases"] == 2
+    assert s["ratio"]["median"] == pytest.approx(np.median([2.0 / 6.0, 1.0 / 4.0]))
