@@ -83,3 +83,39 @@ def test_the_summary_counts_what_holds_and_the_width_ratio():
     assert s["program"]["hold"] == 1 and s["program"]["median_width"] == pytest.approx(1.5)
     assert s["ratio"]["cases"] == 2
     assert s["ratio"]["median"] == pytest.approx(np.median([2.0 / 6.0, 1.0 / 4.0]))
+
+
+def test_the_bench_table_gives_each_motions_counts_and_the_saving_intervals():
+    from pipeline.bench.excite import markdown_table, summary
+
+    def rows(motion, width, inside):
+        return pd.DataFrame(
+            {
+                "case": ["a"] * 2,
+                "motion": [motion] * 2,
+                "axis": [1, 2],
+                "parameter": ["coulomb", "viscous"],
+                "identifiable": [True, True],
+                "inside": inside,
+                "width": width,
+            }
+        )
+
+    both = pd.concat([rows("task", [3.0, 3.0], [True, True]), rows("program", [0.9, 1.5], [True, False])])
+    s = summary(both)
+    assert s["program"] == {"values": 2, "identified": 2, "hold": 1, "zero_width": 0}
+    assert s["ratio"]["within_target"] == 1 and s["ratio"]["median"] == pytest.approx(0.4)
+    savings = pd.DataFrame(
+        {
+            "case": ["a", "a"],
+            "motion": ["task", "program"],
+            "saving": [5.0, 5.0],
+            "saving_low": [2.0, 4.0],
+            "saving_high": [8.0, 6.0],
+            "true_saving": [5.5, 6.5],
+        }
+    )
+    text = markdown_table({"summary": {**s, "saving": saving_summary(savings)}})
+    assert "| program | 2 of 2 | 1 of 2 (50 %) | 0 |" in text
+    assert "| task | 1 of 1 | 6.00 |" in text and "| program | 0 of 1 | 2.00 |" in text
+    assert "median 0.33 over 1 cases" in text
