@@ -10,7 +10,13 @@ import pandas as pd
 import pytest
 
 from pipeline.analysis.pooled_losses import Z95, drive_values
-from pipeline.bench.excite_saving import optimum_saving, saving_summary
+from pipeline.bench.excite_saving import (
+    drive_energy,
+    optimum_saving,
+    saving_summary,
+    true_savings,
+    truth_optimum,
+)
 from pipeline.model.drive import DriveTrain
 
 VALUES = {
@@ -65,6 +71,15 @@ def test_the_truth_at_the_identified_values_saves_what_they_say_and_a_narrower_f
     assert a["saving_low"] <= a["saving"] <= a["saving_high"]
     width = {k: r["saving_high"] - r["saving_low"] for k, r in (("narrow", a), ("wide", b))}
     assert 0.0 < width["narrow"] < width["wide"]
+    # against the session's own architecture, that architecture saves nothing; the truth's own
+    # search (its own generator: on this two-basin landscape it may land in the other basin, which
+    # is why the bench takes the best of every optimum found) saves too, the same for the same seed
+    energy = drive_energy(quick, "pick_and_place", truth)
+    best = truth_optimum(quick, "pick_and_place", truth, seed=3)
+    assert truth_optimum(quick, "pick_and_place", truth, seed=3) == best
+    saved = true_savings(energy, ALPHA, [ALPHA, (a["alpha1"], a["alpha2"]), best])
+    assert saved[0] == 0.0 and saved[1] == pytest.approx(a["true_saving"], rel=1e-12)
+    assert saved[2] > 0.0
 
 
 def test_the_summary_counts_what_holds_and_the_width_ratio():
@@ -76,10 +91,12 @@ def test_the_summary_counts_what_holds_and_the_width_ratio():
             "saving_low": [2.0, 4.0, 1.0, 2.5],
             "saving_high": [8.0, 6.0, 5.0, 3.5],
             "true_saving": [5.5, 5.5, 4.0, 4.0],
+            "best_true_saving": [6.0, 5.5, 4.0, 5.0],
         }
     )
     s = saving_summary(savings)
-    assert s["task"] == {"cases": 2, "hold": 2, "median_width": 5.0}
+    assert s["task"] == {"cases": 2, "hold": 2, "median_width": 5.0, "median_left": 0.25, "largest_left": 0.5}
+    assert s["program"]["largest_left"] == 1.0
     assert s["program"]["hold"] == 1 and s["program"]["median_width"] == pytest.approx(1.5)
     assert s["ratio"]["cases"] == 2
     assert s["ratio"]["median"] == pytest.approx(np.median([2.0 / 6.0, 1.0 / 4.0]))
@@ -113,9 +130,10 @@ def test_the_bench_table_gives_each_motions_counts_and_the_saving_intervals():
             "saving_low": [2.0, 4.0],
             "saving_high": [8.0, 6.0],
             "true_saving": [5.5, 6.5],
+            "best_true_saving": [6.5, 6.5],
         }
     )
     text = markdown_table({"summary": {**s, "saving": saving_summary(savings)}})
     assert "| program | 2 of 2 | 1 of 2 (50 %) | 0 |" in text
-    assert "| task | 1 of 1 | 6.00 |" in text and "| program | 0 of 1 | 2.00 |" in text
+    assert "| task | 1 of 1 | 6.00 | 1.00 / 1.00 |" in text and "| program | 0 of 1 | 2.00 | 0.00 / 0.00 |" in text
     assert "median 0.33 over 1 cases" in text

@@ -27,6 +27,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..analysis.identification_program import design_for_session
@@ -35,7 +36,7 @@ from ..io.session import read_session
 from ..model.drive import PARAMETERS
 from ..rig.simulate import simulate_session
 from .drive import LAB_SENSORS, against_truth, case_config, session_result, true_train, true_values
-from .excite_saving import optimum_saving, saving_summary
+from .excite_saving import drive_energy, optimum_saving, saving_summary, true_savings, truth_optimum
 
 #: the rig's losses of the bench's cases: factors on the config's ``rig.axes`` (as bench drive's)
 LOSSES = {
@@ -82,13 +83,19 @@ def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | N
     cfg["rig"]["cycles_per_run"] = max(1, int(round(task_cycles * task_cycle / cycle)))
     simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)
     program = session_result(cfg, root / "raw" / name, root / "truth" / name)
-    rows, savings = [], []
-    speed, de_seed = cfg["drive"]["coulomb_speed"], int(cfg["sweep"]["de"]["seed"])
+    rows, savings, truths = [], [], []
+    speed, de_seed, task_name = cfg["drive"]["coulomb_speed"], int(cfg["sweep"]["de"]["seed"]), spec["trajectory"]
     for motion, result in (("task", task), ("program", program)):
         rows += _rows(motion, result["drive"], true_values(cfg["rig"]["axes"], result["scale"]))
-        truth = true_train(cfg["rig"]["axes"], result["scale"], result["drive"], speed)
-        saving = optimum_saving(cfg, spec["trajectory"], result["drive"], spec["alpha"], truth, de_seed)
+        truths.append(true_train(cfg["rig"]["axes"], result["scale"], result["drive"], speed))
+        saving = optimum_saving(cfg, task_name, result["drive"], spec["alpha"], truths[-1], de_seed)
         savings.append({"motion": motion, **saving})
+    # the best the truth allows: the most that any optimum found (each motion's, the truth's own) saves
+    candidates = [(s["alpha1"], s["alpha2"]) for s in savings]
+    candidates += [truth_optimum(cfg, task_name, t, de_seed) for t in truths]
+    for s, t in zip(savings, truths, strict=True):
+        truly = true_savings(drive_energy(cfg, task_name, t), spec["alpha"], candidates)
+        s["best_true_saving"] = float(np.nanmax(truly))
     return {"rows": pd.DataFrame(rows).assign(feasible=made.design.feasible), "savings": pd.DataFrame(savings)}
 
 
@@ -139,7 +146,7 @@ def run(config_path: str, out=sys.stdout, sessions: list[str] | None = None, los
                         f"{case}: {motion}: {len(ident)} of {len(g)} identified, "
                         f"{int(ident.inside.astype(bool).sum())} hold the truth; drive optimum "
                         f"({s.alpha1:.3f}, {s.alpha2:.3f}) saves {s.saving:.2f} % [{s.saving_low:.2f}, "
-                        f"{s.saving_high:.2f}], truly {s.true_saving:.2f} %\n"
+                        f"{s.saving_high:.2f}], truly {s.true_saving:.2f} % (the best: {s.best_true_saving:.2f} %)\n"
                     )
     rows, savings = pd.concat(frames, ignore_index=True), pd.concat(saving_frames, ignore_index=True)
     return {"rows": rows, "savings": savings, "summary": {**summary(rows), "saving": saving_summary(savings)}}
@@ -171,17 +178,24 @@ def markdown_table(results: dict) -> str:
             motion,
             f"{saving[motion]['hold']} of {saving[motion]['cases']}",
             f"{saving[motion]['median_width']:.2f}",
+            f"{saving[motion]['median_left']:.2f} / {saving[motion]['largest_left']:.2f}",
         ]
         for motion in ("task", "program")
     ]
-    saving_head = ["motion", "saving intervals holding the true saving", "median width [points of %]"]
+    saving_head = [
+        "motion",
+        "saving intervals holding the true saving",
+        "median width [points of %]",
+        "true saving left to the best, median / largest [points]",
+    ]
     return (
         table(head, lines)
         + f"\n\nWidth of the program's interval over the task's, where both identify the loss: median "
         f"{r['median']:.2f} over {r['pairs']} ({per}); at most 1/3 in {r['within_target']} of {r['pairs']} "
         f"(target: all, and every loss identified with >= {100 * TARGET_COVERAGE:.0f} % holding the truth)."
         + "\n\nThe drive measure's optimum on the task with each motion's losses: its saving against the "
-        "session's architecture, its 95 % interval, and the saving the rig's true losses give the same two:\n\n"
+        "session's architecture, its 95 % interval, and the saving the rig's true losses give the same two; "
+        "the best is the most that any optimum found (either motion's, the true losses' own) truly saves:\n\n"
         + table(saving_head, saving_lines)
         + f"\n\nThe program's saving interval over the task's: median {saving['ratio']['median']:.2f} "
         f"over {saving['ratio']['cases']} cases."

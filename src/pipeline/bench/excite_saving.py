@@ -62,27 +62,53 @@ def optimum_saving(
     draws = drive_train_draws(table, DRAWS, draw_rng, None, None, train.coulomb_speed)
     compared = comparison_table({"drive": energy}, rows, {"drive": (best.alpha1, best.alpha2)}, draws)
     own = compared[compared.architecture == "session"].iloc[0]
-    true_energy = energy.with_drive(truth)([r[1] for r in rows], [r[2] for r in rows]).energy
     return {
         "alpha1": best.alpha1,
         "alpha2": best.alpha2,
         "saving": float(own.saving),
         "saving_low": float(own.saving_low),
         "saving_high": float(own.saving_high),
-        "true_saving": float(100.0 * (true_energy[1] - true_energy[0]) / true_energy[1]),
+        "true_saving": float(true_savings(energy.with_drive(truth), alpha, [(best.alpha1, best.alpha2)])[0]),
     }
 
 
+def true_savings(truth: ComputedEnergy, alpha: Sequence[float], architectures: Sequence) -> np.ndarray:
+    """What each of ``architectures`` ((α1, α2) each) saves against ``alpha`` under the measure
+    ``truth`` (the drive measure through the rig's true losses) [% of the energy at ``alpha``]."""
+    a = np.array([*architectures, alpha], float)
+    e = truth(a[:, 0], a[:, 1]).energy
+    return 100.0 * (e[-1] - e[:-1]) / e[-1]
+
+
+def truth_optimum(config: dict, trajectory: str, truth: DriveTrain, seed: int) -> tuple[float, float]:
+    """The drive measure's optimum over the sweep's domain through the rig's true losses (the
+    sweep's DE, seeded by ``seed``): what a perfect identification would have chosen."""
+    sweep = config["sweep"]
+    domain = (tuple(sweep["alpha1"]), tuple(sweep["alpha2"]))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
+    best = search(drive_energy(config, trajectory, truth), domain, sweep["de"], rng)
+    return best.alpha1, best.alpha2
+
+
 def saving_summary(savings: pd.DataFrame) -> dict:
-    """Per motion (``savings``: a row per case and motion of :func:`optimum_saving`): how many
-    intervals hold the true saving and their median width [percentage points]; and the program's
-    width over the task's, per case (median)."""
+    """Per motion (``savings``: a row per case and motion of :func:`optimum_saving`, with
+    ``best_true_saving``, the most any candidate saves under the truth): how many intervals hold
+    the true saving, their median width, and the true saving the chosen optimum leaves to the best
+    (median and largest) [percentage points]; and the program's width over the task's, per case
+    (median)."""
     s = savings.assign(
         width=savings.saving_high - savings.saving_low,
         holds=(savings.saving_low <= savings.true_saving) & (savings.true_saving <= savings.saving_high),
+        left=savings.best_true_saving - savings.true_saving,
     )
     out = {
-        motion: {"cases": len(g), "hold": int(g.holds.sum()), "median_width": float(g.width.median())}
+        motion: {
+            "cases": len(g),
+            "hold": int(g.holds.sum()),
+            "median_width": float(g.width.median()),
+            "median_left": float(g.left.median()),
+            "largest_left": float(g.left.max()),
+        }
         for motion, g in s.groupby("motion")
     }
     wide = s.pivot(index="case", columns="motion", values="width")
