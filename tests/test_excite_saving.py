@@ -137,3 +137,24 @@ def test_the_bench_table_gives_each_motions_counts_and_the_saving_intervals():
     assert "| program | 2 of 2 | 1 of 2 (50 %) | 0 |" in text
     assert "| task | 1 of 1 | 6.00 | 1.00 / 1.00 |" in text and "| program | 0 of 1 | 2.00 | 0.00 / 0.00 |" in text
     assert "median 0.33 over 1 cases" in text
+
+
+def test_a_warm_started_search_ends_no_worse_than_its_start_where_a_cold_one_misses_the_basin(quick):
+    from pipeline.analysis.sweep import search, warm_start
+
+    truth = DriveTrain.from_values(drive_values(drive_table(0.02)), speed=quick["drive"]["coulomb_speed"])
+    energy = drive_energy(quick, "pick_and_place", truth)
+    domain = (tuple(quick["sweep"]["alpha1"]), tuple(quick["sweep"]["alpha2"]))
+    # two basins of this landscape: (-3.128, 1.678) saves about 82 % against the session, (-0.058,
+    # 1.438) about 77 %; an infeasible candidate ((0, 0): no branch follows the path) is passed over
+    good, other, infeasible = (-3.128, 1.678), (-0.058, 1.438), (0.0, 0.0)
+    assert np.isnan(energy(*infeasible).energy)
+    assert warm_start(energy, [other, infeasible, good]) == good
+    assert warm_start(energy, [infeasible]) is None and warm_start(energy, []) is None
+    start = good
+    rng = lambda: np.random.default_rng(np.random.SeedSequence([3, 1]))  # noqa: E731
+    cold = search(energy, domain, quick["sweep"]["de"], rng())
+    warm = search(energy, domain, quick["sweep"]["de"], rng(), x0=start)
+    e_start = float(energy(*good).energy)
+    assert warm.energy <= e_start  # the population's best never worsens
+    assert cold.energy > 1.05 * e_start  # the same search from cold: the other basin

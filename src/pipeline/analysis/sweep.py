@@ -179,9 +179,10 @@ def de_options(settings: Mapping) -> dict:
     }
 
 
-def _evolve(objective, bounds, settings: Mapping, rng: np.random.Generator, start: str, progress):
+def _evolve(objective, bounds, settings: Mapping, rng: np.random.Generator, start: str, progress, x0=None):
     """One differential evolution over ``bounds`` on the vectorised ``objective`` ((2, S) -> the
-    energies, NaN where infeasible): its optimum, generations, evaluations and seconds."""
+    energies, NaN where infeasible), ``x0`` (if given) in place of its first member: its optimum,
+    generations, evaluations and seconds."""
     penalty = float(settings.get("penalty", 1e6))
     evaluated, generation = [0], [0]
 
@@ -201,7 +202,8 @@ def _evolve(objective, bounds, settings: Mapping, rng: np.random.Generator, star
             )
 
     t0 = time.perf_counter()
-    res = differential_evolution(penalised, bounds=list(bounds), rng=rng, callback=callback, **de_options(settings))
+    options = de_options(settings) | ({} if x0 is None else {"x0": np.asarray(x0, float)})
+    res = differential_evolution(penalised, bounds=list(bounds), rng=rng, callback=callback, **options)
     return res.x, generation[0], evaluated[0], time.perf_counter() - t0
 
 
@@ -238,9 +240,11 @@ def search(
     rng: np.random.Generator,
     start: str = "domain",
     progress: Callable[[str], None] | None = None,
+    x0: tuple[float, float] | None = None,
 ) -> SearchResult:
-    """Differential evolution over ``bounds`` ((lo1, hi1), (lo2, hi2)), vectorised."""
-    evolved = _evolve(_energies(energy), bounds, settings, rng, start, progress)
+    """Differential evolution over ``bounds`` ((lo1, hi1), (lo2, hi2)), vectorised; ``x0`` an
+    architecture that replaces the first member of its first population (a warm start)."""
+    evolved = _evolve(_energies(energy), bounds, settings, rng, start, progress, x0)
     return _results(energy, [(start, *bounds)], [evolved])[0]
 
 
@@ -273,6 +277,22 @@ def percentage_difference(e_a: float, e_b: float) -> float:
     return 100.0 * (e_b - e_a) / e_a
 
 
+def domain_and_cells(
+    energy: ComputedEnergy, settings: Mapping, progress: Callable[[str], None] | None = None
+) -> list[SearchResult]:
+    """DE on ``energy`` over the whole domain of ``settings`` (the config's ``sweep``), then from
+    each of its ``cells`` × ``cells`` parts in lockstep: the domain's result first."""
+    sw = settings
+    rng_root = np.random.SeedSequence(int(sw["de"]["seed"]))
+    starts = [("domain", tuple(sw["alpha1"]), tuple(sw["alpha2"]))] + octant_cells(
+        sw["alpha1"], sw["alpha2"], int(sw["cells"])
+    )
+    # the k-th start's generator: the k-th child of the k-th spawn, as the searches always had it
+    rngs = [np.random.default_rng(rng_root.spawn(len(starts))[k]) for k in range(len(starts))]
+    results = [search(energy, starts[0][1:], sw["de"], rngs[0], start="domain", progress=progress)]
+    return results + searches_in_lockstep(energy, starts[1:], sw["de"], rngs[1:], progress)  # the cells
+
+
 def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[[str], None] = lambda msg: None):
     """The part of a trajectory's sweep on ``energy``'s own objective (``settings``: the config's
     ``sweep`` section): the landscape table, DE over the whole domain and from each of its cells,
@@ -293,15 +313,8 @@ def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[
     )
     for i in range(3):
         land[f"energy_abs_{i + 1}"] = ev.per_axis[..., i].ravel()
-    rng_root = np.random.SeedSequence(int(sw["de"]["seed"]))
-    starts = [("domain", tuple(sw["alpha1"]), tuple(sw["alpha2"]))] + octant_cells(
-        sw["alpha1"], sw["alpha2"], int(sw["cells"])
-    )
-    # the k-th start's generator: the k-th child of the k-th spawn, as the searches always had it
-    rngs = [np.random.default_rng(rng_root.spawn(len(starts))[k]) for k in range(len(starts))]
     t0 = time.perf_counter()
-    results = [search(energy, starts[0][1:], sw["de"], rngs[0], start="domain", progress=progress)]
-    results += searches_in_lockstep(energy, starts[1:], sw["de"], rngs[1:], progress)  # the cells
+    results = domain_and_cells(energy, sw, progress)
     de_all = time.perf_counter() - t0
     for res in results:
         progress(
@@ -325,20 +338,34 @@ def primary_sweep(energy: ComputedEnergy, settings: Mapping, progress: Callable[
     return land, results, compare, timing
 
 
+def warm_start(energy: ComputedEnergy, candidates) -> tuple[float, float] | None:
+    """Of ``candidates`` ((α1, α2) each), the one ``energy`` puts lowest (None: none feasible)."""
+    x = np.asarray(candidates, float).reshape(-1, 2)
+    if not len(x):
+        return None
+    e = energy(x[:, 0], x[:, 1]).energy
+    return (float(x[np.nanargmin(e), 0]), float(x[np.nanargmin(e), 1])) if np.isfinite(e).any() else None
+
+
 def objective_searches(
     others: Mapping[str, ComputedEnergy],
     settings: Mapping,
     progress: Callable[[str], None] = lambda msg: None,
     domain: tuple | None = None,
+    candidates=(),
 ) -> list[tuple[str, SearchResult]]:
     """DE over the whole ``domain`` (by default the settings') on each objective of ``others``:
-    (objective, result) in order."""
+    (objective, result) in order. Each search starts from the best of ``candidates`` under its
+    objective (:func:`warm_start`: the optima of ``sweep.objective``'s searches from the domain and
+    its cells), so that a search over a landscape of several basins keeps the best basin those
+    searches found (one search alone landed in one that saves 5 points less on pick_and_place)."""
     sw = settings
     domain = (tuple(sw["alpha1"]), tuple(sw["alpha2"])) if domain is None else domain
     out = []
     for k, (name, other) in enumerate(others.items()):
         rng = np.random.default_rng(np.random.SeedSequence([int(sw["de"]["seed"]), 1, k]))
-        res = search(other, domain, sw["de"], rng, start="domain", progress=progress)
+        x0 = warm_start(other, candidates)
+        res = search(other, domain, sw["de"], rng, start="domain", progress=progress, x0=x0)
         out.append((name, res))
         progress(f"objective {name}: optimum alpha = ({res.alpha1:.5f}, {res.alpha2:.5f}), energy {res.energy:.6g} J")
     return out
@@ -376,8 +403,9 @@ def sweep(
     times (kept apart: same config, same table bytes)."""
     land, results, compare, timing = primary if primary is not None else primary_sweep(energy, settings, progress)
     timing = {**timing, "de_seconds": dict(timing["de_seconds"])}
+    found = [(r.alpha1, r.alpha2) for r in results if r.feasible]
     rows = [(energy.objective, r) for r in results] + objective_searches(
-        others or {}, settings, progress, domain_of(results)
+        others or {}, settings, progress, domain_of(results), found
     )
     timing["de_seconds"].update({f"{o}: {r.start}": r.seconds for o, r in rows[len(results) :]})
     return land, de_table(rows), compare, timing

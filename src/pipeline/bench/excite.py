@@ -36,7 +36,14 @@ from ..io.session import read_session
 from ..model.drive import PARAMETERS
 from ..rig.simulate import simulate_session
 from .drive import LAB_SENSORS, against_truth, case_config, session_result, true_train, true_values
-from .excite_saving import drive_energy, optimum_saving, saving_summary, true_savings, truth_optimum
+from .excite_saving import (
+    drive_energy,
+    link_optima,
+    optimum_saving,
+    saving_summary,
+    true_savings,
+    truth_optimum,
+)
 
 #: the rig's losses of the bench's cases: factors on the config's ``rig.axes`` (as bench drive's)
 LOSSES = {
@@ -85,14 +92,15 @@ def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | N
     program = session_result(cfg, root / "raw" / name, root / "truth" / name)
     rows, savings, truths = [], [], []
     speed, de_seed, task_name = cfg["drive"]["coulomb_speed"], int(cfg["sweep"]["de"]["seed"]), spec["trajectory"]
+    starts = link_optima(cfg, task_name)  # the drive searches' warm starts, as the sweep's
     for motion, result in (("task", task), ("program", program)):
         rows += _rows(motion, result["drive"], true_values(cfg["rig"]["axes"], result["scale"]))
         truths.append(true_train(cfg["rig"]["axes"], result["scale"], result["drive"], speed))
-        saving = optimum_saving(cfg, task_name, result["drive"], spec["alpha"], truths[-1], de_seed)
+        saving = optimum_saving(cfg, task_name, result["drive"], spec["alpha"], truths[-1], de_seed, starts)
         savings.append({"motion": motion, **saving})
     # the best the truth allows: the most that any optimum found (each motion's, the truth's own) saves
     candidates = [(s["alpha1"], s["alpha2"]) for s in savings]
-    candidates += [truth_optimum(cfg, task_name, t, de_seed) for t in truths]
+    candidates += [truth_optimum(cfg, task_name, t, de_seed, starts) for t in truths]
     for s, t in zip(savings, truths, strict=True):
         truly = true_savings(drive_energy(cfg, task_name, t), spec["alpha"], candidates)
         s["best_true_saving"] = float(np.nanmax(truly))

@@ -19,7 +19,7 @@ import pandas as pd
 
 from ..analysis.comparison import comparison_table
 from ..analysis.pooled_losses import drive_train_draws, drive_values, pooled
-from ..analysis.sweep import ComputedEnergy, search
+from ..analysis.sweep import ComputedEnergy, search, warm_start
 from ..model import Robot
 from ..model.drive import DriveTrain
 from ..motion.trajectory import build_trajectory
@@ -38,6 +38,18 @@ def drive_energy(config: dict, trajectory: str, train: DriveTrain, threads: int 
     return ComputedEnergy(robot, traj, "drive", *limits, train, regenerative, threads=threads)
 
 
+def link_optima(config: dict, trajectory: str) -> list[tuple[float, float]]:
+    """The optima of the links' own measure (``sweep.objective`` mechanical) over the domain and
+    from each cell, as the landscape rule searches them: the drive search's warm starts."""
+    from ..analysis.sweep import domain_and_cells
+
+    robot = Robot.from_config(config["robot"])
+    traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
+    limits = (config["path"]["max_step"], config["path"]["min_condition"])
+    found = domain_and_cells(ComputedEnergy(robot, traj, "absolute", *limits, threads=2), config["sweep"])
+    return [(r.alpha1, r.alpha2) for r in found if r.feasible]
+
+
 def optimum_saving(
     config: dict,
     trajectory: str,
@@ -45,9 +57,11 @@ def optimum_saving(
     alpha: Sequence[float],
     truth: DriveTrain,
     seed: int,
+    starts: Sequence = (),
 ) -> dict:
     """The drive optimum of one session's identified losses (``drive``: its drive.parquet table)
-    over the sweep's domain, and its saving against the architecture ``alpha``: the value and
+    over the sweep's domain, warm-started as the sweep does from the best of ``starts``
+    (:func:`link_optima`), and its saving against the architecture ``alpha``: the value and
     interval those losses give it, and the value the rig's ``truth`` gives the same two
     architectures. ``seed`` seeds the search and the draws."""
     table = pooled([drive])
@@ -57,7 +71,7 @@ def optimum_saving(
     sweep = config["sweep"]
     domain = (tuple(sweep["alpha1"]), tuple(sweep["alpha2"]))
     search_rng, draw_rng = np.random.default_rng(np.random.SeedSequence([seed, 0])).spawn(2)
-    best = search(energy, domain, sweep["de"], search_rng)
+    best = search(energy, domain, sweep["de"], search_rng, x0=warm_start(energy, starts))
     rows = [("optimum", best.alpha1, best.alpha2), ("session", float(alpha[0]), float(alpha[1]))]
     draws = drive_train_draws(table, DRAWS, draw_rng, None, None, train.coulomb_speed)
     compared = comparison_table({"drive": energy}, rows, {"drive": (best.alpha1, best.alpha2)}, draws)
@@ -80,13 +94,17 @@ def true_savings(truth: ComputedEnergy, alpha: Sequence[float], architectures: S
     return 100.0 * (e[-1] - e[:-1]) / e[-1]
 
 
-def truth_optimum(config: dict, trajectory: str, truth: DriveTrain, seed: int) -> tuple[float, float]:
+def truth_optimum(
+    config: dict, trajectory: str, truth: DriveTrain, seed: int, starts: Sequence = ()
+) -> tuple[float, float]:
     """The drive measure's optimum over the sweep's domain through the rig's true losses (the
-    sweep's DE, seeded by ``seed``): what a perfect identification would have chosen."""
+    sweep's DE, seeded by ``seed``, warm-started from the best of ``starts``): what a perfect
+    identification would have chosen."""
     sweep = config["sweep"]
     domain = (tuple(sweep["alpha1"]), tuple(sweep["alpha2"]))
     rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
-    best = search(drive_energy(config, trajectory, truth), domain, sweep["de"], rng)
+    energy = drive_energy(config, trajectory, truth)
+    best = search(energy, domain, sweep["de"], rng, x0=warm_start(energy, starts))
     return best.alpha1, best.alpha2
 
 
