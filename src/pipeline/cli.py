@@ -137,7 +137,9 @@ def _add_bench(sub) -> None:
         "--seeds", type=int, default=0, help="also run every case on this many more rig seeds and summarise them all"
     )
     be = bench_sub.add_parser(
-        "excite", help="losses identified from a designed identification program against the task's, on the rig"
+        "excite",
+        help="losses identified from a designed identification program against the task's, on the rig, and the "
+        "drive optimum's saving interval each gives",
     )
     be.add_argument("--config", default=str(DEFAULT_CONFIG))
     be.add_argument("--session", action="append", default=None, help="only this rig session (repeatable)")
