@@ -61,8 +61,9 @@ def quick(config):
 def test_the_truth_at_the_identified_values_saves_what_they_say_and_a_narrower_fit_a_narrower_interval(quick):
     narrow, wide = drive_table(0.02), drive_table(0.10)
     truth = DriveTrain.from_values(drive_values(narrow), speed=quick["drive"]["coulomb_speed"])
-    a = optimum_saving(quick, "pick_and_place", narrow, ALPHA, truth, seed=3)
-    b = optimum_saving(quick, "pick_and_place", wide, ALPHA, truth, seed=3)
+    task = drive_energy(quick, "pick_and_place", truth)
+    a = optimum_saving(task, quick, narrow, ALPHA, truth, seed=3)
+    b = optimum_saving(task, quick, wide, ALPHA, truth, seed=3)
     # the same losses, the same search: the same optimum, and its true saving is the point saving
     assert (a["alpha1"], a["alpha2"]) == (b["alpha1"], b["alpha2"])
     assert a["true_saving"] == pytest.approx(a["saving"], rel=1e-9, abs=1e-9)
@@ -74,9 +75,9 @@ def test_the_truth_at_the_identified_values_saves_what_they_say_and_a_narrower_f
     # against the session's own architecture, that architecture saves nothing; the truth's own
     # search (its own generator: on this two-basin landscape it may land in the other basin, which
     # is why the bench takes the best of every optimum found) saves too, the same for the same seed
-    energy = drive_energy(quick, "pick_and_place", truth)
-    best = truth_optimum(quick, "pick_and_place", truth, seed=3)
-    assert truth_optimum(quick, "pick_and_place", truth, seed=3) == best
+    energy = task
+    best = truth_optimum(energy, quick["sweep"], seed=3)
+    assert truth_optimum(energy, quick["sweep"], seed=3) == best
     saved = true_savings(energy, ALPHA, [ALPHA, (a["alpha1"], a["alpha2"]), best])
     assert saved[0] == 0.0 and saved[1] == pytest.approx(a["true_saving"], rel=1e-12)
     assert saved[2] > 0.0

@@ -344,7 +344,10 @@ def warm_start(energy: ComputedEnergy, candidates) -> tuple[float, float] | None
     if not len(x):
         return None
     e = energy(x[:, 0], x[:, 1]).energy
-    return (float(x[np.nanargmin(e), 0]), float(x[np.nanargmin(e), 1])) if np.isfinite(e).any() else None
+    if not np.isfinite(e).any():
+        return None
+    a1, a2 = x[np.nanargmin(e)]
+    return float(a1), float(a2)
 
 
 def objective_searches(

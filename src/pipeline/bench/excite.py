@@ -91,19 +91,20 @@ def run_case(config: dict, session: str, losses: dict, root: Path, seed: int | N
     simulate_session(cfg, name, root / "raw" / name, root / "truth" / name)
     program = session_result(cfg, root / "raw" / name, root / "truth" / name)
     rows, savings, truths = [], [], []
-    speed, de_seed, task_name = cfg["drive"]["coulomb_speed"], int(cfg["sweep"]["de"]["seed"]), spec["trajectory"]
-    starts = link_optima(cfg, task_name)  # the drive searches' warm starts, as the sweep's
+    speed, de_seed = cfg["drive"]["coulomb_speed"], int(cfg["sweep"]["de"]["seed"])
     for motion, result in (("task", task), ("program", program)):
         rows += _rows(motion, result["drive"], true_values(cfg["rig"]["axes"], result["scale"]))
         truths.append(true_train(cfg["rig"]["axes"], result["scale"], result["drive"], speed))
-        saving = optimum_saving(cfg, task_name, result["drive"], spec["alpha"], truths[-1], de_seed, starts)
+    measure = drive_energy(cfg, spec["trajectory"], truths[0])  # the task's path, planned once
+    starts = link_optima(measure, cfg["sweep"])  # the drive searches' warm starts, as the sweep's
+    for (motion, result), t in zip((("task", task), ("program", program)), truths, strict=True):
+        saving = optimum_saving(measure, cfg, result["drive"], spec["alpha"], t, de_seed, starts)
         savings.append({"motion": motion, **saving})
     # the best the truth allows: the most that any optimum found (each motion's, the truth's own) saves
     candidates = [(s["alpha1"], s["alpha2"]) for s in savings]
-    candidates += [truth_optimum(cfg, task_name, t, de_seed, starts) for t in truths]
+    candidates += [truth_optimum(measure.with_drive(t), cfg["sweep"], de_seed, starts) for t in truths]
     for s, t in zip(savings, truths, strict=True):
-        truly = true_savings(drive_energy(cfg, task_name, t), spec["alpha"], candidates)
-        s["best_true_saving"] = float(np.nanmax(truly))
+        s["best_true_saving"] = float(np.nanmax(true_savings(measure.with_drive(t), spec["alpha"], candidates)))
     return {"rows": pd.DataFrame(rows).assign(feasible=made.design.feasible), "savings": pd.DataFrame(savings)}
 
 

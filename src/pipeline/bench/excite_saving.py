@@ -19,7 +19,7 @@ import pandas as pd
 
 from ..analysis.comparison import comparison_table
 from ..analysis.pooled_losses import drive_train_draws, drive_values, pooled
-from ..analysis.sweep import ComputedEnergy, search, warm_start
+from ..analysis.sweep import ComputedEnergy, domain_and_cells, search, warm_start
 from ..model import Robot
 from ..model.drive import DriveTrain
 from ..motion.trajectory import build_trajectory
@@ -38,40 +38,38 @@ def drive_energy(config: dict, trajectory: str, train: DriveTrain, threads: int 
     return ComputedEnergy(robot, traj, "drive", *limits, train, regenerative, threads=threads)
 
 
-def link_optima(config: dict, trajectory: str) -> list[tuple[float, float]]:
-    """The optima of the links' own measure (``sweep.objective`` mechanical) over the domain and
-    from each cell, as the landscape rule searches them: the drive search's warm starts."""
-    from ..analysis.sweep import domain_and_cells
+def _domain(sweep: dict) -> tuple:
+    return tuple(sweep["alpha1"]), tuple(sweep["alpha2"])
 
-    robot = Robot.from_config(config["robot"])
-    traj = build_trajectory(trajectory, config["trajectories"][trajectory], robot)
-    limits = (config["path"]["max_step"], config["path"]["min_condition"])
-    found = domain_and_cells(ComputedEnergy(robot, traj, "absolute", *limits, threads=2), config["sweep"])
-    return [(r.alpha1, r.alpha2) for r in found if r.feasible]
+
+def link_optima(task: ComputedEnergy, sweep: dict) -> list[tuple[float, float]]:
+    """The optima of the links' own measure (mechanical) on ``task``'s robot and trajectory over
+    the domain and from each cell of ``sweep`` (the config's), as the landscape rule searches them:
+    the drive searches' warm starts."""
+    links = ComputedEnergy(task.robot, task.traj, "absolute", task.max_step, task.min_condition, threads=task.threads)
+    return [(r.alpha1, r.alpha2) for r in domain_and_cells(links, sweep) if r.feasible]
 
 
 def optimum_saving(
+    task: ComputedEnergy,
     config: dict,
-    trajectory: str,
     drive: pd.DataFrame,
     alpha: Sequence[float],
     truth: DriveTrain,
     seed: int,
     starts: Sequence = (),
 ) -> dict:
-    """The drive optimum of one session's identified losses (``drive``: its drive.parquet table)
-    over the sweep's domain, warm-started as the sweep does from the best of ``starts``
-    (:func:`link_optima`), and its saving against the architecture ``alpha``: the value and
-    interval those losses give it, and the value the rig's ``truth`` gives the same two
-    architectures. ``seed`` seeds the search and the draws."""
+    """The drive optimum (``task``: the drive measure on the task, :func:`drive_energy`) of one
+    session's identified losses (``drive``: its drive.parquet table) over the config's sweep
+    domain, warm-started as the sweep does from the best of ``starts`` (:func:`link_optima`), and
+    its saving against the architecture ``alpha``: the value and interval those losses give it,
+    and the value the rig's ``truth`` gives the same two architectures. ``seed`` seeds the search
+    and the draws."""
     table = pooled([drive])
-    speed = config["drive"]["coulomb_speed"]
-    train = DriveTrain.from_values(drive_values(table), speed=speed)
-    energy = drive_energy(config, trajectory, train)
-    sweep = config["sweep"]
-    domain = (tuple(sweep["alpha1"]), tuple(sweep["alpha2"]))
+    train = DriveTrain.from_values(drive_values(table), speed=config["drive"]["coulomb_speed"])
+    energy = task.with_drive(train)
     search_rng, draw_rng = np.random.default_rng(np.random.SeedSequence([seed, 0])).spawn(2)
-    best = search(energy, domain, sweep["de"], search_rng, x0=warm_start(energy, starts))
+    best = search(energy, _domain(config["sweep"]), config["sweep"]["de"], search_rng, x0=warm_start(energy, starts))
     rows = [("optimum", best.alpha1, best.alpha2), ("session", float(alpha[0]), float(alpha[1]))]
     draws = drive_train_draws(table, DRAWS, draw_rng, None, None, train.coulomb_speed)
     compared = comparison_table({"drive": energy}, rows, {"drive": (best.alpha1, best.alpha2)}, draws)
@@ -94,17 +92,12 @@ def true_savings(truth: ComputedEnergy, alpha: Sequence[float], architectures: S
     return 100.0 * (e[-1] - e[:-1]) / e[-1]
 
 
-def truth_optimum(
-    config: dict, trajectory: str, truth: DriveTrain, seed: int, starts: Sequence = ()
-) -> tuple[float, float]:
-    """The drive measure's optimum over the sweep's domain through the rig's true losses (the
-    sweep's DE, seeded by ``seed``, warm-started from the best of ``starts``): what a perfect
-    identification would have chosen."""
-    sweep = config["sweep"]
-    domain = (tuple(sweep["alpha1"]), tuple(sweep["alpha2"]))
+def truth_optimum(truth: ComputedEnergy, sweep: dict, seed: int, starts: Sequence = ()) -> tuple[float, float]:
+    """The optimum over the domain of ``sweep`` (the config's) of ``truth``, the drive measure
+    through the rig's true losses (the sweep's DE, seeded by ``seed``, warm-started from the best
+    of ``starts``): what a perfect identification would have chosen."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
-    energy = drive_energy(config, trajectory, truth)
-    best = search(energy, domain, sweep["de"], rng, x0=warm_start(energy, starts))
+    best = search(truth, _domain(sweep), sweep["de"], rng, x0=warm_start(truth, starts))
     return best.alpha1, best.alpha2
 
 
