@@ -214,16 +214,103 @@ def cluster_intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray
     return stdtrit(G - 1, 0.975) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
+def _weightings(moments: Moments, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A, b) of :meth:`Moments.weighting` for every row of ``weights`` (D, G) at once: (D, k, 6), (D, k)."""
+    zx, zy, zz = (np.tensordot(weights, m, axes=1) for m in (moments.zx, moments.zy, moments.zz))
+    scale = np.sqrt(np.clip(np.diagonal(zz, axis1=1, axis2=2), 1e-300, None))  # (D, k)
+    zz = zz / (scale[:, :, None] * scale[:, None, :]) + 1e-12 * np.eye(zz.shape[1])
+    W = np.linalg.solve(np.linalg.cholesky(zz), np.eye(zz.shape[1]) / scale[:, None, :])
+    return W @ zx, np.einsum("dij,dj->di", W, zy)
+
+
+def _batched_coefficients(P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`coefficients` of every row of ``P`` (D, 4): (D, 6) and their Jacobians (D, 6, 4)."""
+    J, tc, b, eta = P.T
+    c = np.stack([1.0 / eta, J / eta, eta, J * eta, tc, b], -1)
+    dc = np.zeros((P.shape[0], 6, 4))
+    dc[:, 0, 3] = -1.0 / eta**2
+    dc[:, 1, 0], dc[:, 1, 3] = 1.0 / eta, -J / eta**2
+    dc[:, 2, 3] = 1.0
+    dc[:, 3, 0], dc[:, 3, 3] = eta, J
+    dc[:, 4, 1] = 1.0
+    dc[:, 5, 2] = 1.0
+    return c, dc
+
+
+#: the batched Gauss-Newton's iterations, step halvings and its convergence: every step under
+#: this share of its parameter's size (plus as much absolute)
+GN_ITERATIONS = 60
+GN_HALVINGS = 30
+GN_XTOL = 1e-10
+
+
+def fit_many(moments: Moments, free: np.ndarray, weights: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`fit` with ``separable`` for every row of ``weights`` (D, G) at once, by Gauss-Newton
+    from ``start`` with its step halved until the two-stage least squares' cost falls (every draw's
+    4-parameter problem in one numpy array: a scipy call per draw was most of a session's job).
+    Returns the parameters (D, 4) and whether each converged inside :data:`FREE_BOUNDS` with a
+    Jacobian of full rank (elsewhere :func:`fit` decides)."""
+    A, b = _weightings(moments, weights)
+    D = weights.shape[0]
+    P = np.broadcast_to(np.asarray(start, float), (D, 4)).copy()
+    P[:, ~free] = [NEUTRAL[n] for n, f in zip(PARAMETERS, free, strict=True) if not f]  # as fit holds them
+
+    def cost(P):
+        c, _ = _batched_coefficients(P)
+        r = np.einsum("dij,dj->di", A, c) - b
+        return np.einsum("di,di->d", r, r), r
+
+    f, r = cost(P)
+    done = np.zeros(D, bool)
+    ok = np.ones(D, bool)
+    for _ in range(GN_ITERATIONS):
+        live = ~done & ok
+        if not live.any():
+            break
+        _, dc = _batched_coefficients(P)
+        jac = np.einsum("dij,djk->dik", A, dc)[:, :, free]  # (D, k, free)
+        H = np.einsum("dki,dkj->dij", jac, jac)
+        g = np.einsum("dki,dk->di", jac, r)
+        full_rank = np.linalg.cond(H) < 1e14
+        ok &= full_rank | done
+        live &= full_rank
+        step = np.zeros((D, int(free.sum())))
+        step[live] = -np.linalg.solve(H[live], g[live][:, :, None])[:, :, 0]
+        factor = np.ones(D)
+        for _ in range(GN_HALVINGS):
+            trial = P.copy()
+            trial[:, free] += factor[:, None] * step
+            inside = (trial[:, 3] > 0.0) if free[3] else np.ones(D, bool)
+            f_trial = np.where(inside, cost(np.where(inside[:, None], trial, P))[0], np.inf)
+            worse = live & ~(f_trial <= f)
+            if not worse.any():
+                break
+            factor = np.where(worse, 0.5 * factor, factor)
+        moved = live & (f_trial <= f)
+        P[moved] = trial[moved]
+        f, r = cost(P)
+        small = np.all(np.abs(factor[:, None] * step) <= GN_XTOL * (np.abs(P[:, free]) + GN_XTOL), axis=1)
+        done |= live & (small | ~moved)  # no halving lowers the cost: the minimum, to rounding
+    inside = np.all((P >= FREE_LOWER) & (P <= FREE_UPPER), axis=1)
+    return P, done & ok & inside
+
+
 def bootstrap(
     moments: Moments, free: np.ndarray, p: np.ndarray, axis: int, draws: int = BOOTSTRAP, separable: bool = False
 ) -> np.ndarray:
     """The unconstrained parameters refitted on ``draws`` resamplings of the cycles with
-    replacement (draws, 4): each cycle's regressors carry their own reading's noise
-    (``separable``: see :func:`fit`)."""
+    replacement (draws, 4): each cycle's regressors carry their own reading's noise. ``separable``
+    (see :func:`fit`): every draw fitted at once (:func:`fit_many`), a draw it leaves unsettled by
+    :func:`fit`; otherwise each by :func:`fit`'s bounded trust region."""
     rng = np.random.default_rng(np.random.SeedSequence(BOOTSTRAP_SEED, spawn_key=(axis,)))
     G = moments.cycles
     counts = rng.multinomial(G, np.full(G, 1.0 / G), size=draws).astype(float)
-    return np.array([fit(moments, free, w, start=p, separable=separable) for w in counts])
+    if not separable:
+        return np.array([fit(moments, free, w, start=p) for w in counts])
+    fitted, settled = fit_many(moments, free, counts, p)
+    for d in np.flatnonzero(~settled):
+        fitted[d] = fit(moments, free, counts[d], start=p, separable=True)
+    return fitted
 
 
 def block_spread(moments: Moments, p: np.ndarray, free: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, int]:
