@@ -50,6 +50,27 @@ def test_an_infeasible_image_is_no_symmetry():
     assert "(α1, α2 + π)" not in designs.symmetries(partly, DOMAIN, np.random.default_rng(3))
 
 
+def test_a_symmetry_is_kept_only_where_every_measure_keeps_it_and_the_worst_is_given():
+    """Energies of several measures at once ((measures, ...)): a map one of them breaks is no
+    symmetry; a near one carries the largest difference over the measures."""
+
+    def both(a1, a2):
+        a2 = np.asarray(a2, float)
+        return np.stack(
+            [
+                _energy(a1, a2),
+                _energy(a1, a2) * (1.0 + 0.002 * np.sin(a2)),
+                _energy(a1, a2) + 0.3 * (np.sin(a2) + np.cos(a2)),
+            ]
+        )
+
+    found = designs.symmetries(both, DOMAIN, np.random.default_rng(2))
+    alone = designs.symmetries(lambda a, b: both(a, b)[1], DOMAIN, np.random.default_rng(2))
+    assert "(α1, α2 + π)" in alone and found == {}  # the third measure keeps none of the maps
+    found = designs.symmetries(lambda a, b: both(a, b)[:2], DOMAIN, np.random.default_rng(2))
+    assert set(found) == set(alone) and found["(α1, α2 + π)"][1] == alone["(α1, α2 + π)"][1] > designs.RTOL
+
+
 def test_the_tolerance_region_of_a_bowl_is_its_analytic_half_width():
     k1, k2, c = 4.0, 0.25, (0.3, -1.2)
 

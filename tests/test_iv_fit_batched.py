@@ -21,7 +21,9 @@ def _samples(rng: np.random.Generator, p, cycles: int = 8, n: int = 240, noise: 
     qd, qdd, tau_rb = (np.tile(x, cycles) for x in (qd, qdd, tau_rb))
     cluster = np.repeat(np.arange(cycles), n)
     motoring = (tau_rb + p[0] * qdd) * qd >= 0.0
-    X = np.stack([tau_rb * motoring, qdd * motoring, tau_rb * ~motoring, qdd * ~motoring, smooth_sign(qd, 0.01), qd], -1)
+    X = np.stack(
+        [tau_rb * motoring, qdd * motoring, tau_rb * ~motoring, qdd * ~motoring, smooth_sign(qd, 0.01), qd], -1
+    )
     tau = X @ coefficients(np.asarray(p, float))[0]
     level = np.repeat(rng.normal(0.0, noise, cycles), n)  # each cycle its own friction level
     read = lambda x: x * (1.0 + rng.normal(0.0, noise, x.size))  # noqa: E731
@@ -79,7 +81,9 @@ def test_a_parameter_held_out_stays_at_its_loss_free_value_and_an_inseparable_pa
     np.testing.assert_allclose(batched, each, rtol=1e-5, atol=1e-9)
 
     # the viscous column equal to the Coulomb one: no Jacobian of full rank
-    flat = AxisSamples(s.tau, s.tau_rb, np.sign(s.qd), s.qdd, s.cluster, z_tau_rb=s.z_tau_rb, z_qd=np.sign(s.z_qd), z_qdd=s.z_qdd)
+    flat = AxisSamples(
+        s.tau, s.tau_rb, np.sign(s.qd), s.qdd, s.cluster, z_tau_rb=s.z_tau_rb, z_qd=np.sign(s.z_qd), z_qdd=s.z_qdd
+    )
     moments = Moments.of(flat, 1e-9, p[0])
     free = np.ones(4, bool)
     start = fit(moments, free)

@@ -126,6 +126,38 @@ def test_the_energy_under_many_drive_trains_is_each_ones_energy():
         np.testing.assert_array_equal(drawn, expected)
 
 
+def test_every_measure_from_one_pass_is_each_measures_own_call():
+    """energies_together (one kernel pass for the sweep's objectives, as the designs' symmetry
+    probes use it) gives, bit for bit, what each objective's own call gives; objectives through
+    different drive trains share no pass and still get their own numbers."""
+    from pipeline.analysis.sweep import ComputedEnergy, energies_together
+    from pipeline.io.config import load_config
+    from pipeline.model.drive import DriveTrain
+    from pipeline.motion.trajectory import build_trajectory
+
+    cfg = load_config()
+    robot = Robot.from_config(cfg["robot"])
+    traj = build_trajectory("pick_and_place", cfg["trajectories"]["pick_and_place"], robot, samples=80)
+    train = DriveTrain([0.002, 0.002, 3e-4], [0.1, 0.1, 0.02], [0.01, 0.01, 0.002], [0.9, 0.85, 0.8], copper=[0.3] * 3)
+    rng = np.random.default_rng(12)
+    a1, a2 = rng.uniform(-np.pi, np.pi, 40), rng.uniform(-np.pi, np.pi, 40)
+    measures = [
+        ComputedEnergy(robot, traj, o, drive=train, regenerative=r)
+        for o in ("mechanical", "drive", "electrical")
+        for r in (False, True)
+    ]
+    together = energies_together(measures, a1, a2)
+    own = np.array([m(a1, a2).energy for m in measures])
+    assert np.isnan(own).any() and np.isfinite(own).sum() > 40
+    np.testing.assert_array_equal(together, own)
+    drive = measures[2]  # the first through the drive train: the pass is its call
+    assert measures[0].evaluations == 40 and drive.evaluations == 40 + 40
+
+    other = drive.with_drive(DriveTrain([0.004] * 3, [0.2] * 3, [0.02] * 3, [0.7] * 3))
+    assert not drive.same_pass(other) and measures[0].same_pass(other)
+    np.testing.assert_array_equal(energies_together([drive, other], a1, a2), [own[2], other(a1, a2).energy])
+
+
 def test_the_cells_searched_in_lockstep_are_the_cells_searched_one_after_another(setup):
     """One kernel call per generation for every cell gives each cell's search the values it has
     alone: the same optima, generations and evaluations, in as many calls as the longest search

@@ -50,8 +50,8 @@ CANDIDATES = [_candidate(*bits) for bits in itertools.product((False, True), rep
 
 
 def symmetries(energy: Callable, domain, rng: np.random.Generator, probes: int = PROBES) -> dict[str, tuple]:
-    """The candidates under which ``energy`` (a vectorised (α1, α2) → energy [J], NaN infeasible)
-    keeps its value at ``probes`` random architectures of ``domain`` ((lo1, hi1), (lo2, hi2)):
+    """The candidates under which ``energy`` (a vectorised (α1, α2) → energy [J], NaN infeasible;
+    or → (measures, ...) energies, each of which must keep it) keeps its value at ``probes`` random architectures of ``domain`` ((lo1, hi1), (lo2, hi2)):
     ``{name: (map, largest relative difference)}``, exact where that is within :data:`RTOL`, near
     where within :data:`NEAR`. Feasibility must agree too, and at least a quarter of the probes be
     feasible (else nothing shows the candidate)."""
@@ -60,14 +60,16 @@ def symmetries(energy: Callable, domain, rng: np.random.Generator, probes: int =
     mapped = [np.broadcast_arrays(*apply(a1, a2)) for _, apply in CANDIDATES]
     every1 = np.concatenate([a1, *(m[0] for m in mapped)])  # the probes and every image: one call
     every2 = np.concatenate([a2, *(m[1] for m in mapped)])
-    values = np.asarray(energy(every1, every2), float).reshape(len(CANDIDATES) + 1, probes)
-    base = values[0]
+    values = np.asarray(energy(every1, every2), float).reshape(-1, len(CANDIDATES) + 1, probes)
     found = {}
-    for (name, apply), other in zip(CANDIDATES, values[1:], strict=True):
-        both = np.isfinite(base) & np.isfinite(other)
-        if both.sum() < probes // 4 or not np.array_equal(np.isfinite(base), np.isfinite(other)):
-            continue
-        worst = float(np.max(np.abs(other[both] - base[both]) / np.abs(base[both])))
+    for k, (name, apply) in enumerate(CANDIDATES):
+        worst = 0.0
+        for base, other in zip(values[:, 0], values[:, k + 1], strict=True):  # every measure must keep it
+            both = np.isfinite(base) & np.isfinite(other)
+            if both.sum() < probes // 4 or not np.array_equal(np.isfinite(base), np.isfinite(other)):
+                worst = np.inf
+                break
+            worst = max(worst, float(np.max(np.abs(other[both] - base[both]) / np.abs(base[both]))))
         if worst <= NEAR:
             found[name] = (apply, worst)
     return found
@@ -154,11 +156,9 @@ def annotate(table, measures: dict, domain, rng: np.random.Generator):
     ``measures`` maps each objective to its :class:`~pipeline.analysis.sweep.ComputedEnergy`. The
     symmetries are those every measure keeps (:func:`symmetries`; the largest difference over the
     measures). Returns (table, {symmetry: largest relative difference})."""
-    found: dict[str, tuple] | None = None
-    for ce in measures.values():
-        kept = symmetries(lambda a, b, ce=ce: ce(a, b).energy, domain, rng)
-        found = kept if found is None else {n: (m, max(w, kept[n][1])) for n, (m, w) in found.items() if n in kept}
-    found = found or {}
+    from .sweep import energies_together
+
+    found = symmetries(lambda a, b: energies_together(measures.values(), a, b), domain, rng)
     widths = np.full((len(table), len(BANDS), 2), np.nan)
     for i, r in enumerate(table.itertuples()):
         if r.start == "domain" and r.feasible:

@@ -244,7 +244,9 @@ GN_HALVINGS = 30
 GN_XTOL = 1e-10
 
 
-def fit_many(moments: Moments, free: np.ndarray, weights: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def fit_many(
+    moments: Moments, free: np.ndarray, weights: np.ndarray, start: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`fit` with ``separable`` for every row of ``weights`` (D, G) at once, by Gauss-Newton
     from ``start`` with its step halved until the two-stage least squares' cost falls (every draw's
     4-parameter problem in one numpy array: a scipy call per draw was most of a session's job).

@@ -103,14 +103,20 @@ class ComputedEnergy:
         return res
 
     def __call__(self, alpha1, alpha2) -> Evaluation:
-        res = self._swept(alpha1, alpha2)
-        per_branch = res.measures[self.measure].sum(-1)  # (..., 4)
-        masked = np.where(res.feasible, per_branch, np.inf)
-        branch = np.argmin(masked, axis=-1)
-        best = np.take_along_axis(masked, branch[..., None], -1)[..., 0]
-        feasible = np.isfinite(best)
-        per_axis = np.take_along_axis(res.energy.absolute, branch[..., None, None], -2)[..., 0, :]
-        return Evaluation(np.where(feasible, best, np.nan), np.where(feasible, branch, -1), feasible, per_axis)
+        return _best_branch(self._swept(alpha1, alpha2), self.measure)
+
+    @property
+    def needs_drive(self) -> bool:
+        """Whether the measure runs through the drive train (else the kernel's link pass does)."""
+        return self.measure.startswith(("drive", "electrical"))
+
+    def same_pass(self, other: ComputedEnergy) -> bool:
+        """Whether one kernel pass gives ``other``'s measure too: the same robot, path, limits,
+        threads and (where either needs one) drive train."""
+        same = (self.robot, self.traj, self.max_step, self.min_condition, self.threads) == (
+            other.robot, other.traj, other.max_step, other.min_condition, other.threads
+        )  # fmt: skip
+        return same and (self.drive is other.drive or not (self.needs_drive and other.needs_drive))
 
     def feasible(self, alpha1, alpha2) -> np.ndarray:
         """Whether each architecture can follow the path on some branch: where ``self(alpha1,
@@ -131,6 +137,29 @@ class ComputedEnergy:
         per_branch = res.measures[self.measure].sum(-1)  # (drives, ..., 4)
         best = np.where(res.feasible, per_branch, np.inf).min(axis=-1)
         return np.where(np.isfinite(best), best, np.nan)
+
+
+def _best_branch(res, measure: str) -> Evaluation:
+    """Each architecture's best feasible branch under ``measure`` of a kernel result."""
+    per_branch = res.measures[measure].sum(-1)  # (..., 4)
+    masked = np.where(res.feasible, per_branch, np.inf)
+    branch = np.argmin(masked, axis=-1)
+    best = np.take_along_axis(masked, branch[..., None], -1)[..., 0]
+    feasible = np.isfinite(best)
+    per_axis = np.take_along_axis(res.energy.absolute, branch[..., None, None], -2)[..., 0, :]
+    return Evaluation(np.where(feasible, best, np.nan), np.where(feasible, branch, -1), feasible, per_axis)
+
+
+def energies_together(measures, alpha1, alpha2) -> np.ndarray:
+    """The energy (NaN where infeasible) of every one of ``measures`` (ComputedEnergy each) at the
+    architectures, (measures, ...): one kernel pass for all where they share it
+    (:meth:`ComputedEnergy.same_pass`; the kernel integrates every measure in it), the same
+    numbers as each one's own call; else one call each."""
+    measures = list(measures)
+    if not all(measures[0].same_pass(m) for m in measures[1:]):
+        return np.stack([m(alpha1, alpha2).energy for m in measures])
+    res = next((m for m in measures if m.needs_drive), measures[0])._swept(alpha1, alpha2)
+    return np.stack([_best_branch(res, m.measure).energy for m in measures])
 
 
 def landscape(energy: ComputedEnergy, alpha1: tuple[float, float], alpha2: tuple[float, float], grid: tuple[int, int]):
