@@ -51,7 +51,8 @@ CANDIDATES = [_candidate(*bits) for bits in itertools.product((False, True), rep
 
 def symmetries(energy: Callable, domain, rng: np.random.Generator, probes: int = PROBES) -> dict[str, tuple]:
     """The candidates under which ``energy`` (a vectorised (α1, α2) → energy [J], NaN infeasible;
-    or → (measures, ...) energies, each of which must keep it) keeps its value at ``probes`` random architectures of ``domain`` ((lo1, hi1), (lo2, hi2)):
+    or → (measures, ...) energies, each of which must keep it) keeps its value at ``probes``
+    random architectures of ``domain`` ((lo1, hi1), (lo2, hi2)):
     ``{name: (map, largest relative difference)}``, exact where that is within :data:`RTOL`, near
     where within :data:`NEAR`. Feasibility must agree too, and at least a quarter of the probes be
     feasible (else nothing shows the candidate)."""
