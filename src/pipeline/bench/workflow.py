@@ -87,12 +87,14 @@ def run(out=sys.stdout) -> dict:
     with tempfile.TemporaryDirectory(prefix="r3energy-bench-") as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
         first_dir = _copy(Path(tmp) / "first")
+        floors = [job_floor(env)]  # before each timed run too: the machine's pace drifts over a bench
         t0 = time.perf_counter()
         first_proc = _snakemake(first_dir, env)
         first = time.perf_counter() - t0
         if first_proc.returncode != 0:
             raise SystemExit(f"pipeline bench workflow: snakemake failed:\n{first_proc.stderr[-2000:]}")
         work = _copy(Path(tmp) / "work")
+        floors.append(job_floor(env))
         t0 = time.perf_counter()
         cold_proc = _snakemake(work, env)  # on the kernels the first run cached
         cold = time.perf_counter() - t0
@@ -109,6 +111,7 @@ def run(out=sys.stdout) -> dict:
                 "landscape_s": t["grid_seconds"],
             }
         _new_session(work, "bench_new")  # after the cold run's benchmark files are read
+        floors.append(job_floor(env))
         since = time.time()
         added = _run(work, env)
         rerun = {name: job["s"] for name, job in _job_benchmarks(work, since).items()}  # the new session's jobs
@@ -121,13 +124,16 @@ def run(out=sys.stdout) -> dict:
             [sys.executable, "-m", "pipeline.cli", "compile"], env=compile_env, check=True, capture_output=True
         )
         compiled = time.perf_counter() - t0
-        floor = job_floor(env)
+        floor = min(*floors, job_floor(env))
         own_noop = snakemake_noop(Path(tmp), env)
     seconds = {name: job["s"] for name, job in jobs.items()}
     memory = {name: job["max_rss_mib"] for name, job in jobs.items()}
     worst = max(memory, key=memory.get)
     w = out.write
-    w(f"job floor (a process importing {JOB_FLOOR.removeprefix('import ')}, same run): {floor:.2f} s\n")
+    w(
+        f"job floor (a process importing {JOB_FLOOR.removeprefix('import ')}, the least of 5 before each timed "
+        f"run and at the end, same run): {floor:.2f} s\n"
+    )
     w(f"Snakemake's own no-op (a one-rule workflow, the least of {NOOP_REPEATS}, same run): {own_noop:.2f} s\n")
 
     def line(label: str, value: float, key: str) -> None:
