@@ -34,6 +34,19 @@ def fixed_references(trajectory: str, compare) -> list[tuple[str, float, float]]
     return out + [(f"Table VI architecture {i + 1}", *map(float, a)) for i, a in enumerate(compare)]
 
 
+def references(trajectory: str, compare, robots: Mapping[str, str | None], sessions: Sequence) -> list[tuple]:
+    """The architectures every optimum is set against on ``trajectory``, (name, α1, α2) each:
+    :func:`fixed_references` and each analysed session's of this trajectory (``robots``: each
+    session's robot, None for a refused one, which is no reference; ``sessions``: their
+    :class:`~pipeline.io.session.Session`)."""
+    out = fixed_references(trajectory, compare)
+    analysed = {s for s, r in robots.items() if r is not None}
+    for session in sessions:
+        if session.trajectory == trajectory and session.name in analysed:
+            out.append((f"session {session.name}", *(float(a) for a in session.alpha)))
+    return out
+
+
 def compare_architectures(
     measures: Mapping[str, object],
     searches: pd.DataFrame,

@@ -24,6 +24,8 @@ from scipy.optimize import differential_evolution
 from .designs import wrap
 from .sweep import de_options
 
+#: how far over its own energy a robust optimum's neighbourhood may spend (the sweep's band)
+ROBUST_BAND = 0.05
 #: comparison.parquet's margins to infeasibility [deg]: along alpha1, along alpha2, any direction
 MARGINS = ("margin_alpha1_deg", "margin_alpha2_deg", "margin_deg")
 #: how far [deg] a margin is looked for, in what coarse steps, and to what resolution

@@ -1,6 +1,7 @@
 """The drive train the sweep's drive and electrical objectives run on: one robot's identified
 losses pooled over its sessions, the config's fixed values held, the copper coefficient of its
-sessions' windings (docs/method.md, "Drive-train losses")."""
+sessions' windings (docs/method.md, "Drive-train losses"); the objectives as measures on it, and
+the paired draws of its losses behind every interval the sweep gives."""
 
 from __future__ import annotations
 
@@ -12,6 +13,13 @@ import pandas as pd
 
 from ..errors import ConfigError
 from ..model.drive import DriveTrain
+
+#: draws of the pooled losses behind each optimum's energy interval and each saving's
+DRAWS = 200
+#: why the electrical objective is left out when it is
+SKIPPED_ELECTRICAL = (
+    "not computable for this robot: no winding resistance is given (drive.winding_resistance or its sessions' axes)"
+)
 
 
 @dataclass(frozen=True)
@@ -73,3 +81,32 @@ def require_copper(objective: str, train: DriveTrain) -> None:
             "sweep.objective: electrical needs a winding resistance per axis (drive.winding_resistance "
             "or winding_resistance in the sessions' axes)"
         )
+
+
+def objective_measures(settings: Mapping, train: DriveTrain, regenerative: bool, robot, traj, limits, threads: int):
+    """The sweep's objectives (``settings``: the config's ``sweep``) as
+    :class:`~pipeline.analysis.sweep.ComputedEnergy` on ``traj`` through ``train``: (``sweep.objective``'s,
+    {every other of ``sweep.objectives`` whose measure differs from it}, [those skipped]); the
+    electrical one is skipped without a winding resistance (:data:`SKIPPED_ELECTRICAL`)."""
+    from .sweep import ComputedEnergy, measure
+
+    def computed(objective):
+        return ComputedEnergy(robot, traj, objective, *limits, train, regenerative, threads=threads)
+
+    skipped = [o for o in settings["objectives"] if o == "electrical" and train.copper is None]
+    primary = measure(settings["objective"], regenerative)
+    others = {
+        o: computed(o) for o in settings["objectives"] if o not in skipped and measure(o, regenerative) != primary
+    }
+    return computed(settings["objective"]), others, skipped
+
+
+def loss_draws(losses: SweepDrive, seed: int, overrides: Mapping | None) -> list[DriveTrain]:
+    """:data:`DRAWS` drive trains of the pooled losses' uncertainty, paired: the same draws for
+    every architecture and measure (seeded by ``seed``, the config's ``sweep.de.seed``;
+    ``overrides``: its ``drive.parameters``, held)."""
+    from .pooled_losses import drive_train_draws
+
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 2]))
+    train = losses.train
+    return drive_train_draws(losses.table, DRAWS, rng, overrides, train.copper, train.coulomb_speed)

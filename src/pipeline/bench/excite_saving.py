@@ -20,12 +20,10 @@ import pandas as pd
 from ..analysis.comparison import comparison_table
 from ..analysis.pooled_losses import drive_train_draws, drive_values, pooled
 from ..analysis.sweep import ComputedEnergy, domain_and_cells, search, warm_start
+from ..analysis.sweep_drive import DRAWS  # paired draws of the losses behind a saving's interval, as the sweep's
 from ..model import Robot
 from ..model.drive import DriveTrain
 from ..motion.trajectory import build_trajectory
-
-#: paired draws of the losses behind a saving's interval (as the sweep's)
-DRAWS = 200
 
 
 def drive_energy(config: dict, trajectory: str, train: DriveTrain, threads: int = 2) -> ComputedEnergy:

@@ -33,64 +33,6 @@ SPEC = Spec(
 )
 
 
-#: draws of the losses behind each optimum's energy interval and each saving's
-DRAWS = 200
-#: how far over its own energy a robust optimum's neighbourhood may spend
-ROBUST_BAND = 0.05
-#: why the electrical objective is left out when it is
-SKIPPED_ELECTRICAL = (
-    "not computable for this robot: no winding resistance is given (drive.winding_resistance or its sessions' axes)"
-)
-
-
-def reference_architectures(trajectory: str, compare, drives: list[str], sessions: list) -> list[tuple]:
-    """The architectures every optimum is set against on ``trajectory``, (name, α1, α2) each:
-    :func:`~pipeline.analysis.compared_architectures.fixed_references` and each analysed session's
-    of this trajectory (a refused one is none)."""
-    from ..analysis.compared_architectures import fixed_references
-    from ..analysis.robots import drive_robots
-
-    out = fixed_references(trajectory, compare)
-    analysed = {s for s, r in drive_robots(drives).items() if r is not None}
-    for session in sessions:
-        if session.trajectory == trajectory and session.name in analysed:
-            out.append((f"session {session.name}", *(float(a) for a in session.alpha)))
-    return out
-
-
-def _measures(settings, train, regen: bool, robot, traj, limits, threads: int):
-    """The sweep's objectives as :class:`~pipeline.analysis.sweep.ComputedEnergy`: ``sweep.objective``'s,
-    every other of ``sweep.objectives`` whose measure differs from it, and those skipped (the
-    electrical one without a winding resistance; each named in the job log)."""
-    import sys
-
-    from ..analysis.sweep import ComputedEnergy, measure
-
-    def computed(objective):
-        return ComputedEnergy(robot, traj, objective, *limits, train, regen, threads=threads)
-
-    skipped = [o for o in settings["objectives"] if o == "electrical" and train.copper is None]
-    for o in skipped:
-        print(f"objective {o}: skipped, {SKIPPED_ELECTRICAL}", file=sys.stderr)
-    primary = measure(settings["objective"], regen)
-    others = {o: computed(o) for o in settings["objectives"] if o not in skipped and measure(o, regen) != primary}
-    return computed(settings["objective"]), others, skipped
-
-
-def _loss_draws(losses, settings, drive_config) -> list:
-    """:data:`DRAWS` drive trains of the pooled losses' uncertainty, paired: the same draws for
-    every architecture and measure (seeded by ``sweep.de.seed``)."""
-    import numpy as np
-
-    from ..analysis.pooled_losses import drive_train_draws
-
-    rng = np.random.default_rng(np.random.SeedSequence([int(settings["de"]["seed"]), 2]))
-    train = losses.train
-    return drive_train_draws(
-        losses.table, DRAWS, rng, drive_config.get("parameters"), train.copper, train.coulomb_speed
-    )
-
-
 def run(
     config,
     *,
@@ -115,12 +57,13 @@ def run(
     import sys
 
     from ..analysis import landscape_file, paper
-    from ..analysis.compared_architectures import compare_architectures
+    from ..analysis.compared_architectures import compare_architectures, references
     from ..analysis.comparison import UNITS as COMPARISON_UNITS
     from ..analysis.comparison import energies_of, with_energy_intervals
-    from ..analysis.robustness import MARGINS, path_feasibility
+    from ..analysis.robots import drive_robots
+    from ..analysis.robustness import MARGINS, ROBUST_BAND, path_feasibility
     from ..analysis.sweep import domain_of, sweep
-    from ..analysis.sweep_drive import require_copper
+    from ..analysis.sweep_drive import DRAWS, SKIPPED_ELECTRICAL, loss_draws, objective_measures, require_copper
     from ..io.atomic import write_text_atomic
     from ..io.parquet import write_parquet
     from ._sweep_inputs import read_sweep_drive, robot_and_trajectory
@@ -132,10 +75,13 @@ def run(
     whose = {"robot_id": losses.robot_id, "loss_sessions": losses.loss_sessions}  # whose losses the objectives pool
     require_copper(settings["objective"], train)
     limits = (path_following["max_step"], path_following["min_condition"])
-    energy, others, skipped = _measures(settings, train, regen, robot, traj, limits, threads)
+    energy, others, skipped = objective_measures(settings, train, regen, robot, traj, limits, threads)
 
     def progress(msg):
         print(msg, file=sys.stderr)
+
+    for o in skipped:
+        progress(f"objective {o}: skipped, {SKIPPED_ELECTRICAL}")
 
     *part, read_measure = landscape_file.read(landscape, landscape_timing)
     if read_measure != energy.measure:
@@ -145,9 +91,10 @@ def run(
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
     tolerance = float(settings.get("robust_tolerance_deg", 2.0))
-    references = reference_architectures(trajectory, settings["compare"], drives, sessions)
+    fixed = references(trajectory, settings["compare"], drive_robots(drives), sessions)
+    draws = loss_draws(losses, settings["de"]["seed"], drive_config.get("parameters"))
     table, symmetries_found, robust, compared = compare_architectures(
-        measures, table, optima, domain_of(part[1]), references, _loss_draws(losses, settings, drive_config),
+        measures, table, optima, domain_of(part[1]), fixed, draws,
         tolerance, ROBUST_BAND, settings["de"], path_feasibility(energy), progress, landscape_file.margins(landscape),
     )  # fmt: skip
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
@@ -172,7 +119,7 @@ def run(
         "objective": settings["objective"],
         "objectives": list(others),
         "compare": compare,
-        "references": energies_of(references, compared),  # the orthogonal arm's and the sessions'
+        "references": energies_of(fixed, compared),  # the orthogonal arm's and the sessions'
         "symmetries": symmetries_found,  # name: largest relative energy difference under it
         "skipped": skipped_reasons,
         "drive": {"source": losses.source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
