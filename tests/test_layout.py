@@ -176,3 +176,30 @@ def test_the_readme_is_a_front_door_and_no_document_points_outside_the_repositor
             assert (page.parent / up).resolve().is_relative_to(REPO_ROOT), f"{page.name}: {up} is outside"
         for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", text):
             assert (page.parent / target).exists(), f"{page.name} links to {target}, not in the tree"
+
+
+def test_every_place_the_workflow_writes_is_ignored_by_git():
+    """Every output path of the layout (pipeline.io.layout) but the raw data a user drops in is
+    ignored by git, so that no run's output is ever committed (a clone with a stale output folder
+    would look done to Snakemake); the raw folder itself keeps its placeholder."""
+    import subprocess
+
+    from pipeline.io import layout
+
+    if not (REPO_ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    written = [
+        v.format(session="s", run="run01", trajectory="t", kind="k", of="o")
+        for k, v in vars(layout).items()
+        if k.isupper() and isinstance(v, str) and v.startswith(("data/", "reports/")) and not v.startswith("data/raw")
+    ]
+    written += ["logs/x.log", "benchmarks/x.tsv", "data/raw/s/run01.csv", "data/raw/s/session.yaml"]
+    assert len(written) > 20
+    check = subprocess.run(
+        ["git", "check-ignore", "--no-index", "--stdin"], input="\n".join(written), text=True,
+        capture_output=True, cwd=REPO_ROOT,
+    )  # fmt: skip
+    ignored = set(check.stdout.split())
+    assert [p for p in written if p not in ignored] == []
+    tracked = subprocess.run(["git", "ls-files", "data", "reports"], capture_output=True, text=True, cwd=REPO_ROOT)
+    assert set(tracked.stdout.split()) <= {"data/raw/.gitkeep", "reports/.gitkeep"}
