@@ -7,7 +7,7 @@ import os
 import subprocess
 import sys
 
-from pipeline.bench.workflow import _job_benchmarks, _per_rule, top_level_import_seconds, tracebacks
+from pipeline.bench.workflow import _job_benchmarks, _per_rule, busy_share, top_level_import_seconds, tracebacks
 
 
 def test_the_workflow_bench_reads_the_jobs_a_rerun_wrote(tmp_path):
@@ -45,3 +45,10 @@ def test_the_import_time_is_the_sum_of_the_top_level_imports():
 def test_tracebacks_are_counted():
     text = "ok\nTraceback (most recent call last):\n  x\n--- Logging error ---\nTraceback (most recent call last):\n"
     assert tracebacks(text) == 3 and tracebacks("Finished jobid: 0") == 0
+
+
+def test_the_busy_share_is_the_job_time_over_the_cores_time():
+    """Two 30 s jobs side by side in a 30 s run keep 2 cores wholly busy; one after the other in a
+    60 s run, half."""
+    jobs = {"landscape/a.tsv": 30.0, "landscape/b.tsv": 30.0}
+    assert busy_share(jobs, 30.0) == 1.0 and busy_share(jobs, 60.0) == 0.5 and busy_share(jobs, 60.0, cores=1) == 1.0

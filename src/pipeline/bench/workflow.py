@@ -156,7 +156,10 @@ def run(out=sys.stdout) -> dict:
             f"7741.8 s / 14134.1 s), {t['all_starts_s']:.2f} s with the cells, landscape {t['landscape_s']:.2f} s\n"
         )
     w(f"peak memory of a job: largest {memory[worst]:.0f} MiB ({worst})   (target <= 1024 MiB)\n")
-    w(f"job time: {sum(seconds.values()):.1f} s summed over the jobs (2 cores: {sum(seconds.values()) / 2:.1f} s)\n")
+    w(
+        f"job time: {sum(seconds.values()):.1f} s summed over the jobs (2 cores: {sum(seconds.values()) / 2:.1f} s; "
+        f"the cores busy {busy_share(seconds, cold):.0%} of the cold run)\n"
+    )
     w(f"job time per rule (jobs x mean s): {_per_rule(seconds)}\n")
     w(f"the new session's run, job time per rule: {_per_rule(rerun)}; {sum(rerun.values()):.1f} s in all\n")
     w(
@@ -180,6 +183,12 @@ def run(out=sys.stdout) -> dict:
         "new_session_job_s": rerun,
         "import_s": imports,
     }
+
+
+def busy_share(job_seconds: dict[str, float], wall: float, cores: int = 2) -> float:
+    """The share of a run's ``cores`` x ``wall`` seconds its jobs kept busy: near 1, only less job
+    time shortens the run; far below, the order the jobs ran in (the chain to the report) did."""
+    return sum(job_seconds.values()) / (cores * wall)
 
 
 def _job_benchmarks(work: Path, since: float = 0.0) -> dict[str, dict[str, float]]:
@@ -316,7 +325,8 @@ def markdown_table(figures: dict) -> str:
         table(["run", "seconds", "job floors", "target"], rows)
         + f"\n\nLargest job peak memory {memory[worst]:.0f} MiB ({worst}; target ≤ 1024 MiB). "
         f"Tracebacks on the console of the first and cold runs: {figures['tracebacks']}. "
-        f"Job time of the cold run, {sum(jobs.values()):.1f} s in all, per rule (jobs × mean s): {_per_rule(jobs)}. "
+        f"Job time of the cold run, {sum(jobs.values()):.1f} s in all (the 2 cores busy "
+        f"{busy_share(jobs, figures['cold_s']):.0%} of it), per rule (jobs × mean s): {_per_rule(jobs)}. "
         f"The new session's jobs: {_per_rule(rerun)}. Import time of one job per rule "
         "(`python -X importtime`, top-level imports): " + ", ".join(f"{rule} {s:.2f} s" for rule, s in imports) + "."
     )
