@@ -77,16 +77,18 @@ def group_sums(index: np.ndarray, groups: int, values: np.ndarray) -> np.ndarray
 
 def coefficients(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The six columns' coefficients of (N^2 Jm, N Tc, N^2 B, eta) and their Jacobian (6, 4):
-    1/eta, N^2 Jm/eta, eta, N^2 Jm eta, N Tc, N^2 B."""
-    J, tc, b, eta = p
-    c = np.array([1.0 / eta, J / eta, eta, J * eta, tc, b])
-    dc = np.zeros((6, 4))
-    dc[0, 3] = -1.0 / eta**2
-    dc[1, 0], dc[1, 3] = 1.0 / eta, -J / eta**2
-    dc[2, 3] = 1.0
-    dc[3, 0], dc[3, 3] = eta, J
-    dc[4, 1] = 1.0
-    dc[5, 2] = 1.0
+    1/eta, N^2 Jm/eta, eta, N^2 Jm eta, N Tc, N^2 B; of every row of ``p`` (..., 4) at once:
+    (..., 6) and (..., 6, 4)."""
+    p = np.asarray(p, float)
+    J, tc, b, eta = np.moveaxis(p, -1, 0)
+    c = np.stack([1.0 / eta, J / eta, eta, J * eta, tc, b], -1)
+    dc = np.zeros(p.shape[:-1] + (6, 4))
+    dc[..., 0, 3] = -1.0 / eta**2
+    dc[..., 1, 0], dc[..., 1, 3] = 1.0 / eta, -J / eta**2
+    dc[..., 2, 3] = 1.0
+    dc[..., 3, 0], dc[..., 3, 3] = eta, J
+    dc[..., 4, 1] = 1.0
+    dc[..., 5, 2] = 1.0
     return c, dc
 
 
@@ -223,20 +225,6 @@ def _weightings(moments: Moments, weights: np.ndarray) -> tuple[np.ndarray, np.n
     return W @ zx, np.einsum("dij,dj->di", W, zy)
 
 
-def _batched_coefficients(P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`coefficients` of every row of ``P`` (D, 4): (D, 6) and their Jacobians (D, 6, 4)."""
-    J, tc, b, eta = P.T
-    c = np.stack([1.0 / eta, J / eta, eta, J * eta, tc, b], -1)
-    dc = np.zeros((P.shape[0], 6, 4))
-    dc[:, 0, 3] = -1.0 / eta**2
-    dc[:, 1, 0], dc[:, 1, 3] = 1.0 / eta, -J / eta**2
-    dc[:, 2, 3] = 1.0
-    dc[:, 3, 0], dc[:, 3, 3] = eta, J
-    dc[:, 4, 1] = 1.0
-    dc[:, 5, 2] = 1.0
-    return c, dc
-
-
 #: the batched Gauss-Newton's iterations, step halvings and its convergence: every step under
 #: this share of its parameter's size (plus as much absolute)
 GN_ITERATIONS = 60
@@ -258,7 +246,7 @@ def fit_many(
     P[:, ~free] = [NEUTRAL[n] for n, f in zip(PARAMETERS, free, strict=True) if not f]  # as fit holds them
 
     def cost(P):
-        c, _ = _batched_coefficients(P)
+        c, _ = coefficients(P)
         r = np.einsum("dij,dj->di", A, c) - b
         return np.einsum("di,di->d", r, r), r
 
@@ -269,7 +257,7 @@ def fit_many(
         live = ~done & ok
         if not live.any():
             break
-        _, dc = _batched_coefficients(P)
+        _, dc = coefficients(P)
         jac = np.einsum("dij,djk->dik", A, dc)[:, :, free]  # (D, k, free)
         H = np.einsum("dki,dkj->dij", jac, jac)
         g = np.einsum("dki,dk->di", jac, r)
