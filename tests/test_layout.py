@@ -194,6 +194,9 @@ def test_every_place_the_workflow_writes_is_ignored_by_git():
         if k.isupper() and isinstance(v, str) and v.startswith(("data/", "reports/")) and not v.startswith("data/raw")
     ]
     written += ["logs/x.log", "benchmarks/x.tsv", "data/raw/s/run01.csv", "data/raw/s/session.yaml"]
+    # a folder output (no suffix) is asked for by a file in it: a clone has no such folder, and git
+    # cannot tell a folder pattern ("data/validation/") matches a path it cannot see
+    written = [p if Path(p).suffix else f"{p}/file.parquet" for p in written]
     assert len(written) > 20
     check = subprocess.run(
         ["git", "check-ignore", "--no-index", "--stdin"], input="\n".join(written), text=True,
