@@ -52,3 +52,24 @@ def test_the_busy_share_is_the_job_time_over_the_cores_time():
     60 s run, half."""
     jobs = {"landscape/a.tsv": 30.0, "landscape/b.tsv": 30.0}
     assert busy_share(jobs, 30.0) == 1.0 and busy_share(jobs, 60.0) == 0.5 and busy_share(jobs, 60.0, cores=1) == 1.0
+
+
+def test_the_printed_lines_set_each_run_beside_its_target_in_floors():
+    """write_lines: a run within its target in job floors is met, one over it missed; the no-op in
+    Snakemake's own; the busy share of the cold run."""
+    import io
+
+    from pipeline.bench.workflow import write_lines
+
+    figures = {
+        "job_floor_s": 1.0, "snakemake_noop_s": 2.0, "first_s": 50.0, "cold_s": 40.0, "noop_s": 2.4,
+        "noops_s": [2.4, 2.5, 2.6], "new_session_s": 15.0, "compile_s": 30.0, "tracebacks": 0, "de": {},
+        "job_s": {"landscape/a.tsv": 40.0, "report.tsv": 20.0}, "max_rss_mib": {"report.tsv": 600.0},
+        "new_session_job_s": {"report.tsv": 8.0}, "import_s": {"report": 1.2},
+    }  # fmt: skip
+    out = io.StringIO()
+    write_lines(figures, out)
+    text = out.getvalue()
+    assert "first report, the kernels compiled in its jobs (fresh NUMBA_CACHE_DIR): 50.0 s = 50.0 job floors" in text
+    assert "(target <= 55: met)" in text and "(target <= 35: MISSED)" in text and "(target <= 15: met)" in text
+    assert "1.20 x Snakemake's own" in text and "the cores busy 75% of the cold run" in text

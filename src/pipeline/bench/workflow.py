@@ -126,8 +126,31 @@ def run(out=sys.stdout) -> dict:
         compiled = time.perf_counter() - t0
         floor = min(*floors, job_floor(env))
         own_noop = snakemake_noop(Path(tmp), env)
-    seconds = {name: job["s"] for name, job in jobs.items()}
-    memory = {name: job["max_rss_mib"] for name, job in jobs.items()}
+    figures = {
+        "job_floor_s": floor,
+        "snakemake_noop_s": own_noop,
+        "first_s": first,
+        "cold_s": cold,
+        "noop_s": noop,
+        "noops_s": noops,
+        "new_session_s": added,
+        "compile_s": compiled,
+        "tracebacks": tracebacks(console),
+        "de": de,
+        "job_s": {name: job["s"] for name, job in jobs.items()},
+        "max_rss_mib": {name: job["max_rss_mib"] for name, job in jobs.items()},
+        "new_session_job_s": rerun,
+        "import_s": imports,
+    }
+    write_lines(figures, out)
+    return figures
+
+
+def write_lines(figures: dict, out=sys.stdout) -> None:
+    """:func:`run`'s figures as the lines it prints, each run beside its target."""
+    floor, own_noop, cold = figures["job_floor_s"], figures["snakemake_noop_s"], figures["cold_s"]
+    noop, noops, rerun = figures["noop_s"], figures["noops_s"], figures["new_session_job_s"]
+    seconds, memory, imports = figures["job_s"], figures["max_rss_mib"], figures["import_s"]
     worst = max(memory, key=memory.get)
     w = out.write
     w(
@@ -140,17 +163,21 @@ def run(out=sys.stdout) -> dict:
         met = "met" if value / floor <= TARGETS[key] else "MISSED"
         w(f"{label}: {value:.1f} s = {value / floor:.1f} job floors   (target <= {TARGETS[key]:g}: {met})\n")
 
-    line("first report, the kernels compiled in its jobs (fresh NUMBA_CACHE_DIR)", first, "first")
+    line("first report, the kernels compiled in its jobs (fresh NUMBA_CACHE_DIR)", figures["first_s"], "first")
     line(f"cold `snakemake` on the cached kernels ({len(seconds)} jobs, --cores 2)", cold, "cold")
     met = "met" if noop / own_noop <= TARGETS["noop"] else "MISSED"
     w(
         f"no-op rerun: {noop:.2f} s = {noop / own_noop:.2f} x Snakemake's own, the least of "
         f"{', '.join(f'{x:.2f}' for x in noops)}   (target <= {TARGETS['noop']:g} x: {met})\n"
     )
-    line(f"one new session dropped into data/raw -> updated report ({len(rerun)} jobs)", added, "new_session")
-    w(f"tracebacks on the console (first and cold run): {tracebacks(console)}\n")
-    w(f"`pipeline compile` (fresh NUMBA_CACHE_DIR): {compiled:.1f} s\n")
-    for name, t in de.items():
+    line(
+        f"one new session dropped into data/raw -> updated report ({len(rerun)} jobs)",
+        figures["new_session_s"],
+        "new_session",
+    )
+    w(f"tracebacks on the console (first and cold run): {figures['tracebacks']}\n")
+    w(f"`pipeline compile` (fresh NUMBA_CACHE_DIR): {figures['compile_s']:.1f} s\n")
+    for name, t in figures["de"].items():
         w(
             f"DE {name}: {t['domain_s']:.3f} s over the whole domain (target <= {TARGETS['de']:g} s; the paper: "
             f"7741.8 s / 14134.1 s), {t['all_starts_s']:.2f} s with the cells, landscape {t['landscape_s']:.2f} s\n"
@@ -167,22 +194,6 @@ def run(out=sys.stdout) -> dict:
         + ", ".join(f"{rule} {s:.2f} s" for rule, s in sorted(imports.items(), key=lambda kv: -kv[1]))
         + "\n"
     )
-    return {
-        "job_floor_s": floor,
-        "snakemake_noop_s": own_noop,
-        "first_s": first,
-        "cold_s": cold,
-        "noop_s": noop,
-        "noops_s": noops,
-        "new_session_s": added,
-        "compile_s": compiled,
-        "tracebacks": tracebacks(console),
-        "de": de,
-        "job_s": seconds,
-        "max_rss_mib": memory,
-        "new_session_job_s": rerun,
-        "import_s": imports,
-    }
 
 
 def busy_share(job_seconds: dict[str, float], wall: float, cores: int = 2) -> float:
