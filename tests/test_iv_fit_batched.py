@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.analysis.iv_fit import BOOTSTRAP_SEED, Moments, _weightings, bootstrap, coefficients, fit, fit_many
+from pipeline.analysis.iv_fit import BOOTSTRAP_SEED, Moments, bootstrap, coefficients, fit, fit_many
 from pipeline.analysis.measured_motion import AxisSamples
 from pipeline.model.drive import smooth_sign
 
@@ -34,7 +34,7 @@ def _samples(rng: np.random.Generator, p, cycles: int = 8, n: int = 240, noise: 
 
 
 def _cost(moments: Moments, weights: np.ndarray, P: np.ndarray) -> np.ndarray:
-    A, b = _weightings(moments, weights)
+    _, A, b = moments.weighting(weights)
     r = np.stack([A[d] @ coefficients(P[d])[0] - b[d] for d in range(len(P))])
     return np.einsum("di,di->d", r, r)
 
@@ -51,7 +51,7 @@ def test_the_batched_refits_are_scipys_minimum_to_its_tolerance(case):
     start = fit(moments, free)
     G = moments.cycles
     weights = rng.multinomial(G, np.full(G, 1.0 / G), size=60).astype(float)
-    A, b = _weightings(moments, weights[:3])
+    _, A, b = moments.weighting(weights[:3])
     for d in range(3):
         _, A1, b1 = moments.weighting(weights[d])
         np.testing.assert_allclose(A[d], A1, rtol=1e-12, atol=1e-12 * np.abs(A1).max())

@@ -127,14 +127,15 @@ class Moments:
 
     def weighting(self, weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(W, A, b) of the two-stage least squares ||A c(p) - b||^2 with the cycles weighted by
-        ``weights`` (None: each once): A = W Z'X, b = W Z'tau, W = R^-1 S^-1 with R R' the
-        column-scaled Z'Z (Cholesky) and S its scale."""
-        w = np.ones(self.cycles) if weights is None else weights
+        ``weights`` (None: each once; (D, G): D weightings at once, each result with a leading
+        axis D): A = W Z'X, b = W Z'tau, W = R^-1 S^-1 with R R' the column-scaled Z'Z
+        (Cholesky) and S its scale."""
+        w = np.ones(self.cycles) if weights is None else np.asarray(weights, float)
         zx, zy, zz = (np.tensordot(w, m, axes=1) for m in (self.zx, self.zy, self.zz))
-        scale = np.sqrt(np.clip(np.diag(zz), 1e-300, None))
-        zz = zz / np.outer(scale, scale) + 1e-12 * np.eye(zz.shape[0])  # instruments of any unit
-        W = np.linalg.solve(np.linalg.cholesky(zz), np.diag(1.0 / scale))
-        return W, W @ zx, W @ zy
+        scale = np.sqrt(np.clip(np.diagonal(zz, axis1=-2, axis2=-1), 1e-300, None))
+        zz = zz / (scale[..., :, None] * scale[..., None, :]) + 1e-12 * np.eye(zz.shape[-1])  # instruments of any unit
+        W = np.linalg.solve(np.linalg.cholesky(zz), np.eye(zz.shape[-1]) / scale[..., None, :])
+        return W, W @ zx, W @ zy if w.ndim == 1 else np.einsum("dij,dj->di", W, zy)
 
 
 def fit(
@@ -216,15 +217,6 @@ def cluster_intervals(jac: np.ndarray, residual: np.ndarray, cluster: np.ndarray
     return stdtrit(G - 1, 0.975) * np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
-def _weightings(moments: Moments, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(A, b) of :meth:`Moments.weighting` for every row of ``weights`` (D, G) at once: (D, k, 6), (D, k)."""
-    zx, zy, zz = (np.tensordot(weights, m, axes=1) for m in (moments.zx, moments.zy, moments.zz))
-    scale = np.sqrt(np.clip(np.diagonal(zz, axis1=1, axis2=2), 1e-300, None))  # (D, k)
-    zz = zz / (scale[:, :, None] * scale[:, None, :]) + 1e-12 * np.eye(zz.shape[1])
-    W = np.linalg.solve(np.linalg.cholesky(zz), np.eye(zz.shape[1]) / scale[:, None, :])
-    return W @ zx, np.einsum("dij,dj->di", W, zy)
-
-
 #: the batched Gauss-Newton's iterations, step halvings and its convergence: every step under
 #: this share of its parameter's size (plus as much absolute)
 GN_ITERATIONS = 60
@@ -240,7 +232,7 @@ def fit_many(
     4-parameter problem in one numpy array: a scipy call per draw was most of a session's job).
     Returns the parameters (D, 4) and whether each converged inside :data:`FREE_BOUNDS` with a
     Jacobian of full rank (elsewhere :func:`fit` decides)."""
-    A, b = _weightings(moments, weights)
+    _, A, b = moments.weighting(weights)
     D = weights.shape[0]
     P = np.broadcast_to(np.asarray(start, float), (D, 4)).copy()
     P[:, ~free] = [NEUTRAL[n] for n, f in zip(PARAMETERS, free, strict=True) if not f]  # as fit holds them

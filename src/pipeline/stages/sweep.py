@@ -91,10 +91,10 @@ def run(
     domain = table[(table.start == "domain") & table.feasible]
     optima = {r.objective: (r.alpha1, r.alpha2) for r in domain.itertuples()}
     tolerance = float(settings.get("robust_tolerance_deg", 2.0))
-    fixed = references(trajectory, settings["compare"], drive_robots(drives), sessions)
+    refs = references(trajectory, settings["compare"], drive_robots(drives), sessions)
     draws = loss_draws(losses, settings["de"]["seed"], drive_config.get("parameters"))
     table, symmetries_found, robust, compared = compare_architectures(
-        measures, table, optima, domain_of(part[1]), fixed, draws,
+        measures, table, optima, domain_of(part[1]), refs, draws,
         tolerance, ROBUST_BAND, settings["de"], path_feasibility(energy), progress, landscape_file.margins(landscape),
     )  # fmt: skip
     link = measures.get("mechanical") or next(iter(measures.values()))  # Fig. 14-16 draw the link's torques
@@ -119,7 +119,7 @@ def run(
         "objective": settings["objective"],
         "objectives": list(others),
         "compare": compare,
-        "references": energies_of(fixed, compared),  # the orthogonal arm's and the sessions'
+        "references": energies_of(refs, compared),  # the orthogonal arm's and the sessions'
         "symmetries": symmetries_found,  # name: largest relative energy difference under it
         "skipped": skipped_reasons,
         "drive": {"source": losses.source, "regenerative": regen, **{k: v.tolist() for k, v in train.values().items()}},
