@@ -45,7 +45,15 @@ from .iv_fit import (
     point_fit,
     variance_inflation,
 )
-from .measured_motion import AxisSamples, axis_samples, measured_motion, resting, signal_rows, velocity_resolution
+from .measured_motion import (
+    AxisSamples,
+    axis_samples,
+    cycle_shifts,
+    measured_motion,
+    resting,
+    signal_rows,
+    velocity_resolution,
+)
 
 #: a variance inflation factor above this: the parameter is not separable from the others
 MAX_VIF = 200.0
@@ -348,9 +356,10 @@ def identify(
     transition settle on together (:func:`joint_speed`), and the servo's dither at rest
     (:func:`holding_dither`)."""
     motion = measured_motion(synced, model)
+    shifts = cycle_shifts(synced, motion.phase.size, float(np.median(np.diff(motion.phase))))
     rows = []
     for axis in (1, 2, 3):
-        samples = axis_samples(synced, robot, motion, axis)
+        samples = axis_samples(synced, robot, motion, axis, shifts)
         dither = holding_dither(synced, model, axis)
         step = velocity_resolution(parsed or [], axis)
         v = joint_speed(samples, dither, speed, step)  # the four and the transition, fitted together

@@ -137,39 +137,103 @@ class AxisSamples:
         return AxisSamples(*(x[keep] for x in vars(self).values()))
 
 
-def axis_samples(synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int) -> AxisSamples | None:
+#: the largest timing shift of one joint in one cycle that :func:`cycle_shifts` estimates [s]
+MAX_SHIFT_S = 0.05
+
+
+def shifted(values: np.ndarray, shift: float, step: float) -> np.ndarray:
+    """A periodic signal on a uniform grid, delayed by ``shift`` s (linear interpolation, wrapped)."""
+    n = values.shape[0]
+    grid = np.arange(n) * step
+    return np.interp(grid - shift, grid, values, period=n * step)
+
+
+def timing_shift(trace: np.ndarray, mean: np.ndarray, step: float) -> float:
+    """How late one cycle's ``trace`` runs against the cycles' ``mean`` of that signal [s]: the
+    least-squares fit ``trace ~ a mean(t - shift) + b`` (a gain and an offset, so that a torque's
+    drifting friction does not read as time), two Gauss-Newton steps from 0, bounded by
+    :data:`MAX_SHIFT_S`; 0 where the signal does not move."""
+    if np.ptp(mean) <= 1e-9 * np.abs(mean).max():
+        return 0.0
+    shift = 0.0
+    for _ in range(2):
+        ref = shifted(mean, shift, step)
+        slope = derivative(ref, step)
+        design = np.stack([ref, np.ones_like(ref), -slope], 1)
+        coef = np.linalg.lstsq(design, trace, rcond=None)[0]
+        gain = coef[0] if abs(coef[0]) > 1e-9 else 1.0
+        shift = float(np.clip(shift + coef[2] / gain, -MAX_SHIFT_S, MAX_SHIFT_S))
+    return shift
+
+
+def cycle_traces(cyc: pd.DataFrame, signal: str, size: int) -> dict[tuple[int, int], np.ndarray]:
+    """Each complete (run, cycle)'s trace of one signal, in phase order."""
+    out = {}
+    for (run, cycle), rows in signal_rows(cyc, signal).groupby(["run", "cycle"]):
+        v = rows.sort_values("phase").value.to_numpy(float)
+        if v.size == size and np.isfinite(v).all():
+            out[(run, cycle)] = v
+    return out
+
+
+def cycle_shifts(synced: pd.DataFrame, size: int, step: float) -> dict[tuple[int, int, int], float]:
+    """Per (run, cycle, joint): how late that joint moves in that cycle against the cycles' mean
+    [s] (:func:`timing_shift`), read from the cycle's velocity of the joint where the run logs
+    it, else from its torque. Segmentation gives each cycle one clock; a controller may start each
+    axis' move a few milliseconds apart from cycle to cycle, and a joint's own reading says by how
+    much, so that its motion can stand where it was in that cycle even when the run logs only its
+    torque."""
+    cyc = synced[synced.cycle > 0]
+    shifts: dict[tuple[int, int, int], float] = {}
+    for j in (1, 2, 3):
+        for signal in (f"velocity_{j}", f"torque_{j}"):
+            traces = cycle_traces(cyc, signal, size)
+            if len(traces) < 2:
+                continue
+            mean = np.mean(list(traces.values()), axis=0)
+            for (run, cycle), v in traces.items():
+                shifts.setdefault((run, cycle, j), timing_shift(v, mean, step))
+    return shifts
+
+
+def axis_samples(
+    synced: pd.DataFrame, robot: Robot, motion: Motion, axis: int, shifts: dict | None = None
+) -> AxisSamples | None:
     """Every complete cycle that logs theta' and tau of ``axis``, with tau_rb of its motion, and
     its instruments: the same regressors of the mean of the *other* cycles (each joint's velocity
     averaged over every cycle that logs it but this one). The cycles repeat one program, so the
     others' mean follows this cycle's motion (the servo's tracking, a joint held by friction
-    included) while its reading's noise is independent of this cycle's."""
+    included) while its reading's noise is independent of this cycle's. Each joint's motion and
+    instruments stand where that joint was in this cycle (:func:`cycle_shifts`): a joint the run
+    does not log moves as the mean, delayed by its shift (``shifts``: :func:`cycle_shifts` of
+    ``synced``, computed here if not given)."""
     cyc = synced[synced.cycle > 0]
     tau_rows = signal_rows(cyc, f"torque_{axis}")
+    size = motion.phase.size
     step = float(np.median(np.diff(motion.phase)))
-    cycle_rows = {}
-    for j in (1, 2, 3):
-        for (run, cycle), vr in signal_rows(cyc, f"velocity_{j}").groupby(["run", "cycle"]):
-            v = vr.sort_values("phase").value.to_numpy(float)
-            if v.size == motion.phase.size and np.isfinite(v).all():
-                cycle_rows[(run, cycle, j)] = v
-    total = {j: sum((v for k, v in cycle_rows.items() if k[2] == j), np.zeros(motion.phase.size)) for j in (1, 2, 3)}
+    cycle_rows = {(*k, j): v for j in (1, 2, 3) for k, v in cycle_traces(cyc, f"velocity_{j}", size).items()}
+    shifts = cycle_shifts(synced, size, step) if shifts is None else shifts
+    total = {j: sum((v for k, v in cycle_rows.items() if k[2] == j), np.zeros(size)) for j in (1, 2, 3)}
     count = {j: sum(1 for k in cycle_rows if k[2] == j) for j in (1, 2, 3)}
     parts = []
     for (run, cycle), tr in tau_rows.groupby(["run", "cycle"]):
         vel = cycle_rows.get((run, cycle, axis))
         tau = tr.sort_values("phase").value.to_numpy(float)
-        if vel is None or tau.size != motion.phase.size or not np.isfinite(tau).all() or count[axis] < 2:
+        if vel is None or tau.size != size or not np.isfinite(tau).all() or count[axis] < 2:
             continue
-        qd, qdd = motion.qd.copy(), motion.qdd.copy()
+        q, qd, qdd = motion.q.copy(), motion.qd.copy(), motion.qdd.copy()
         zd, zdd = motion.qd.copy(), motion.qdd.copy()
         for j in (1, 2, 3):
+            dt = shifts.get((run, cycle, j), 0.0)
+            q[:, j - 1] = shifted(motion.q[:, j - 1], dt, step)
             own = cycle_rows.get((run, cycle, j))
-            if own is not None:  # a joint the run logs moves as in this cycle (its jitter)
-                qd[:, j - 1], qdd[:, j - 1] = own, derivative(own, step)
-                others = (total[j] - own) / (count[j] - 1) if count[j] > 1 else motion.qd[:, j - 1]
-                zd[:, j - 1], zdd[:, j - 1] = others, derivative(others, step)
-        tau_rb = inverse_dynamics(robot, motion.q, qd, qdd)[:, axis - 1]
-        z_tau_rb = inverse_dynamics(robot, motion.q, zd, zdd)[:, axis - 1]
+            mean = motion.qd[:, j - 1] if own is None or count[j] < 2 else (total[j] - own) / (count[j] - 1)
+            zd[:, j - 1] = shifted(mean, dt, step)
+            zdd[:, j - 1] = derivative(zd[:, j - 1], step)
+            qd[:, j - 1] = zd[:, j - 1] if own is None else own
+            qdd[:, j - 1] = zdd[:, j - 1] if own is None else derivative(own, step)
+        tau_rb = inverse_dynamics(robot, q, qd, qdd)[:, axis - 1]
+        z_tau_rb = inverse_dynamics(robot, q, zd, zdd)[:, axis - 1]
         a = axis - 1
         cluster = np.full(tau.size, len(parts))
         parts.append((tau, tau_rb, vel, qdd[:, a], cluster, z_tau_rb, zd[:, a], zdd[:, a], motion.phase))
