@@ -142,25 +142,26 @@ MAX_SHIFT_S = 0.05
 
 
 def shifted(values: np.ndarray, shift: float, step: float) -> np.ndarray:
-    """A periodic signal on a uniform grid, delayed by ``shift`` s (linear interpolation, wrapped)."""
-    n = values.shape[0]
-    grid = np.arange(n) * step
-    return np.interp(grid - shift, grid, values, period=n * step)
+    """A periodic signal on a uniform grid, delayed by ``shift`` s (linear interpolation between
+    its samples, wrapped at the cycle's ends), along its first axis."""
+    whole, part = divmod(shift / step, 1.0)
+    late = np.roll(values, int(whole), axis=0)
+    return (1.0 - part) * late + part * np.roll(late, 1, axis=0)
 
 
-def timing_shift(trace: np.ndarray, mean: np.ndarray, step: float) -> float:
+def timing_shift(trace: np.ndarray, mean: np.ndarray, step: float, slope: np.ndarray | None = None) -> float:
     """How late one cycle's ``trace`` runs against the cycles' ``mean`` of that signal [s]: the
     least-squares fit ``trace ~ a mean(t - shift) + b`` (a gain and an offset, so that a torque's
     drifting friction does not read as time), two Gauss-Newton steps from 0, bounded by
-    :data:`MAX_SHIFT_S`; 0 where the signal does not move."""
+    :data:`MAX_SHIFT_S`; 0 where the signal does not move. ``slope``: the mean's
+    :func:`derivative`, computed here if not given (a delay commutes with it)."""
     if np.ptp(mean) <= 1e-9 * np.abs(mean).max():
         return 0.0
+    slope = derivative(mean, step) if slope is None else slope
     shift = 0.0
     for _ in range(2):
-        ref = shifted(mean, shift, step)
-        slope = derivative(ref, step)
-        design = np.stack([ref, np.ones_like(ref), -slope], 1)
-        coef = np.linalg.lstsq(design, trace, rcond=None)[0]
+        design = np.stack([shifted(mean, shift, step), np.ones_like(mean), -shifted(slope, shift, step)], 1)
+        coef = np.linalg.solve(design.T @ design, design.T @ trace)
         gain = coef[0] if abs(coef[0]) > 1e-9 else 1.0
         shift = float(np.clip(shift + coef[2] / gain, -MAX_SHIFT_S, MAX_SHIFT_S))
     return shift
@@ -191,8 +192,10 @@ def cycle_shifts(synced: pd.DataFrame, size: int, step: float) -> dict[tuple[int
             if len(traces) < 2:
                 continue
             mean = np.mean(list(traces.values()), axis=0)
+            slope = derivative(mean, step)
             for (run, cycle), v in traces.items():
-                shifts.setdefault((run, cycle, j), timing_shift(v, mean, step))
+                if (run, cycle, j) not in shifts:
+                    shifts[(run, cycle, j)] = timing_shift(v, mean, step, slope)
     return shifts
 
 
