@@ -230,14 +230,9 @@ def axis_samples(
             dt = shifts.get((run, cycle, j), 0.0)
             q[:, j - 1] = shifted(motion.q[:, j - 1], dt, step)
             own = cycle_rows.get((run, cycle, j))
-            if own is None or count[j] < 2:  # the mean cycle, delayed (a delay commutes with d/dt)
-                zd[:, j - 1], zdd[:, j - 1] = (
-                    shifted(motion.qd[:, j - 1], dt, step),
-                    shifted(motion.qdd[:, j - 1], dt, step),
-                )
-            else:
-                zd[:, j - 1] = shifted((total[j] - own) / (count[j] - 1), dt, step)
-                zdd[:, j - 1] = derivative(zd[:, j - 1], step)
+            mean = motion.qd[:, j - 1] if own is None or count[j] < 2 else (total[j] - own) / (count[j] - 1)
+            zd[:, j - 1] = shifted(mean, dt, step)
+            zdd[:, j - 1] = derivative(zd[:, j - 1], step)
             qd[:, j - 1] = zd[:, j - 1] if own is None else own
             qdd[:, j - 1] = zdd[:, j - 1] if own is None else derivative(own, step)
         tau_rb = inverse_dynamics(robot, q, qd, qdd)[:, axis - 1]
