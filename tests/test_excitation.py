@@ -345,3 +345,37 @@ def test_a_bad_drive_file_is_refused_in_one_line(tmp_path, capsys):
 
     with pytest.raises(LogFormatError, match="not a drive.parquet"):
         drive_values(bad)
+
+
+def test_an_end_point_that_no_scale_brings_within_the_limits_is_repaired_into_them(config):
+    """SLSQP out of iterations can stop where the motion breaks a limit while a joint barely
+    clears its onset: scaling it toward rest keeps the limits only once that onset is lost. The
+    repair finds the nearest program that keeps both, within every limit every servo period,
+    and near the end point it repairs."""
+    settings = config["excitation"]
+    robot = Robot.from_config(_session(config).robot_config(config["robot"]))
+    reading = ex.Reading.of_axes(AXES, 0.002, 0.03, 0.001)
+    drive = ex.prior_drive(AXES)
+    limits = ed.Limits(
+        np.asarray(settings["joint_limits"]),
+        np.asarray(settings["velocity"]),
+        np.asarray(settings["acceleration"]),
+        ex.continuous_torque(AXES),
+        settings["rms_share"],
+        settings["peak_ratio"],
+    )
+    free = ed._Problem(robot, limits, reading, drive, 9.0, 0.5, 2, 0.5, 0.0)
+    z = free.start(np.random.default_rng(3))
+    z[3:] *= 1.0 / (1.0 - ed.limit_margin(robot, free.motion(z, "check"), drive, limits))  # about at a limit
+    z[3:] *= 1.3  # now past it by a fifth or more
+    moved = np.abs(free.motion(z, "open").q - z[None, :3]).min()
+    problem = ed._Problem(robot, limits, reading, drive, 9.0, 0.5, 2, 0.5, 0.97 * moved)  # a joint just clears it
+    assert problem.onset_margins(z).min() > 0
+    assert not problem.holds(z)[0]
+    ok, _, _ = problem.scaled_back(z)
+    assert not ok  # 0.97 of the motion loses the onset before 0.8 of it keeps the limits
+    ok, fixed, motion = problem.scaled_back(problem.repaired(z, 10))
+    assert ok and problem.holds(fixed)[0]
+    assert ed.limit_margin(robot, motion, drive, limits) >= 0
+    assert problem.onset_margins(fixed).min() >= -1e-6
+    assert np.linalg.norm(fixed[3:] - z[3:]) < 0.5 * np.linalg.norm(z[3:])  # near it, not rest

@@ -6,7 +6,9 @@
   it at peak; every joint ``onset`` rad from rest once the window is open.
 * **Optimiser** (:func:`design`): :func:`scipy.optimize.minimize` (SLSQP) from seeded random
   starts, the criterion and the limits' soft minima differenced forward in one batched call, the
-  best start that keeps every limit (checked every servo period) kept.
+  best start that keeps every limit (checked every servo period) kept. An end point that breaks a
+  limit (SLSQP out of iterations) is scaled back toward rest; where that breaks the onsets, it is
+  repaired: the program nearest to it that keeps every limit and onset (SLSQP on the distance).
 """
 
 from __future__ import annotations
@@ -159,6 +161,34 @@ class _Problem:
         )
         return ok, motion
 
+    def constraint(self) -> dict:
+        """Every limit's and onset's soft margin >= 0, as SLSQP takes it."""
+        return {"type": "ineq", "fun": self.margins, "jac": self.forward(self.margins)}
+
+    def scaled_back(self, z) -> tuple[bool, np.ndarray, Motion]:
+        """The program z with its motion scaled toward rest by the least of 1, 0.99, ..., 0.8 that
+        keeps every limit and onset (:meth:`holds`), and whether one does (else z at 0.8)."""
+        for scale in np.linspace(1.0, 0.8, 21):
+            scaled = np.concatenate([z[:3], scale * z[3:]])
+            ok, motion = self.holds(scaled)
+            if ok:
+                break
+        return ok, scaled, motion
+
+    def repaired(self, z, maxiter: int) -> np.ndarray:
+        """The program nearest to z (in each variable's own scale) that keeps the soft margins
+        of every limit and onset: SLSQP on the squared distance, at least 50 iterations."""
+        size = np.maximum(1e-3, np.abs(z))
+        res = minimize(
+            lambda x: float(np.sum(((x - z) / size) ** 2)),
+            z,
+            jac=lambda x: 2.0 * (x - z) / size**2,
+            method="SLSQP",
+            constraints=[self.constraint()],
+            options={"maxiter": max(50, maxiter), "ftol": 1e-9},
+        )
+        return res.x
+
     def start(self, rng: np.random.Generator) -> np.ndarray:
         """A random start, its motion shrunk until it keeps the limits (the onsets are SLSQP's)."""
         centre = self.limits.position.mean(axis=1)
@@ -204,14 +234,12 @@ def design(
             problem.start(rng),
             jac=_Problem.forward(problem.objective),
             method="SLSQP",
-            constraints=[{"type": "ineq", "fun": problem.margins, "jac": _Problem.forward(problem.margins)}],
+            constraints=[problem.constraint()],
             options={"maxiter": maxiter, "ftol": 1e-6},
         )
-        for scale in np.linspace(1.0, 0.8, 21):
-            z = np.concatenate([res.x[:3], scale * res.x[3:]])
-            ok, motion = problem.holds(z)
-            if ok:
-                break
+        ok, z, motion = problem.scaled_back(res.x)
+        if not ok:  # no scale keeps both the limits and the onsets: the nearest program that does
+            ok, z, motion = problem.scaled_back(problem.repaired(res.x, maxiter))
         value = criterion(*information(robot, motion, drive, reading, False, TIMING_S, DRIFT), drive)
         if best is None or (ok, -value) > (best.feasible, -best.criterion):
             best = Design(problem.program(z), value, ok, starts)
