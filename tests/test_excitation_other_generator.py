@@ -39,14 +39,17 @@ def identified(cfg: dict, folder, trajectory: str, truth: dict) -> pd.DataFrame:
     return rows.reset_index(drop=True)
 
 
-def excitation_case(config: dict, seed: int, root) -> dict:
+def excitation_case(config: dict, seed: int, root, **variation) -> dict:
     """Task and program of the generator's random robot ``seed``: the design, the true torque of
-    the program and both identifications."""
+    the program and both identifications; ``variation`` (``drift``, ``jitter_s``) overrides the
+    generator's friction drift and timing jitter of both sessions."""
     case = pg.random_robot(seed)
     cfg = copy.deepcopy(config)
     task = pg.task_like_motion(seed, case)
     cfg["trajectories"]["lab_task"] = pg.write_program_file(root / "task.csv", task, pg.CYCLE, case["alpha"])
-    made_task = pg.write_program_session(root / "raw" / "lab", cfg, case, task, pg.CYCLE, seed, trajectory="lab_task")
+    made_task = pg.write_program_session(
+        root / "raw" / "lab", cfg, case, task, pg.CYCLE, seed, trajectory="lab_task", **variation
+    )
     design = design_for_session(cfg, read_session(root / "raw" / "lab"))  # the session.yaml alone
     program = design.design.program
     write_program(design, root / "program.csv")
@@ -60,7 +63,7 @@ def excitation_case(config: dict, seed: int, root) -> dict:
     cycles = int(round(5 * pg.CYCLE / program.cycle))  # the task's measurement time
     made_program = pg.write_program_session(
         root / "raw" / "lab_excitation", cfg, case, root / "program.csv", program.cycle, seed + 1,
-        trajectory="lab_program", cycles=cycles,
+        trajectory="lab_program", cycles=cycles, **variation,
     )  # fmt: skip
     robot = Robot.from_config(pg.robot_config(cfg["robot"], case))
     t = np.linspace(0.0, program.cycle, int(program.cycle * 1000) + 1)
