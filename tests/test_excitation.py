@@ -14,7 +14,7 @@ import pytest
 
 from pipeline.analysis import excitation as ex
 from pipeline.analysis import excitation_design as ed
-from pipeline.analysis.identification_program import design_for_session, write_program
+from pipeline.analysis.identification_program import design_for_session, limits_of, write_program
 from pipeline.analysis.iv_fit import coefficients
 from pipeline.io.config import load_config
 from pipeline.io.session import AxisSpec, Session
@@ -162,16 +162,8 @@ def test_a_program_excites_what_a_one_speed_motion_cannot(config):
     q = np.stack([0.8 * tri, -0.6 + 0.6 * tri, 1.2 + 0.8 * tri], 1)
     one_speed = ex.Motion(t, q, np.gradient(q, t, axis=0), np.zeros_like(q))
     _, task = ex.assess(robot, one_speed, drive, reading, 270.0, 9.0)
-    settings = config["excitation"]
     session = _session(config)
-    limits = ed.Limits(
-        np.asarray(settings["joint_limits"]),
-        np.asarray(settings["velocity"]),
-        np.asarray(settings["acceleration"]),
-        ex.continuous_torque(AXES),
-        settings["rms_share"],
-        settings["peak_ratio"],
-    )
+    limits = limits_of(config["excitation"], AXES)
     made = ed.design(robot, limits, reading, drive, 9.0, 1.0, 2, seed=2, starts=1, maxiter=25)
     _, program = ex.assess(robot, ex.servo_motion(made.program.evaluate, 9.0, 0.002), drive, reading, 270.0, 9.0)
     assert session.trajectory == "pick_and_place"
@@ -352,18 +344,10 @@ def test_an_end_point_that_no_scale_brings_within_the_limits_is_repaired_into_th
     clears its onset: scaling it toward rest keeps the limits only once that onset is lost. The
     repair finds the nearest program that keeps both, within every limit every servo period,
     and near the end point it repairs."""
-    settings = config["excitation"]
     robot = Robot.from_config(_session(config).robot_config(config["robot"]))
     reading = ex.Reading.of_axes(AXES, 0.002, 0.03, 0.001)
     drive = ex.prior_drive(AXES)
-    limits = ed.Limits(
-        np.asarray(settings["joint_limits"]),
-        np.asarray(settings["velocity"]),
-        np.asarray(settings["acceleration"]),
-        ex.continuous_torque(AXES),
-        settings["rms_share"],
-        settings["peak_ratio"],
-    )
+    limits = limits_of(config["excitation"], AXES)
     free = ed._Problem(robot, limits, reading, drive, 9.0, 0.5, 2, 0.5, 0.0)
     z = free.start(np.random.default_rng(3))
     z[3:] *= 1.0 / (1.0 - ed.limit_margin(robot, free.motion(z, "check"), drive, limits))  # about at a limit
