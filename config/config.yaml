@@ -123,8 +123,8 @@ excitation:
   joint_limits: [[-3.1, 3.1], [-3.1, 3.1], [-3.1, 3.1]]  # [rad] per joint: set your robot's
   velocity: [4.0, 4.0, 4.0]        # [rad/s] per joint
   acceleration: [25.0, 25.0, 25.0] # [rad/s^2] per joint (the torque limits bind first)
-  rms_share: 0.75                  # motor torque rms <= 0.75 N Kt I_cont (a margin for the unknown losses)
-  peak_ratio: 2.0                  # motor torque peak <= 2 N Kt I_cont (3 allowed)
+  rms_share: 0.7                   # motor torque rms <= 0.7 N Kt I_cont (a margin for the unknown losses)
+  peak_ratio: 1.8                  # motor torque peak <= 1.8 N Kt I_cont (3 allowed)
   servo_period_ms: 2.0             # the encoders are differenced per servo period
   log_interval_ms: 30.0
   current_noise: 0.001             # the current reading's sd, share of the continuous current

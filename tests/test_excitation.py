@@ -306,11 +306,60 @@ def test_the_drift_and_timing_terms_are_the_generalised_least_squares_informatio
         c, dc = coefficients(np.array([getattr(drive, n)[j] for n in PARAMETERS]))
         tau = X @ c  # the prior's motor torque, the split blended as the optimiser's
         keep = fast[:, j] > 1e-9  # the weights' support: a weight w is a variance sigma^2 / w
-        var = (reading.torque_sd[j] ** 2 + (1e-3 * np.gradient(tau, motion.t)) ** 2)[keep] / fast[keep, j]
+        noise = reading.torque_sd[j] ** 2 + ex.regressor_variance(robot, motion.q, drive, reading, m[:, None])[:, j]
+        var = (noise + (1e-3 * np.gradient(tau, motion.t)) ** 2)[keep] / fast[keep, j]
         V = np.diag(var) + 0.05**2 * np.outer(friction[keep, j], friction[keep, j])
         J = X[keep] @ dc
         np.testing.assert_allclose(F[j], J.T @ np.linalg.solve(V, J), rtol=1e-6)
         assert np.all(np.linalg.eigvalsh(plain[j] - F[j]) >= -1e-9 * np.abs(plain[j]).max())
+
+
+def test_the_acceleration_noise_is_what_the_derivative_of_the_read_velocity_carries():
+    """Encoders of 8000 counts differenced per 2 ms, polled every 16-42 ms (30 ms on average),
+    resampled and differentiated as identify does: theta'' is off by the reading's
+    ``acceleration_sd`` (modelled on an even 30 ms), within 15 %."""
+    from pipeline.analysis.measured_motion import derivative
+    from pipeline.signals.resample import interpolate
+
+    reading = ex.Reading.of_axes(AXES, 0.002, 0.03, 0.001)
+    rng = np.random.default_rng(11)
+    servo = np.arange(0.0, 120.0, 0.002)
+    q = np.sin(2 * np.pi * np.array([0.31, 0.23, 0.17]) * servo[:, None] + np.array([0.0, 1.0, 2.0]))
+    qd = 2 * np.pi * np.array([0.31, 0.23, 0.17]) * np.cos(
+        2 * np.pi * np.array([0.31, 0.23, 0.17]) * servo[:, None] + np.array([0.0, 1.0, 2.0])
+    )
+    read = ex.read_velocity(ex.Motion(servo, q, qd, qd), reading)  # whole counts, per servo period
+    ticks = np.cumsum(rng.integers(8, 22, size=servo.size // 8))
+    ticks = ticks[ticks < servo.size]
+    grid = np.arange(servo[ticks[0]], servo[ticks[-1]], 0.005)
+    mid = slice(grid.size // 10, -grid.size // 10)
+    for j in range(3):
+        measured = derivative(interpolate(servo[ticks], read[ticks, j], grid, "cubic"), 0.005)
+        exact = derivative(np.interp(grid, servo, qd[:, j]), 0.005)  # the same smoothing, no noise
+        sd = np.std((measured - exact)[mid])
+        assert sd == pytest.approx(reading.acceleration_sd[j], rel=0.15)
+
+
+def test_the_regressors_noise_is_the_rigid_body_models_own_sensitivity(config):
+    """The torque variance the velocity reading puts into the regressors equals the one built from
+    the inverse dynamics' differences in each joint's theta'' (Eq. 13 by Newton-Euler, not the
+    mass matrix) and theta' in the viscous term."""
+    robot = Robot.from_config(_session(config).robot_config(config["robot"]))
+    reading = ex.Reading.of_axes(AXES, 0.002, 0.03, 0.001)
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.uniform(-2, 2, (3, 50, 3))
+    drive = ex.prior_drive(AXES)
+    motoring = rng.uniform(0, 1, (50, 3))
+    ratio = motoring / drive.efficiency + (1 - motoring) * drive.efficiency
+    base = inverse_dynamics(robot, q, qd, qdd)
+    expected = (drive.viscous * reading.velocity_sd) ** 2 + np.zeros((50, 3))
+    for k in range(3):
+        step = np.zeros(3)
+        step[k] = reading.acceleration_sd[k]
+        change = inverse_dynamics(robot, q, qd, qdd + step) - base
+        change[:, k] += drive.rotor_inertia[k] * step[k]
+        expected += (ratio * change) ** 2
+    np.testing.assert_allclose(ex.regressor_variance(robot, q, drive, reading, motoring), expected, rtol=1e-9)
 
 
 def _motoring(drive, tau_rb, motion):

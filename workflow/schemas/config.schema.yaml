@@ -374,8 +374,8 @@ properties:
         default: [[-3.1, 3.1], [-3.1, 3.1], [-3.1, 3.1]]
       velocity: {$ref: "#/definitions/vec3pos", default: [4.0, 4.0, 4.0], description: "each joint's peak speed [rad/s]"}
       acceleration: {$ref: "#/definitions/vec3pos", default: [25.0, 25.0, 25.0], description: "each joint's peak acceleration [rad/s^2]"}
-      rms_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.75, description: "the motor torque's rms over the cycle at most this share of each axis' continuous torque N Kt I_cont (below 1: a margin for losses above the prior's)"}
-      peak_ratio: {type: number, exclusiveMinimum: 0, maximum: 3, default: 2.0, description: "the motor torque's peak at most this many times the continuous torque (at most 3)"}
+      rms_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "the motor torque's rms over the cycle at most this share of each axis' continuous torque N Kt I_cont (below 1: a margin for losses above the prior's)"}
+      peak_ratio: {type: number, exclusiveMinimum: 0, maximum: 3, default: 1.8, description: "the motor torque's peak at most this many times the continuous torque (at most 3)"}
       servo_period_ms: {type: number, minimum: 0.1, maximum: 20, default: 2.0, description: "the servo period the encoders are differenced over [ms]: the velocity reading's step"}
       log_interval_ms: {type: number, minimum: 1, maximum: 1000, default: 30.0, description: "the logger's interval [ms]"}
       current_noise: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.001, description: "the current reading's standard deviation, in shares of the continuous current"}

@@ -18,8 +18,10 @@ regularised D-optimality (FloBaRoID):
   four joint-side parameters (N^2 Jm, N Tc, N^2 B, eta) on the regressors identify uses
   (:func:`pipeline.analysis.iv_fit.regressors`, the fast samples, the power's direction), with the
   velocity as the session's encoders read it (counts per revolution at the motor, differenced per
-  servo period), the torque reading's noise, a timing misfit and a friction level common to a
-  cycle's samples (:data:`TIMING_S`, :data:`DRIFT`); plus the Coulomb smoothing speed's information on
+  servo period), the torque reading's noise, the noise the regressors carry of that velocity
+  reading (theta'' differentiated from it, times the robot's inertia: :func:`regressor_variance`),
+  a timing misfit and a friction level common to a cycle's samples (:data:`TIMING_S`,
+  :data:`DRIFT`); plus the Coulomb smoothing speed's information on
   the slow samples whose speed the reading resolves. The criterion is the regularised
   D-optimality sum over axes of -log det(S F S + I) (S: the prior values, so that S F S is the
   relative precision and I a prior of 100 %).
@@ -29,6 +31,7 @@ The limits and the optimiser are :mod:`pipeline.analysis.excitation_design`'s.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -36,8 +39,10 @@ import numpy as np
 
 from ..model import Robot
 from ..model.drive import COULOMB_SPEED, PARAMETERS, DriveTrain, smooth_sign
-from ..model.dynamics import inverse_dynamics
+from ..model.dynamics import inverse_dynamics, mass_matrix
+from ..signals.resample import interpolate
 from .iv_fit import MIN_SPEED_SHARE, coefficients, regressors
+from .measured_motion import derivative
 
 #: the torque model's parameters and the Coulomb smoothing speed, in the order of the printout
 ASSESSED = (*PARAMETERS, "coulomb_speed")
@@ -52,6 +57,25 @@ Z95 = 1.959964
 #: to cycle (common to a cycle's samples: no number of them averages it away)
 TIMING_S = 0.5e-3
 DRIFT = 0.05
+#: the resampled grid's step [s] and the interpolation identify's theta'' is modelled on when the
+#: config gives none (its ``signal.resample_hz``, ``signal.interpolation``)
+GRID_STEP_S = 0.005
+INTERPOLATION = "cubic"
+
+
+@functools.lru_cache(maxsize=32)
+def acceleration_gain(log_interval: float, grid_step: float = GRID_STEP_S, interpolation: str = INTERPOLATION) -> float:
+    """The standard deviation of identify's theta'' [1/s] per unit standard deviation of
+    independent velocity readings every ``log_interval``: the readings interpolated onto the
+    resampled grid (:func:`pipeline.signals.resample.interpolate`) and differentiated as identify
+    does (:func:`pipeline.analysis.measured_motion.derivative`); the root mean square of that
+    linear map's rows, away from its ends."""
+    n = int(round(6.0 / log_interval)) + 1
+    t = np.arange(n) * log_interval
+    grid = np.arange(0.0, t[-1], grid_step)
+    impulses = np.column_stack([interpolate(t, e, grid, interpolation) for e in np.eye(n)])
+    rows = derivative(impulses, grid_step)[grid.size // 4 : 3 * grid.size // 4]
+    return float(np.sqrt(np.mean(np.sum(rows**2, axis=1))))
 
 
 @dataclass(frozen=True)
@@ -124,24 +148,44 @@ def fourier_basis(t: np.ndarray, cycle: float, dwell: float, harmonics: int, ram
 class Reading:
     """How the session's sensors read an axis (3,): the velocity's step (one encoder count per
     servo period, joint side) [rad/s], the torque reading's standard deviation [N m], the servo
-    period and the logger's interval [s]."""
+    period and the logger's interval [s], and the standard deviation of identify's theta'' from
+    the velocity reading [rad/s^2] (:meth:`of_axes`)."""
 
     velocity_step: np.ndarray
     torque_sd: np.ndarray
     servo_period: float
     log_interval: float
+    acceleration_sd: np.ndarray
+
+    @property
+    def velocity_sd(self) -> np.ndarray:
+        """The velocity reading's standard deviation [rad/s]: a difference of two positions, each
+        floored to whole counts (a uniform error of one count), over one servo period."""
+        return self.velocity_step / np.sqrt(6.0)
 
     @classmethod
-    def of_axes(cls, axes: Sequence, servo_period: float, log_interval: float, current_noise: float) -> Reading:
+    def of_axes(
+        cls,
+        axes: Sequence,
+        servo_period: float,
+        log_interval: float,
+        current_noise: float,
+        grid_step: float = GRID_STEP_S,
+        interpolation: str = INTERPOLATION,
+    ) -> Reading:
         """From a session's axes (gear ratio, encoder counts, torque constant, continuous current):
-        ``current_noise`` the current reading's standard deviation in shares of the continuous current."""
+        ``current_noise`` the current reading's standard deviation in shares of the continuous
+        current; ``grid_step`` [s] and ``interpolation`` the resampling's (:func:`acceleration_gain`)."""
         n = np.array([a.gear_ratio for a in axes], float)
         counts = np.array([a.encoder_counts_per_rev for a in axes], float)
+        step = 2 * np.pi / (n * counts * servo_period)
+        gain = acceleration_gain(float(log_interval), float(grid_step), str(interpolation))
         return cls(
-            2 * np.pi / (n * counts * servo_period),
+            step,
             current_noise * continuous_torque(axes),
             float(servo_period),
             float(log_interval),
+            gain * step / np.sqrt(6.0),
         )
 
     def joint_counts(self) -> np.ndarray:
@@ -226,7 +270,8 @@ def information(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per axis the information of one cycle: of the four parameters (..., 3, 4, 4) on the fast
     samples and of the Coulomb smoothing speed (..., 3) on the slow ones the reading resolves,
-    each sample of weight 1 / torque_sd^2. The regressors are identify's
+    each sample weighted by 1 / the torque's variance: the reading's noise (torque_sd) and what
+    the regressors carry of the velocity reading's (:func:`regressor_variance`). The regressors are identify's
     (:func:`pipeline.analysis.iv_fit.regressors`: tau_rb and theta'' split by the power's
     direction, the Coulomb sign, theta'), on the velocity as read (:func:`read_velocity`,
     ``motion`` every servo period). ``smooth``: the true velocity and smooth masks instead, for the
@@ -259,7 +304,7 @@ def information(
     sign = smooth_sign(qd, speed)
     X = regressors(tau_rb, qd, qdd, sign, motoring)  # identify's six columns (..., n, 3, 6)
     jac = (X[..., None, :] @ _derivatives(drive))[..., 0, :]  # d tau / d p (..., n, 3, 4)
-    variance = np.broadcast_to(reading.torque_sd**2, qd.shape)
+    variance = reading.torque_sd**2 + regressor_variance(robot, q, drive, reading, motoring)
     if timing > 0:
         c = np.stack([coefficients(np.array([getattr(drive, n)[j] for n in PARAMETERS]))[0] for j in range(3)])
         tau = np.sum(X * c, axis=-1)  # the motor torque the prior predicts (..., n, 3)
@@ -275,8 +320,22 @@ def information(
         F = F - (drift**2 / (1.0 + drift**2 * fwf))[..., None, None] * jwf[..., :, None] * jwf[..., None, :]
     u = qd / speed
     dcs = -drive.coulomb * u / speed * (1.0 - np.tanh(u) ** 2)  # d tau / d speed of N Tc tanh(theta'/speed)
-    Fcs = np.sum((1.0 - fast) * resolved * dcs**2, axis=-2) / reading.torque_sd**2
+    Fcs = np.sum((1.0 - fast) * resolved * dcs**2 / variance, axis=-2)
     return F, Fcs
+
+
+def regressor_variance(robot: Robot, q: np.ndarray, drive: DriveTrain, reading: Reading, motoring) -> np.ndarray:
+    """The variance (..., n, 3) of each axis' motor torque as identify's regressors carry the
+    velocity reading's noise into it: tau_rb and N^2 Jm theta'' of theta'' differentiated from
+    the reading (Eq. 13's M(q), every joint's theta'' off by ``reading.acceleration_sd``), times
+    the power's ratio k (1/eta motoring, eta generating), and N^2 B theta' of the reading itself.
+    The velocity products' share (C(q, q') q' of the read q') is left out: a tenth of the
+    inertia's or less at the lab sensors' reading."""
+    eta = np.asarray(drive.efficiency, float)
+    ratio = motoring / eta + (1.0 - motoring) * eta
+    sensitivity = mass_matrix(robot, q) + np.diag(np.broadcast_to(np.asarray(drive.rotor_inertia, float), (3,)))
+    inertia = np.sum((sensitivity * reading.acceleration_sd) ** 2, axis=-1)  # (..., n, 3)
+    return ratio**2 * inertia + (drive.viscous * reading.velocity_sd) ** 2
 
 
 def _scales(drive: DriveTrain) -> tuple[np.ndarray, np.ndarray]:

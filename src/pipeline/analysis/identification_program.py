@@ -2,9 +2,10 @@
 ``excitation`` section and the session.yaml, the design (:mod:`pipeline.analysis.excitation`),
 and what it promises against the session's own task motion, in the same measurement time.
 
-The printout's intervals are predicted from the torque reading's noise, a timing misfit and a
-friction level that drifts between cycles (:data:`pipeline.analysis.excitation.TIMING_S`,
-:data:`~pipeline.analysis.excitation.DRIFT`): a model of what identify's intervals carry, not
+The printout's intervals are predicted from the torque reading's noise, the velocity reading's
+noise as the regressors carry it (:func:`pipeline.analysis.excitation.regressor_variance`), a
+timing misfit and a friction level that drifts between cycles
+(:data:`pipeline.analysis.excitation.TIMING_S`, :data:`~pipeline.analysis.excitation.DRIFT`): a model of what identify's intervals carry, not
 those intervals. Both motions are predicted the same way, so their ratio is the figure to read.
 """
 
@@ -46,11 +47,18 @@ def limits_of(settings: Mapping, axes) -> ed.Limits:
     )
 
 
-def reading_of(settings: Mapping, axes) -> ex.Reading:
+def reading_of(settings: Mapping, axes, signal: Mapping | None = None) -> ex.Reading:
     """How the session's encoders and current reading see the axes, with the section's servo
-    period, logger interval and current noise."""
+    period, logger interval and current noise, and the config's ``signal`` resampling (its
+    ``resample_hz`` and ``interpolation``, else :mod:`pipeline.analysis.excitation`'s defaults)."""
+    signal = signal or {}
     return ex.Reading.of_axes(
-        axes, settings["servo_period_ms"] / 1000.0, settings["log_interval_ms"] / 1000.0, settings["current_noise"]
+        axes,
+        settings["servo_period_ms"] / 1000.0,
+        settings["log_interval_ms"] / 1000.0,
+        settings["current_noise"],
+        1.0 / float(signal.get("resample_hz", 1.0 / ex.GRID_STEP_S)),
+        str(signal.get("interpolation", ex.INTERPOLATION)),
     )
 
 
@@ -107,7 +115,7 @@ def design_for_session(
     axes = session.axes
     speed = float(config.get("drive", {}).get("coulomb_speed", COULOMB_SPEED))
     drive = ex.prior_drive(axes, drive_values, speed)
-    limits, reading = limits_of(settings, axes), reading_of(settings, axes)
+    limits, reading = limits_of(settings, axes), reading_of(settings, axes, config.get("signal"))
     made = ed.design(
         robot,
         limits,
@@ -143,8 +151,8 @@ def printout(result: ProgramResult, seconds: float) -> str:
     if result.task_note:
         lines.append(result.task_note)
     lines.append(
-        "predicted 95 % half-widths (the torque reading's noise, a 0.5 ms timing misfit, a 5 % friction drift "
-        "between cycles: a model of identify's intervals, read the ratio)"
+        "predicted 95 % half-widths (the torque reading's noise, the velocity reading's in the regressors, a 0.5 ms "
+        "timing misfit, a 5 % friction drift between cycles: a model of identify's intervals, read the ratio)"
     )
     lines.append(
         result.table.to_string(
