@@ -324,10 +324,9 @@ def test_the_acceleration_noise_is_what_the_derivative_of_the_read_velocity_carr
     reading = ex.Reading.of_axes(AXES, 0.002, 0.03, 0.001)
     rng = np.random.default_rng(11)
     servo = np.arange(0.0, 120.0, 0.002)
-    q = np.sin(2 * np.pi * np.array([0.31, 0.23, 0.17]) * servo[:, None] + np.array([0.0, 1.0, 2.0]))
-    qd = 2 * np.pi * np.array([0.31, 0.23, 0.17]) * np.cos(
-        2 * np.pi * np.array([0.31, 0.23, 0.17]) * servo[:, None] + np.array([0.0, 1.0, 2.0])
-    )
+    omega = 2 * np.pi * np.array([0.31, 0.23, 0.17])  # each joint's own sine, about 1.5 rad/s at its peak
+    phase = omega * servo[:, None] + np.array([0.0, 1.0, 2.0])
+    q, qd = np.sin(phase), omega * np.cos(phase)
     read = ex.read_velocity(ex.Motion(servo, q, qd, qd), reading)  # whole counts, per servo period
     ticks = np.cumsum(rng.integers(8, 22, size=servo.size // 8))
     ticks = ticks[ticks < servo.size]

@@ -5,8 +5,9 @@ and what it promises against the session's own task motion, in the same measurem
 The printout's intervals are predicted from the torque reading's noise, the velocity reading's
 noise as the regressors carry it (:func:`pipeline.analysis.excitation.regressor_variance`), a
 timing misfit and a friction level that drifts between cycles
-(:data:`pipeline.analysis.excitation.TIMING_S`, :data:`~pipeline.analysis.excitation.DRIFT`): a model of what identify's intervals carry, not
-those intervals. Both motions are predicted the same way, so their ratio is the figure to read.
+(:data:`pipeline.analysis.excitation.TIMING_S`, :data:`~pipeline.analysis.excitation.DRIFT`): a
+model of what identify's intervals carry, not those intervals. Both motions are predicted the same
+way, so their ratio is the figure to read.
 """
 
 from __future__ import annotations
