@@ -3,9 +3,10 @@ docs/excitation.md): ``.venv/bin/python tests/excitation_family.py SEED ... [--d
 [--jitter S] [--spreads]`` prints one JSON line per robot
 (:func:`test_excitation_other_generator.excitation_case`): whether the design kept its limits, the
 motor torque's rms and peak under the robot's *true* losses in shares of N Kt I_cont, how many of
-the 12 torque losses each motion identifies and holds, and the program's interval width over the
-task's. ``--drift`` and ``--jitter`` set the generator's friction drift per cycle and its timing
-jitter [s] (defaults: the generator's 0.03 and 0.004): what the ratios owe to them. ``--spreads``
+the 12 torque losses each motion identifies and holds, the program's interval width over the
+task's, and each motion's interval widths over the design's predicted ones. ``--drift`` and
+``--jitter`` set the generator's friction drift per cycle and its timing jitter [s] (defaults:
+the generator's 0.03 and 0.004): what the ratios owe to them. ``--spreads``
 adds, per loss (axis-major, the order of ``ratios``), which of identify's two spreads is the larger
 for each motion: the cycles' scatter (the bootstrap) or the misfit every cycle shares (the block
 sandwich), read by wrapping ``pipeline.analysis.identify._spread``: a diagnostic, not a contract."""
@@ -32,6 +33,11 @@ def summary(r: dict) -> dict:
     axes = r["case"]["axes"]
     continuous = axes["gear_ratio"] * axes["torque_constant"] * axes["continuous_current"]
     both = p.identifiable & t.identifiable & (t.width > 0)
+    table = r["design"].table.set_index(["axis", "parameter"])
+    predicted = {  # the design's predicted width (twice the half-width) of each of identify's rows
+        name: 2 * table.loc[list(zip(r[name].axis, r[name].parameter, strict=True)), f"half_width_{name}"].to_numpy()
+        for name in ("program", "task")
+    }
     ratio = (p.width / t.width)[both]
     return {
         "seed": r["case"]["seed"],
@@ -46,6 +52,10 @@ def summary(r: dict) -> dict:
         "ratio_at_most_a_third": int((ratio <= 1 / 3).sum()),
         "pairs": int(len(ratio)),
         "ratios": np.round((p.width / t.width).to_numpy(float), 3).tolist(),
+        **{
+            f"{name}_width_over_predicted": np.round(r[name].width.to_numpy(float) / predicted[name], 2).tolist()
+            for name in ("program", "task")
+        },
     }
 
 

@@ -48,18 +48,19 @@ def limits_of(settings: Mapping, axes) -> ed.Limits:
     )
 
 
-def reading_of(settings: Mapping, axes, signal: Mapping | None = None) -> ex.Reading:
+def reading_of(
+    settings: Mapping, axes, resample_hz: float = 1.0 / ex.GRID_STEP_S, interpolation: str = ex.INTERPOLATION
+) -> ex.Reading:
     """How the session's encoders and current reading see the axes, with the section's servo
-    period, logger interval and current noise, and the config's ``signal`` resampling (its
-    ``resample_hz`` and ``interpolation``, else :mod:`pipeline.analysis.excitation`'s defaults)."""
-    signal = signal or {}
+    period, logger interval and current noise, and the signal stages' resampling (the config's
+    ``signal.resample_hz`` and ``signal.interpolation``)."""
     return ex.Reading.of_axes(
         axes,
         settings["servo_period_ms"] / 1000.0,
         settings["log_interval_ms"] / 1000.0,
         settings["current_noise"],
-        1.0 / float(signal.get("resample_hz", 1.0 / ex.GRID_STEP_S)),
-        str(signal.get("interpolation", ex.INTERPOLATION)),
+        1.0 / float(resample_hz),
+        str(interpolation),
     )
 
 
@@ -116,7 +117,9 @@ def design_for_session(
     axes = session.axes
     speed = float(config.get("drive", {}).get("coulomb_speed", COULOMB_SPEED))
     drive = ex.prior_drive(axes, drive_values, speed)
-    limits, reading = limits_of(settings, axes), reading_of(settings, axes, config.get("signal"))
+    signal = config["signal"]
+    limits = limits_of(settings, axes)
+    reading = reading_of(settings, axes, signal["resample_hz"], signal["interpolation"])
     made = ed.design(
         robot,
         limits,

@@ -22,7 +22,15 @@ SPEC = Spec(
         "program": File("the program, t,q1,q2,q3 over one cycle (the joint_file format)"),
         "assessment": File("its predicted 95 % half-widths against the task motion's (Parquet)"),
     },
-    config=("robot", "excitation", "drive.coulomb_speed", "trajectories.{trajectory}", "path"),
+    config=(
+        "robot",
+        "excitation",
+        "drive.coulomb_speed",
+        "signal.resample_hz",
+        "signal.interpolation",
+        "trajectories.{trajectory}",
+        "path",
+    ),
     wildcards=("session",),
     per_session=True,
 )
