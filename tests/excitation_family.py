@@ -103,6 +103,7 @@ def noise(r: dict, config: dict, calls: list) -> dict:
     design's model of it: ``Reading.acceleration_sd``, and M(q) times it on the motion's fast
     samples (:func:`pipeline.analysis.excitation.regressor_variance`'s inertia part)."""
     from pipeline.analysis.identification_program import reading_of
+    from pipeline.analysis.iv_fit import MIN_SPEED_SHARE
     from pipeline.io.session import AxisSpec
     from pipeline.model import Robot
     from pipeline.model.dynamics import mass_matrix
@@ -126,7 +127,7 @@ def noise(r: dict, config: dict, calls: list) -> dict:
     for k, name in enumerate(("task", "program")):
         q, qd = motions[name][:2]
         inertia = np.sum((mass_matrix(robot, q) * sd) ** 2, axis=-1)  # (n, 3)
-        fast = np.abs(qd) >= 0.15 * np.abs(qd).max(axis=0)
+        fast = np.abs(qd) >= MIN_SPEED_SHARE * np.abs(qd).max(axis=0)  # identify's fast samples
         out[f"{name}_model_tau_rb_sd"] = [round(float(np.sqrt(inertia[fast[:, j], j].mean())), 3) for j in range(3)]
         measured_qdd, measured_tau = [], []
         for m, _ in calls[3 * k : 3 * k + 3]:

@@ -148,20 +148,25 @@ def fourier_basis(t: np.ndarray, cycle: float, dwell: float, harmonics: int, ram
 class Reading:
     """How the session's sensors read an axis (3,): the velocity's step (one encoder count per
     servo period, joint side) [rad/s], the torque reading's standard deviation [N m], the servo
-    period and the logger's interval [s], and the standard deviation of identify's theta'' from
-    the velocity reading [rad/s^2] (:meth:`of_axes`)."""
+    period and the logger's interval [s], and the gain [1/s] from the velocity reading's noise to
+    identify's theta''s (:func:`acceleration_gain`)."""
 
     velocity_step: np.ndarray
     torque_sd: np.ndarray
     servo_period: float
     log_interval: float
-    acceleration_sd: np.ndarray
+    acceleration_gain: float
 
     @property
     def velocity_sd(self) -> np.ndarray:
         """The velocity reading's standard deviation [rad/s]: a difference of two positions, each
         floored to whole counts (a uniform error of one count), over one servo period."""
         return self.velocity_step / np.sqrt(6.0)
+
+    @property
+    def acceleration_sd(self) -> np.ndarray:
+        """The standard deviation of identify's theta'' from the velocity reading [rad/s^2]."""
+        return self.acceleration_gain * self.velocity_step / np.sqrt(6.0)  # gain x velocity_sd
 
     @classmethod
     def of_axes(
@@ -178,14 +183,12 @@ class Reading:
         current; ``grid_step`` [s] and ``interpolation`` the resampling's (:func:`acceleration_gain`)."""
         n = np.array([a.gear_ratio for a in axes], float)
         counts = np.array([a.encoder_counts_per_rev for a in axes], float)
-        step = 2 * np.pi / (n * counts * servo_period)
-        gain = acceleration_gain(float(log_interval), float(grid_step), str(interpolation))
         return cls(
-            step,
+            2 * np.pi / (n * counts * servo_period),
             current_noise * continuous_torque(axes),
             float(servo_period),
             float(log_interval),
-            gain * step / np.sqrt(6.0),
+            acceleration_gain(float(log_interval), float(grid_step), str(interpolation)),
         )
 
     def joint_counts(self) -> np.ndarray:
