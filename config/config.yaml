@@ -128,7 +128,8 @@ excitation:
   servo_period_ms: 2.0             # the encoders are differenced per servo period
   log_interval_ms: 30.0
   current_noise: 0.001             # the current reading's sd, share of the continuous current
-  measurement_s: 270.0             # [s] of logs the printed intervals assume (6 runs x 5 cycles x 9 s)
+  measurement_s: 90.0              # [s] of logs of each axis' velocity and torque together the printed
+                                   # intervals assume (the 2 of 6 runs whose set logs both x 5 cycles x 9 s)
 
 rig:
   # The simulated rig (pipeline simulate): the robot's rigid-body model plus a drive train,

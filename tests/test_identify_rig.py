@@ -12,7 +12,7 @@ from pipeline.analysis.pooled_losses import drive_values, pooled
 from pipeline.analysis.validation import experiment, validate
 from pipeline.bench.drive import CASES, case_config, session_result, true_values
 from pipeline.io.config import load_config
-from pipeline.model.drive import DriveTrain
+from pipeline.model.drive import PARAMETERS, DriveTrain
 from pipeline.rig.simulate import simulate_session
 
 
@@ -32,6 +32,15 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     # the target behind the sensors labs have: three quarters of one session's intervals hold the
     # truth (over the bench's sessions and seeds nine in ten do)
     assert len(checked) >= 12 and inside.mean() >= (0.75 if case == "lab sensors" else 0.85), checked[~inside]
+    # each axis is fitted on the complete cycles of the runs whose signal set logs both its velocity
+    # and its torque (2 of the 6), the logs the identification program's printed intervals assume
+    sets = cfg["rig"]["signal_sets"]
+    both = np.array([sum(f"AXIS{j} velocity" in s and f"AXIS{j} torque" in s for s in sets) for j in range(3)])
+    logged = both * cfg["rig"]["cycles_per_run"]
+    fitted = table[table.parameter.isin(PARAMETERS)].groupby("axis").cycles.max().to_numpy()
+    assert (fitted <= logged).all() and (fitted > logged / 2).all(), (fitted, logged)
+    if case == "config":
+        assert (logged * config["excitation"]["cycle"] == config["excitation"]["measurement_s"]).all()
     # the friction's smoothing speed follows the gears (the plant's 0.5 rad/s of motor speed over N);
     # without Coulomb friction there is nothing to shape and it is not identifiable
     speed = known[known.parameter == "coulomb_speed"]

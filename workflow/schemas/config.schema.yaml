@@ -379,7 +379,7 @@ properties:
       servo_period_ms: {type: number, minimum: 0.1, maximum: 20, default: 2.0, description: "the servo period the encoders are differenced over [ms]: the velocity reading's step"}
       log_interval_ms: {type: number, minimum: 1, maximum: 1000, default: 30.0, description: "the logger's interval [ms]"}
       current_noise: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.001, description: "the current reading's standard deviation, in shares of the continuous current"}
-      measurement_s: {type: number, exclusiveMinimum: 0, maximum: 36000, default: 270.0, description: "the logs [s] the printed intervals assume, for the program and for the task alike"}
+      measurement_s: {type: number, exclusiveMinimum: 0, maximum: 36000, default: 90.0, description: "the logs [s] of each axis' velocity and torque together (runs whose signal set logs both) that the printed intervals assume, for the program and for the task alike"}
   signal:
     type: object
     description: the signal stages (ingest -> resample -> segment -> synchronise -> energy)

@@ -148,7 +148,8 @@ def printout(result: ProgramResult, seconds: float) -> str:
     lines = [
         f"identification program: {d.program.cycle:g} s cycle, {d.program.harmonics} harmonics, "
         f"{'within every limit' if d.feasible else 'NOT within the limits: do not run it'}",
-        f"criterion (regularised D-optimality, lower is better) over {seconds:g} s of logs: program "
+        f"criterion (regularised D-optimality, lower is better) over {seconds:g} s of logs of each axis' velocity and "
+        f"torque together: program "
         f"{result.criterion_program:.2f}"
         + ("" if result.criterion_task is None else f", the session's task motion {result.criterion_task:.2f}"),
     ]
