@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from program_generator import logged_axes
 
 from pipeline.analysis.measured_motion import measured_curves
 from pipeline.analysis.pooled_losses import drive_values, pooled
@@ -34,8 +35,7 @@ def test_identified_losses_hold_the_rigs_and_predict_its_energy(case, tmp_path):
     assert len(checked) >= 12 and inside.mean() >= (0.75 if case == "lab sensors" else 0.85), checked[~inside]
     # each axis is fitted on the complete cycles of the runs whose signal set logs both its velocity
     # and its torque (2 of the 6), the logs the identification program's printed intervals assume
-    sets = cfg["rig"]["signal_sets"]
-    both = np.array([sum(f"AXIS{j} velocity" in s and f"AXIS{j} torque" in s for s in sets) for j in range(3)])
+    both = np.array([len(runs) for runs in logged_axes(cfg["rig"]["signal_sets"])])
     logged = both * cfg["rig"]["cycles_per_run"]
     fitted = table[table.parameter.isin(PARAMETERS)].groupby("axis").cycles.max().to_numpy()
     assert (fitted <= logged).all() and (fitted > logged / 2).all(), (fitted, logged)
