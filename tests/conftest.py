@@ -153,10 +153,21 @@ def copy_workdir(src: Path, dst: Path) -> Path:
     return dst
 
 
+#: the test modules whose workflow tests assert what Snakemake itself does: which jobs run and rerun,
+#: how a failed or killed job and a refused config end, Snakemake's report, the SLURM profile. The
+#: workflow tests of other modules use the run only for its files (the stages' reads, the report in
+#: a browser, the kernel cache, the documented commands), whose bytes no Snakemake version changes
+ENGINE_MODULES = frozenset({"test_workflow", "test_workflow_rig", "test_robustness", "test_slurm"})
+
+
 def pytest_collection_modifyitems(items):
     """Every test that needs the workflow run (the ``small_workflow`` fixture, directly or through
     another fixture) is a ``workflow`` test: ``pytest -m "not workflow"`` is the fast inner loop.
-    A test that runs snakemake itself carries the mark in its module."""
+    A test that runs snakemake itself carries the mark in its module. A workflow test of
+    :data:`ENGINE_MODULES` is also an ``engine`` test: ``.ci/run`` runs those again on the lowest
+    Snakemake and SLURM plugin allowed."""
     for item in items:
         if "small_workflow" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.workflow)
+        if item.get_closest_marker("workflow") and item.module.__name__.rpartition(".")[2] in ENGINE_MODULES:
+            item.add_marker(pytest.mark.engine)

@@ -153,7 +153,18 @@ def test_ci_tests_the_lowest_versions_the_project_allows():
         high = re.search(r"<(\d+)", ranges[name]).group(1)
         assert version.split(".")[: len(low.split("."))] == low.split("."), (name, version, low)
         assert int(high) == int(version.split(".")[0]) + 1, (name, ranges[name])
-    assert "lowest.txt" in (REPO_ROOT / ".ci" / "run").read_text()
+    ci = (REPO_ROOT / ".ci" / "run").read_text()
+    assert "lowest.txt" in ci and ".venv-lowest/bin/python -m pytest -m engine" in ci
+
+
+def test_the_engine_tests_are_workflow_modules_that_exist():
+    """The modules whose workflow tests .ci/run repeats on the lowest versions (conftest's
+    ENGINE_MODULES) are test files that run snakemake: a renamed file does not silently drop out."""
+    from conftest import ENGINE_MODULES
+
+    for name in ENGINE_MODULES:
+        text = (REPO_ROOT / "tests" / f"{name}.py").read_text()
+        assert "small_workflow" in text or "mark.workflow" in text, name
 
 
 def test_the_readme_is_a_front_door_and_no_document_points_outside_the_repository():
