@@ -132,8 +132,12 @@ def test_the_workflow_catalog_finds_the_workflow():
 
 
 def test_ci_tests_the_lowest_versions_the_project_allows():
-    """.ci/lowest.txt pins exactly the lower bounds of pyproject.toml's ranges, and each range has
-    an upper bound below the next major version (internals move between minor releases)."""
+    """.ci/lowest.txt pins every runtime dependency (and the SLURM plugin) at exactly the lower
+    bound of its pyproject.toml range, and every range is closed above: below the next major
+    version for Snakemake and its plugin (their internals move between minor releases), below a
+    major version for every library that versions by semantic majors (pandas spans 2.3 and 3);
+    pyarrow (a major version each release) and numba (0.x) below the release after the newest
+    tested."""
     import tomllib
 
     project = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
@@ -147,14 +151,17 @@ def test_ci_tests_the_lowest_versions_the_project_allows():
         for line in (REPO_ROOT / ".ci" / "lowest.txt").read_text().splitlines()
         if line.strip() and not line.startswith("#")
     )
-    assert set(pins) == {"snakemake", "snakemake-executor-plugin-slurm"}
+    assert set(pins) == set(ranges), set(pins) ^ set(ranges)
     for name, version in pins.items():
         low = re.search(r">=([\d.]+)", ranges[name]).group(1)
-        high = re.search(r"<(\d+)", ranges[name]).group(1)
+        high = re.search(r"<([\d.]+)", ranges[name]).group(1)
         assert version.split(".")[: len(low.split("."))] == low.split("."), (name, version, low)
-        assert int(high) == int(version.split(".")[0]) + 1, (name, ranges[name])
+        if name.startswith("snakemake"):
+            assert high == str(int(version.split(".")[0]) + 1), (name, ranges[name])
+        elif name not in ("pyarrow", "numba"):  # a major version bound above the lowest's
+            assert high.isdigit() and int(high) > int(version.split(".")[0]), (name, ranges[name])
     ci = (REPO_ROOT / ".ci" / "run").read_text()
-    assert "lowest.txt" in ci and ".venv-lowest/bin/python -m pytest -m engine" in ci
+    assert "lowest.txt" in ci and '.venv-lowest/bin/python -m pytest -m "engine or not workflow"' in ci
 
 
 def test_the_engine_tests_are_workflow_modules_that_exist():

@@ -70,7 +70,7 @@ def sampling_floor(result: dict, truth: str | Path, method: str, rate_hz: float)
     cycles = pd.read_parquet(truth / "cycles.parquet")
     logged = result["energy"][["run", "axis"]].drop_duplicates()
     rows = []
-    for run, axes in logged.groupby("run").axis:
+    for run, axes in logged.groupby("run")["axis"]:
         number = int(run.removeprefix("run"))
         dense = signals[signals.run == number]
         host = dense.host_ms.to_numpy(float)
