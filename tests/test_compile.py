@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from conftest import REPO, new_workdir, snakemake
@@ -70,3 +71,16 @@ def test_the_cache_is_said_to_hold_a_kernel_only_with_its_machine_code(tmp_path,
     assert not _numba_cache.holds("sweep_kernel._sweep_loop")
     monkeypatch.setattr(_numba_cache, "folder", lambda: tmp_path / "missing")
     assert not _numba_cache.holds("servo._servo_loop")
+
+
+def test_another_numba_version_gets_its_own_cache_folder(tmp_path, monkeypatch):
+    """The folder is keyed by the kernels' sources and numba's version file: numba discards an
+    index another version wrote, so a shared folder would be said to hold what numba recompiles."""
+    from pipeline import _numba_cache
+
+    this = _numba_cache.keyed_folder(tmp_path)
+    assert Path(this).parent == tmp_path and _numba_cache.keyed_folder(tmp_path) == this
+    installed = _numba_cache._numba_version_file()
+    assert b'"version"' in installed  # numba's versioneer file, found without importing numba
+    monkeypatch.setattr(_numba_cache, "_numba_version_file", lambda: installed.replace(b'"0.', b'"9.'))
+    assert _numba_cache.keyed_folder(tmp_path) != this
