@@ -164,8 +164,8 @@ def pytest_collection_modifyitems(items):
     """Every test that needs the workflow run (the ``small_workflow`` fixture, directly or through
     another fixture) is a ``workflow`` test: ``pytest -m "not workflow"`` is the fast inner loop.
     A test that runs snakemake itself carries the mark in its module. A workflow test of
-    :data:`ENGINE_MODULES` is also an ``engine`` test: ``.ci/run`` runs those again on the lowest
-    Snakemake and SLURM plugin allowed."""
+    :data:`ENGINE_MODULES` is also an ``engine`` test: ``.ci/run`` runs those again with every
+    dependency at the lowest version allowed (``.ci/lowest.txt``)."""
     for item in items:
         if "small_workflow" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.workflow)
