@@ -1,6 +1,6 @@
 """The identification program on a family of random robots of another generator (the figures of
 docs/excitation.md): ``.venv/bin/python tests/excitation_family.py SEED ... [--drift D]
-[--jitter S] [--spreads] [--noise]`` prints one JSON line per robot
+[--jitter S] [--spreads] [--noise] [--keep DIR | --reuse DIR]`` prints one JSON line per robot
 (:func:`test_excitation_other_generator.excitation_case`): whether the design kept its limits, the
 motor torque's rms and peak under the robot's *true* losses in shares of N Kt I_cont, how many of
 the 12 torque losses each motion identifies and holds, the program's interval width over the
@@ -11,12 +11,17 @@ adds, per loss (axis-major, the order of ``ratios``), which of identify's two sp
 for each motion: the cycles' scatter (the bootstrap) or the misfit every cycle shares (the block
 sandwich). ``--noise`` adds, per motion and axis, the noise identify's regressors carry of the
 velocity reading beside the design's model of it. Both read identify's fits by wrapping
-``pipeline.analysis.identify._spread``: a diagnostic, not a contract."""
+``pipeline.analysis.identify._spread``: a diagnostic, not a contract.
+
+``--keep DIR`` keeps each robot's sessions, program and design in ``DIR/SEED``; ``--reuse DIR``
+identifies the kept sessions again with the tree's code instead of making them (the design and the
+rig's runs are most of a robot's minutes): a change to ``identify`` compared on the same data."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import pickle
 import sys
 import tempfile
 from pathlib import Path
@@ -25,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import program_generator as pg  # noqa: E402
-from test_excitation_other_generator import excitation_case  # noqa: E402
+from test_excitation_other_generator import excitation_case, identified  # noqa: E402
 
 from pipeline.io.config import load_config  # noqa: E402
 
@@ -142,6 +147,23 @@ def noise(r: dict, config: dict, calls: list) -> dict:
     return out
 
 
+#: what --keep writes beside the sessions, and --reuse reads
+KEPT = "case.pickle"
+
+
+def keep(r: dict, root: Path) -> None:
+    """Everything of a robot's case but the two identifications, beside its sessions in ``root``."""
+    (root / KEPT).write_bytes(pickle.dumps({k: v for k, v in r.items() if k not in ("task", "program")}))
+
+
+def identified_again(root: Path) -> dict:
+    """The case kept in ``root`` (:func:`keep`), its two sessions identified again."""
+    r = pickle.loads((root / KEPT).read_bytes())
+    for name, folder, trajectory in (("task", "lab", "lab_task"), ("program", "lab_excitation", "lab_program")):
+        r[name] = identified(r["config"], root / "raw" / folder, trajectory, r["truths"][name])
+    return r
+
+
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("seeds", nargs="+", type=int)
@@ -149,13 +171,30 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--jitter", type=float, help="the generator's timing jitter of a cycle's joints [s] (0.004)")
     parser.add_argument("--spreads", action="store_true", help="which spread is the larger, per loss")
     parser.add_argument("--noise", action="store_true", help="the regressors' noise, measured and modelled")
+    kept = parser.add_mutually_exclusive_group()
+    kept.add_argument("--keep", type=Path, metavar="DIR", help="keep each robot's sessions in DIR/SEED")
+    kept.add_argument("--reuse", type=Path, metavar="DIR", help="identify the sessions kept in DIR/SEED again")
     args = parser.parse_args(argv)
+    if args.reuse and (args.drift is not None or args.jitter is not None):
+        parser.error("--drift and --jitter make sessions: --reuse identifies the kept ones as they are")
+    for seed in args.seeds:  # a robot kept before is not overwritten; one not kept cannot be reused
+        if args.keep and (args.keep / str(seed)).exists():
+            parser.error(f"{args.keep / str(seed)} exists: keep robot {seed} in another folder")
+        if args.reuse and not (args.reuse / str(seed) / KEPT).is_file():
+            parser.error(f"{args.reuse / str(seed) / KEPT} is missing: keep robot {seed} first (--keep)")
     variation = {k: v for k, v in (("drift", args.drift), ("jitter_s", args.jitter)) if v is not None}
     log = FitLog(args.spreads) if args.spreads or args.noise else None
     config = load_config()
     for seed in args.seeds:
-        with tempfile.TemporaryDirectory() as tmp:
-            r = excitation_case(config, seed, Path(tmp), **variation)
+        if args.reuse:
+            r = identified_again(args.reuse / str(seed))
+        elif args.keep:
+            (args.keep / str(seed)).mkdir(parents=True)
+            r = excitation_case(config, seed, args.keep / str(seed), **variation)
+            keep(r, args.keep / str(seed))
+        else:
+            with tempfile.TemporaryDirectory() as tmp:
+                r = excitation_case(config, seed, Path(tmp), **variation)
         line, calls = summary(r), log.take() if log else []
         line |= spreads(calls) if args.spreads else {}
         line |= noise(r, config, calls) if args.noise else {}

@@ -71,6 +71,8 @@ def excitation_case(config: dict, seed: int, root, **variation) -> dict:
     tau = pg.drive_torque(case["losses"], inverse_dynamics(robot, q, qd, qdd), qd, qdd)
     return {
         "case": case,
+        "config": cfg,
+        "truths": {"task": made_task["truth"], "program": made_program["truth"]},
         "design": design,
         "q": q,
         "qd": qd,
