@@ -30,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import program_generator as pg  # noqa: E402
-from test_excitation_other_generator import excitation_case, identified  # noqa: E402
+from test_excitation_other_generator import both_identified, excitation_case  # noqa: E402
 
 from pipeline.io.config import load_config  # noqa: E402
 
@@ -159,9 +159,7 @@ def keep(r: dict, root: Path) -> None:
 def identified_again(root: Path) -> dict:
     """The case kept in ``root`` (:func:`keep`), its two sessions identified again."""
     r = pickle.loads((root / KEPT).read_bytes())
-    for name, folder, trajectory in (("task", "lab", "lab_task"), ("program", "lab_excitation", "lab_program")):
-        r[name] = identified(r["config"], root / "raw" / folder, trajectory, r["truths"][name])
-    return r
+    return r | both_identified(r["config"], root, r["truths"])
 
 
 def main(argv: list[str]) -> None:

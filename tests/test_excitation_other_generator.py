@@ -39,6 +39,15 @@ def identified(cfg: dict, folder, trajectory: str, truth: dict) -> pd.DataFrame:
     return rows.reset_index(drop=True)
 
 
+def both_identified(cfg: dict, root, truths: dict) -> dict:
+    """The task's and the program's sessions under ``root`` (:func:`excitation_case`'s), each
+    identified against its ``truths``."""
+    return {
+        "task": identified(cfg, root / "raw" / "lab", "lab_task", truths["task"]),
+        "program": identified(cfg, root / "raw" / "lab_excitation", "lab_program", truths["program"]),
+    }
+
+
 def excitation_case(config: dict, seed: int, root, **variation) -> dict:
     """Task and program of the generator's random robot ``seed``: the design, the true torque of
     the program and both identifications; ``variation`` (``drift``, ``jitter_s``) overrides the
@@ -78,8 +87,7 @@ def excitation_case(config: dict, seed: int, root, **variation) -> dict:
         "qd": qd,
         "qdd": qdd,
         "tau": tau,
-        "task": identified(cfg, root / "raw" / "lab", "lab_task", made_task["truth"]),
-        "program": identified(cfg, root / "raw" / "lab_excitation", "lab_program", made_program["truth"]),
+        **both_identified(cfg, root, {"task": made_task["truth"], "program": made_program["truth"]}),
     }
 
 
